@@ -1,0 +1,4 @@
+//! The `epicycle` binary.
+fn main() {
+    println!("epicycle {}", env!("CARGO_PKG_VERSION"));
+}

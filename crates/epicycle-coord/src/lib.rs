@@ -1,0 +1,1 @@
+//! epicycle-coord (placeholder until its issue lands).

@@ -1,0 +1,1 @@
+//! epicycle-exec (placeholder until its issue lands).

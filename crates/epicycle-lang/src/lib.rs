@@ -1,0 +1,1 @@
+//! epicycle-lang (placeholder until its issue lands).

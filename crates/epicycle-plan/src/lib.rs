@@ -1,0 +1,1 @@
+//! epicycle-plan (placeholder until its issue lands).

@@ -1,0 +1,1 @@
+//! epicycle-sim (placeholder until its issue lands).

@@ -1,0 +1,1 @@
+//! epicycle-task (placeholder until its issue lands).
