@@ -1,1 +1,40 @@
-//! epicycle-task (placeholder until its issue lands).
+//! Ground planning tasks over knowledge states, and their successor function.
+//!
+//! Stage 3½ of parse → lower → ground → **solve** → verify → execute: `epicycle-lang` grounds a
+//! domain and problem into a [`Task`]; the planner, the verifier and the executor read only the
+//! task. A [`KnowledgeState`] is what the robot *knows*: each fluent is known true, known false or
+//! unknown, stored as two packed bitsets.
+//!
+//! ```
+//! use epicycle_task::{Action, Condition, ConditionalEffect, Literal, Outcome, Task, FluentId, ActionId};
+//!
+//! // One fluent, `(area-free)`, unknown and non-inertial; one sensing action.
+//! let mut task = Task::new("demo", vec!["(area-free)".into()]);
+//! let free = FluentId(0);
+//! task.non_inertial.push(free);
+//! task.actions.push(Action {
+//!     name: "(sense-free-area)".into(),
+//!     precondition: Condition::always(),
+//!     outcomes: vec![Outcome::default()],
+//!     observes: vec![free],
+//!     resources: vec![],
+//! });
+//! task.goal = Condition::all(vec![Literal::pos(free)]);
+//! task.finalize().unwrap();
+//! let succ = task.successors(&task.initial, &[ActionId(0)]).unwrap();
+//! assert_eq!(succ.items.len(), 2); // free, or not
+//! assert!(succ.fair);              // the area can become free later
+//! ```
+
+mod ids;
+mod state;
+mod successor;
+mod task;
+
+pub use ids::{ActionId, EventId, FluentId, Literal, Truth};
+pub use state::{words_for, KnowledgeState};
+pub use successor::{NotApplicable, StepOutcome, Successor, Successors};
+pub use task::{
+    Action, Clause, ClauseKind, Condition, ConditionalEffect, Conjunction, Event, Fluent, Outcome,
+    Rule, Task, TaskError,
+};

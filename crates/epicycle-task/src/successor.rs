@@ -1,0 +1,341 @@
+//! The successor function over knowledge states.
+//!
+//! For a state σ and a step (a set of compatible actions) the successors are, per observed
+//! outcome:
+//!
+//! 1. **frame**: σ without its non-inertial fluents;
+//! 2. **effects**: an effect whose condition is known fires; one whose condition is neither known
+//!    nor known false *may* fire, so its fluents become unknown unless already known to have the
+//!    effect's value; fired effects override (deletes before adds within an action);
+//! 3. **closure**: causal rules and `:init` constraints to a fixpoint; a rule may override a
+//!    persisted literal, but a contradiction with an effect makes the outcome impossible;
+//! 4. **observation**: one successor per value of each observed fluent that is still unknown,
+//!    closed again; here every known literal is firm, so sensing never changes a known fluent.
+//!
+//! `oneof` outcomes give one successor each, unless the task has partial observability, in which
+//! case the outcomes are merged (only what holds after all of them is known).
+
+use crate::ids::{ActionId, FluentId, Literal};
+use crate::state::KnowledgeState;
+use crate::task::{Clause, ClauseKind, Task};
+
+/// Which outcome of a step a successor stands for.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub struct StepOutcome {
+    /// For each action of the step, in order, the index of its `oneof` outcome; empty when the
+    /// outcomes are unobserved (partial observability) or every action is deterministic.
+    pub choices: Vec<u16>,
+    /// The observed literals (one per sensed fluent that was unknown).
+    pub observed: Vec<Literal>,
+}
+
+impl StepOutcome {
+    /// Returns whether this outcome carries no information (a deterministic, non-sensing step).
+    pub fn is_trivial(&self) -> bool {
+        self.choices.iter().all(|&c| c == 0) && self.observed.is_empty()
+    }
+}
+
+/// One successor of a step.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Successor {
+    /// Which outcome it is.
+    pub outcome: StepOutcome,
+    /// The knowledge state after it.
+    pub state: KnowledgeState,
+}
+
+/// Why a step cannot be applied in a state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NotApplicable {
+    /// The precondition of this action is not known to hold.
+    Precondition(ActionId),
+    /// Every outcome contradicts the rules or constraints (or the actions conflict).
+    Inconsistent,
+}
+
+/// The successors of one step and whether its branching is fair.
+#[derive(Clone, Debug, Default)]
+pub struct Successors {
+    /// One entry per possible outcome.
+    pub items: Vec<Successor>,
+    /// True when every source of branching can give a different answer when tried again:
+    /// observed `oneof` outcomes, and sensing of non-inertial fluents. Sensing a fluent nothing
+    /// can change gives the same answer every time, so a loop on it is not progress.
+    pub fair: bool,
+}
+
+impl Task {
+    /// Returns whether `action`'s precondition is known to hold in `state`.
+    #[inline]
+    pub fn applicable(&self, state: &KnowledgeState, action: ActionId) -> bool {
+        self.actions[action.index()].precondition.known_in(state)
+    }
+
+    /// Returns whether two actions may run in the same step: no shared resource, no
+    /// contradictory effects, and no effect of one falsifies a precondition of the other.
+    pub fn compatible(&self, a: ActionId, b: ActionId) -> bool {
+        if a == b {
+            return false;
+        }
+        let (x, y) = (self.action(a), self.action(b));
+        if x.resources.iter().any(|r| y.resources.contains(r)) {
+            return false;
+        }
+        let effects = |act: &crate::task::Action| -> Vec<Literal> {
+            act.outcomes
+                .iter()
+                .flat_map(|o| o.effects.iter().flat_map(|e| e.literals.iter().copied()))
+                .collect()
+        };
+        let (ex, ey) = (effects(x), effects(y));
+        let clash = |e: &[Literal], f: &[Literal]| e.iter().any(|l| f.contains(&l.negated()));
+        let pre =
+            |act: &crate::task::Action| -> Vec<Literal> { act.precondition.literals().collect() };
+        !(clash(&ex, &ey) || clash(&ex, &pre(y)) || clash(&ey, &pre(x)))
+    }
+
+    /// Computes the successors of `step` in `state`.
+    ///
+    /// IMPORTANT: the step's actions must be pairwise [`compatible`](Task::compatible); this
+    /// is not re-checked here (the search checks it once per pair).
+    pub fn successors(
+        &self,
+        state: &KnowledgeState,
+        step: &[ActionId],
+    ) -> Result<Successors, NotApplicable> {
+        for &a in step {
+            if !self.applicable(state, a) {
+                return Err(NotApplicable::Precondition(a));
+            }
+        }
+        let mut fair = true;
+        // Enumerate the combinations of oneof outcomes.
+        let counts: Vec<usize> = step
+            .iter()
+            .map(|&a| self.action(a).outcomes.len())
+            .collect();
+        let branching = counts.iter().any(|&c| c > 1);
+        let mut after_effects: Vec<(Vec<u16>, KnowledgeState)> = Vec::new();
+        let mut choice = vec![0usize; step.len()];
+        loop {
+            if let Some(s) = self.apply_effects(state, step, &choice) {
+                after_effects.push((choice.iter().map(|&c| c as u16).collect(), s));
+            }
+            // Next combination (odometer).
+            let mut i = 0;
+            while i < choice.len() {
+                choice[i] += 1;
+                if choice[i] < counts[i] {
+                    break;
+                }
+                choice[i] = 0;
+                i += 1;
+            }
+            if i == choice.len() {
+                break;
+            }
+        }
+        if after_effects.is_empty() {
+            return Err(NotApplicable::Inconsistent);
+        }
+        if self.partial_observability && after_effects.len() > 1 {
+            let mut merged = after_effects[0].1.clone();
+            for (_, s) in &after_effects[1..] {
+                merged = merged.meet(s);
+            }
+            after_effects = vec![(Vec::new(), merged)];
+        } else if !branching {
+            after_effects[0].0.clear();
+        }
+
+        // Observation: split on every observed fluent still unknown.
+        let mut items = Vec::new();
+        for (choices, s) in after_effects {
+            let mut observed: Vec<FluentId> = Vec::new();
+            for &a in step {
+                for &f in &self.action(a).observes {
+                    if s.is_unknown(f) && !observed.contains(&f) {
+                        observed.push(f);
+                        if !self.is_non_inertial(f) {
+                            fair = false;
+                        }
+                    }
+                }
+            }
+            for bits in 0u64..(1u64 << observed.len()) {
+                let mut t = s.clone();
+                let lits: Vec<Literal> = observed
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &f)| Literal {
+                        fluent: f,
+                        positive: bits >> i & 1 == 1,
+                    })
+                    .collect();
+                let mut consistent = true;
+                for &l in &lits {
+                    if t.knows(l.negated()) {
+                        consistent = false;
+                    }
+                    t.set(l);
+                }
+                if consistent && self.close(&mut t, None) {
+                    items.push(Successor {
+                        outcome: StepOutcome {
+                            choices: choices.clone(),
+                            observed: lits,
+                        },
+                        state: t,
+                    });
+                }
+            }
+        }
+        if items.is_empty() {
+            return Err(NotApplicable::Inconsistent);
+        }
+        Ok(Successors { items, fair })
+    }
+
+    /// Applies the frame and the effects of one outcome combination and closes the result.
+    /// Returns `None` when the outcome contradicts the rules or constraints.
+    fn apply_effects(
+        &self,
+        state: &KnowledgeState,
+        step: &[ActionId],
+        choice: &[usize],
+    ) -> Option<KnowledgeState> {
+        let mut next = state.clone();
+        next.forget_mask(&self.non_inertial_mask);
+        let mut firm = KnowledgeState::unknown(self.fluents.len());
+        // Effects that may fire make their fluents unknown.
+        for (&a, &o) in step.iter().zip(choice) {
+            for eff in &self.action(a).outcomes[o].effects {
+                let known = eff.condition.iter().all(|&l| state.knows(l));
+                let impossible = eff.condition.iter().any(|&l| state.knows(l.negated()));
+                if !known && !impossible {
+                    for &l in &eff.literals {
+                        if !next.knows(l) {
+                            next.forget(l.fluent);
+                        }
+                    }
+                }
+            }
+        }
+        // Fired effects: deletes, then adds, per action.
+        for (&a, &o) in step.iter().zip(choice) {
+            let effs = &self.action(a).outcomes[o].effects;
+            for positive in [false, true] {
+                for eff in effs {
+                    if eff.condition.iter().all(|&l| state.knows(l)) {
+                        for &l in eff.literals.iter().filter(|l| l.positive == positive) {
+                            next.set(l);
+                            firm.set(l);
+                        }
+                    }
+                }
+            }
+        }
+        self.close(&mut next, Some(&mut firm)).then_some(next)
+    }
+
+    /// Closes `state` under the causal rules and the active constraints. With `firm`, a rule may
+    /// override a known literal that is not firm (a persisted one); without it, every known
+    /// literal is firm. Returns false when the result is inconsistent.
+    pub(crate) fn close(
+        &self,
+        state: &mut KnowledgeState,
+        mut firm: Option<&mut KnowledgeState>,
+    ) -> bool {
+        if self.rules.is_empty() && self.clauses.is_empty() {
+            return true;
+        }
+        loop {
+            let mut changed = false;
+            for r in &self.rules {
+                if !r.condition.iter().all(|&l| state.knows(l)) {
+                    continue;
+                }
+                for &l in &r.literals {
+                    if state.knows(l) {
+                        continue;
+                    }
+                    if state.knows(l.negated()) {
+                        match firm.as_deref_mut() {
+                            Some(f) if !f.knows(l.negated()) => {}
+                            _ => return false,
+                        }
+                    }
+                    state.set(l);
+                    if let Some(f) = firm.as_deref_mut() {
+                        f.set(l);
+                    }
+                    changed = true;
+                }
+            }
+            let before = state.known_count();
+            if !propagate_clauses(state, &self.clauses) {
+                return false;
+            }
+            changed |= state.known_count() != before;
+            if !changed {
+                return true;
+            }
+        }
+    }
+}
+
+/// Unit-propagates `clauses` on `state` to a fixpoint. Returns false on a contradiction.
+pub(crate) fn propagate_clauses(state: &mut KnowledgeState, clauses: &[Clause]) -> bool {
+    loop {
+        let mut changed = false;
+        for c in clauses {
+            if let Some(v) = c.validity {
+                if !state.knows(Literal::pos(v)) {
+                    continue;
+                }
+            }
+            let mut true_count = 0;
+            let mut open: Option<Literal> = None;
+            let mut open_count = 0;
+            for &l in &c.literals {
+                if state.knows(l) {
+                    true_count += 1;
+                } else if !state.knows(l.negated()) {
+                    open_count += 1;
+                    open = Some(l);
+                }
+            }
+            match c.kind {
+                ClauseKind::ExactlyOne => {
+                    if true_count > 1 || (true_count == 0 && open_count == 0) {
+                        return false;
+                    }
+                    if true_count == 1 && open_count > 0 {
+                        for &l in &c.literals {
+                            if !state.knows(l) {
+                                state.set(l.negated());
+                            }
+                        }
+                        changed = true;
+                    } else if true_count == 0 && open_count == 1 {
+                        state.set(open.expect("one open literal"));
+                        changed = true;
+                    }
+                }
+                ClauseKind::AtLeastOne => {
+                    if true_count == 0 && open_count == 0 {
+                        return false;
+                    }
+                    if true_count == 0 && open_count == 1 {
+                        state.set(open.expect("one open literal"));
+                        changed = true;
+                    }
+                }
+            }
+        }
+        if !changed {
+            return true;
+        }
+    }
+}

@@ -1,0 +1,423 @@
+//! The ground task: fluents, actions, rules, constraints, events, initial state and goal.
+
+use crate::ids::{ActionId, EventId, FluentId, Literal};
+use crate::state::{words_for, KnowledgeState};
+
+/// A conjunction of literals.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Conjunction {
+    /// The literals, all of which must hold.
+    pub literals: Vec<Literal>,
+}
+
+/// A condition in disjunctive normal form: it holds if one of its conjunctions holds.
+///
+/// `Condition::always()` has one empty conjunction; a condition with no conjunction never holds.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Condition {
+    /// The alternatives.
+    pub disjuncts: Vec<Conjunction>,
+}
+
+impl Condition {
+    /// Returns the condition that always holds.
+    pub fn always() -> Self {
+        Self {
+            disjuncts: vec![Conjunction::default()],
+        }
+    }
+
+    /// Returns the condition that never holds.
+    pub fn never() -> Self {
+        Self {
+            disjuncts: Vec::new(),
+        }
+    }
+
+    /// Returns a condition of one conjunction.
+    pub fn all(literals: Vec<Literal>) -> Self {
+        Self {
+            disjuncts: vec![Conjunction { literals }],
+        }
+    }
+
+    /// Returns whether the condition is known to hold in `state`.
+    #[inline]
+    pub fn known_in(&self, state: &KnowledgeState) -> bool {
+        self.disjuncts
+            .iter()
+            .any(|c| c.literals.iter().all(|&l| state.knows(l)))
+    }
+
+    /// Returns whether the condition is known not to hold in `state`.
+    #[inline]
+    pub fn known_false_in(&self, state: &KnowledgeState) -> bool {
+        self.disjuncts
+            .iter()
+            .all(|c| c.literals.iter().any(|&l| state.knows(l.negated())))
+    }
+
+    /// Iterates over every literal the condition mentions.
+    pub fn literals(&self) -> impl Iterator<Item = Literal> + '_ {
+        self.disjuncts
+            .iter()
+            .flat_map(|c| c.literals.iter().copied())
+    }
+}
+
+/// Effect literals that take place when a condition holds before the step.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct ConditionalEffect {
+    /// Literals that must be known before the step for the effect to be known to take place.
+    pub condition: Vec<Literal>,
+    /// The literals made true.
+    pub literals: Vec<Literal>,
+}
+
+/// One alternative outcome of a nondeterministic (`oneof`) action; deterministic actions have one.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Outcome {
+    /// The effects of this outcome, applied together.
+    pub effects: Vec<ConditionalEffect>,
+}
+
+/// A ground action.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Action {
+    /// The name as PDDL prints it, e.g. `(enter-area r2)`.
+    pub name: String,
+    /// What must be known before the action can start.
+    pub precondition: Condition,
+    /// The alternative outcomes; at least one. More than one means the action is nondeterministic.
+    pub outcomes: Vec<Outcome>,
+    /// Fluents whose value the action observes after its effects (a sensing action).
+    pub observes: Vec<FluentId>,
+    /// Resources the action occupies; actions sharing one never run in the same step.
+    pub resources: Vec<u32>,
+}
+
+impl Action {
+    /// Returns whether the action senses something.
+    pub fn is_sensing(&self) -> bool {
+        !self.observes.is_empty()
+    }
+
+    /// Returns whether the action has more than one outcome.
+    pub fn is_nondeterministic(&self) -> bool {
+        self.outcomes.len() > 1
+    }
+}
+
+/// A causal rule (ramification): when the condition is known, the effect literals are known.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Rule {
+    /// The rule's ground name.
+    pub name: String,
+    /// The literals that trigger the rule.
+    pub condition: Vec<Literal>,
+    /// The literals the rule makes known.
+    pub literals: Vec<Literal>,
+}
+
+/// How a [`Clause`] constrains its literals.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ClauseKind {
+    /// Exactly one literal holds (`oneof` in `:init`).
+    ExactlyOne,
+    /// At least one literal holds (`or` in `:init`).
+    AtLeastOne,
+}
+
+/// A state constraint from `:init` (`oneof` or `or`), used to propagate knowledge.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Clause {
+    /// The literals.
+    pub literals: Vec<Literal>,
+    /// Exactly one or at least one.
+    pub kind: ClauseKind,
+    /// A fluent known true while the clause still holds; `None` when nothing can change it.
+    pub validity: Option<FluentId>,
+}
+
+/// A ground exogenous event: the robot does not control it; the planner treats the fluents it
+/// touches as non-inertial, and the executor uses it to explain observations.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Event {
+    /// The name as PDDL prints it.
+    pub name: String,
+    /// When the event can happen.
+    pub precondition: Condition,
+    /// Its alternative outcomes.
+    pub outcomes: Vec<Outcome>,
+}
+
+/// A ground fluent.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Fluent {
+    /// The atom as PDDL prints it, e.g. `(in-area r1)`.
+    pub name: String,
+    /// Internal bookkeeping fluents (clause validity) are not shown to users.
+    pub hidden: bool,
+}
+
+/// A ground planning task over knowledge states. Built by `epicycle-lang`'s grounding, read by
+/// the planner, the verifier and the executor.
+///
+/// Call [`Task::finalize`] after filling the fields; it computes derived data and closes the
+/// initial state.
+#[derive(Clone, Debug)]
+pub struct Task {
+    /// The problem's name.
+    pub name: String,
+    /// The ground fluents.
+    pub fluents: Vec<Fluent>,
+    /// The ground actions.
+    pub actions: Vec<Action>,
+    /// The causal rules.
+    pub rules: Vec<Rule>,
+    /// The state constraints from `:init`.
+    pub clauses: Vec<Clause>,
+    /// The exogenous events.
+    pub events: Vec<Event>,
+    /// Fluents declared non-inertial (the event-touched ones are added by `finalize`).
+    pub non_inertial: Vec<FluentId>,
+    /// When true, `oneof` outcomes are not observed.
+    pub partial_observability: bool,
+    /// What is known initially.
+    pub initial: KnowledgeState,
+    /// The goal; plans end where it is known to hold.
+    pub goal: Condition,
+    /// Bit mask of non-inertial fluents (derived).
+    pub(crate) non_inertial_mask: Vec<u64>,
+    /// For each fluent, the clauses that mention it (derived).
+    pub(crate) clauses_of: Vec<Vec<u32>>,
+    /// For each fluent, the rules whose condition mentions it (derived).
+    pub(crate) rules_of: Vec<Vec<u32>>,
+}
+
+/// Why [`Task::finalize`] rejected a task.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum TaskError {
+    /// The initial state contradicts the rules or the `:init` constraints.
+    InconsistentInitialState,
+}
+
+impl std::fmt::Display for TaskError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TaskError::InconsistentInitialState => {
+                f.write_str("the initial state contradicts the rules or the :init constraints")
+            }
+        }
+    }
+}
+
+impl std::error::Error for TaskError {}
+
+impl Task {
+    /// Returns an empty task with `fluent_names` as fluents; fill the rest, then `finalize`.
+    pub fn new(name: impl Into<String>, fluent_names: Vec<String>) -> Self {
+        let n = fluent_names.len();
+        Task {
+            name: name.into(),
+            fluents: fluent_names
+                .into_iter()
+                .map(|name| Fluent {
+                    name,
+                    hidden: false,
+                })
+                .collect(),
+            actions: Vec::new(),
+            rules: Vec::new(),
+            clauses: Vec::new(),
+            events: Vec::new(),
+            non_inertial: Vec::new(),
+            partial_observability: false,
+            initial: KnowledgeState::unknown(n),
+            goal: Condition::always(),
+            non_inertial_mask: Vec::new(),
+            clauses_of: Vec::new(),
+            rules_of: Vec::new(),
+        }
+    }
+
+    /// Adds a fluent and returns its id. Call before `finalize`.
+    pub fn add_fluent(&mut self, name: String, hidden: bool) -> FluentId {
+        let id = FluentId(self.fluents.len() as u32);
+        self.fluents.push(Fluent { name, hidden });
+        let mut grown = KnowledgeState::unknown(self.fluents.len());
+        for l in self.initial.literals() {
+            grown.set(l);
+        }
+        self.initial = grown;
+        id
+    }
+
+    /// Computes derived data (non-inertial mask including event-touched fluents, clause validity
+    /// fluents, indexes) and closes the initial state under the rules and constraints.
+    pub fn finalize(&mut self) -> Result<(), TaskError> {
+        // Every fluent an event can change is non-inertial.
+        let mut touched: Vec<FluentId> = Vec::new();
+        for e in &self.events {
+            for o in &e.outcomes {
+                for eff in &o.effects {
+                    touched.extend(eff.literals.iter().map(|l| l.fluent));
+                }
+            }
+        }
+        self.non_inertial.extend(touched);
+        self.non_inertial.sort();
+        self.non_inertial.dedup();
+
+        // A clause over fluents that actions can change holds only until one of them changes:
+        // give it a validity fluent that every such effect falsifies.
+        let mut changed = vec![false; self.fluents.len()];
+        for a in &self.actions {
+            for o in &a.outcomes {
+                for eff in &o.effects {
+                    for l in &eff.literals {
+                        changed[l.fluent.index()] = true;
+                    }
+                }
+            }
+        }
+        let non_inertial: Vec<bool> = {
+            let mut v = vec![false; self.fluents.len()];
+            for f in &self.non_inertial {
+                v[f.index()] = true;
+            }
+            v
+        };
+        let mut clauses = std::mem::take(&mut self.clauses);
+        let mut initial_only = Vec::new();
+        clauses.retain(|c| {
+            if c.literals.iter().any(|l| non_inertial[l.fluent.index()]) {
+                initial_only.push(c.clone());
+                false
+            } else {
+                true
+            }
+        });
+        for (ci, c) in clauses.iter_mut().enumerate() {
+            if c.validity.is_none() && c.literals.iter().any(|l| changed[l.fluent.index()]) {
+                let v = self.add_fluent(format!("(clause-holds {ci})"), true);
+                self.initial.set(Literal::pos(v));
+                c.validity = Some(v);
+                let members: Vec<FluentId> = c.literals.iter().map(|l| l.fluent).collect();
+                for a in &mut self.actions {
+                    for o in &mut a.outcomes {
+                        for eff in &mut o.effects {
+                            if eff.literals.iter().any(|l| members.contains(&l.fluent)) {
+                                eff.literals.push(Literal::neg(v));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        self.clauses = clauses;
+
+        let n = self.fluents.len();
+        let mut mask = vec![0u64; words_for(n)];
+        for f in &self.non_inertial {
+            mask[f.index() / 64] |= 1 << (f.index() % 64);
+        }
+        self.non_inertial_mask = mask;
+        self.clauses_of = vec![Vec::new(); n];
+        for (i, c) in self.clauses.iter().enumerate() {
+            for l in &c.literals {
+                self.clauses_of[l.fluent.index()].push(i as u32);
+            }
+            if let Some(v) = c.validity {
+                self.clauses_of[v.index()].push(i as u32);
+            }
+        }
+        self.rules_of = vec![Vec::new(); n];
+        for (i, r) in self.rules.iter().enumerate() {
+            for l in &r.condition {
+                self.rules_of[l.fluent.index()].push(i as u32);
+            }
+        }
+
+        // The initial state: closed under the constraints (including the ones that only hold
+        // initially) and the rules.
+        let mut init = self.initial.clone();
+        let all_clauses: Vec<Clause> = self.clauses.iter().cloned().chain(initial_only).collect();
+        if !crate::successor::propagate_clauses(&mut init, &all_clauses)
+            || !self.close(&mut init, None)
+        {
+            return Err(TaskError::InconsistentInitialState);
+        }
+        self.initial = init;
+        Ok(())
+    }
+
+    /// Returns the number of fluents.
+    pub fn fluent_count(&self) -> usize {
+        self.fluents.len()
+    }
+
+    /// Returns the action with id `id`.
+    pub fn action(&self, id: ActionId) -> &Action {
+        &self.actions[id.index()]
+    }
+
+    /// Returns the event with id `id`.
+    pub fn event(&self, id: EventId) -> &Event {
+        &self.events[id.index()]
+    }
+
+    /// Returns whether `fluent` is non-inertial (its knowledge does not persist across a step).
+    pub fn is_non_inertial(&self, fluent: FluentId) -> bool {
+        self.non_inertial_mask
+            .get(fluent.index() / 64)
+            .is_some_and(|w| w >> (fluent.index() % 64) & 1 == 1)
+    }
+
+    /// Returns the bit mask of non-inertial fluents.
+    pub fn non_inertial_mask(&self) -> &[u64] {
+        &self.non_inertial_mask
+    }
+
+    /// Returns whether the goal is known to hold in `state`.
+    pub fn is_goal(&self, state: &KnowledgeState) -> bool {
+        self.goal.known_in(state)
+    }
+
+    /// Returns `literal` printed as PDDL: `(at r1 l2)` or `(not (at r1 l2))`.
+    pub fn literal_name(&self, literal: Literal) -> String {
+        let name = &self.fluents[literal.fluent.index()].name;
+        if literal.positive {
+            name.clone()
+        } else {
+            format!("(not {name})")
+        }
+    }
+
+    /// Returns the visible known literals of `state`, printed as PDDL.
+    pub fn describe(&self, state: &KnowledgeState) -> Vec<String> {
+        state
+            .literals()
+            .filter(|l| {
+                l.fluent.index() < self.fluents.len() && !self.fluents[l.fluent.index()].hidden
+            })
+            .map(|l| self.literal_name(l))
+            .collect()
+    }
+
+    /// Returns the id of the fluent printed as `name`, if any.
+    pub fn fluent_by_name(&self, name: &str) -> Option<FluentId> {
+        self.fluents
+            .iter()
+            .position(|f| f.name == name)
+            .map(|i| FluentId(i as u32))
+    }
+
+    /// Returns the id of the action printed as `name`, if any.
+    pub fn action_by_name(&self, name: &str) -> Option<ActionId> {
+        self.actions
+            .iter()
+            .position(|a| a.name == name)
+            .map(|i| ActionId(i as u32))
+    }
+}
