@@ -1,0 +1,427 @@
+//! A seeded team simulation: coordinators on a lossy bus, drifting utilities, kills, metrics.
+
+use crate::coordinator::{CoordConfig, Coordinator};
+use crate::message::Message;
+use crate::rng::SplitMix64;
+use crate::role::{RobotId, RoleId, RoleSet};
+use crate::transport::{MemoryBus, MemoryBusConfig, MemoryEndpoint, Transport};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::TAU;
+
+/// What to simulate; times are in seconds. Robots are numbered `1..=robots`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TeamConfig {
+    /// Number of robots, with ids 1 to `robots`. Default 3.
+    pub robots: u16,
+    /// The roles in priority order. Default [`RoleSet::soccer`].
+    pub roles: RoleSet,
+    /// Probability that a message copy is lost. Default 0.
+    pub loss: f64,
+    /// Message delay. Default 0.02 s.
+    pub delay: f64,
+    /// Extra random delay in `[0, jitter)`. Default 0.
+    pub jitter: f64,
+    /// Robots removed (crash, referee) and when; a removed robot stops sending. Default none.
+    pub kills: Vec<(RobotId, f64)>,
+    /// Simulated time. Default 60 s.
+    pub duration: f64,
+    /// Seed of the utilities' drift and noise and of the bus. Default 0.
+    pub seed: u64,
+    /// If false, the bonus and the hold time of `coord` are set to 0. Default true.
+    pub hysteresis: bool,
+    /// The protocol's configuration. Default [`CoordConfig::default`].
+    pub coord: CoordConfig,
+    /// Simulated time step. Default 0.05 s.
+    pub tick: f64,
+    /// Amplitude of the per-tick noise on each utility, like perception noise. Default 0.05.
+    pub utility_noise: f32,
+    /// Multiplies the frequencies of the utilities' drift. Default 1 (periods of 7 s to 100 s).
+    pub drift_speed: f64,
+}
+
+impl Default for TeamConfig {
+    fn default() -> Self {
+        Self {
+            robots: 3,
+            roles: RoleSet::soccer(),
+            loss: 0.0,
+            delay: 0.02,
+            jitter: 0.0,
+            kills: Vec::new(),
+            duration: 60.0,
+            seed: 0,
+            hysteresis: true,
+            coord: CoordConfig::default(),
+            tick: 0.05,
+            utility_noise: 0.05,
+            drift_speed: 1.0,
+        }
+    }
+}
+
+/// Why a [`TeamConfig`] cannot be simulated.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TeamConfigError {
+    /// The team has no robot.
+    #[error("the team needs at least one robot")]
+    NoRobots,
+    /// The role set is empty.
+    #[error("the team needs at least one role")]
+    NoRoles,
+    /// A time (tick, duration, delay, jitter, kill time or protocol time) is negative, zero where it must not be, or not finite.
+    #[error("invalid time `{name}` = {value}")]
+    InvalidTime {
+        /// Which setting.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The loss probability is outside `[0, 1]`.
+    #[error("loss probability {0} is not in [0, 1]")]
+    InvalidLoss(f64),
+    /// A kill names a robot that is not in the team.
+    #[error("kill of {0}, which is not in the team of robots 1..={1}")]
+    UnknownRobot(RobotId, u16),
+}
+
+/// One change of one robot's role.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RoleChange {
+    /// Simulated time of the change.
+    pub time: f64,
+    /// The robot.
+    pub robot: RobotId,
+    /// The role's name before, if it had one.
+    pub from: Option<String>,
+    /// The role's name after, if it has one.
+    pub to: Option<String>,
+}
+
+/// What happened after one kill.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct KillReport {
+    /// The removed robot.
+    pub robot: RobotId,
+    /// When it was removed.
+    pub time: f64,
+    /// The role it held then.
+    pub role: Option<String>,
+    /// True if the role should be taken over: it is among the first `live robots` roles.
+    pub expected_takeover: bool,
+    /// The live robot that first held the role afterwards.
+    pub taken_over_by: Option<RobotId>,
+    /// Seconds from the kill until another live robot held the role.
+    pub latency_s: Option<f64>,
+}
+
+/// The timeline and metrics of one [`run_team`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TeamReport {
+    /// The configuration that was run.
+    pub config: TeamConfig,
+    /// Every role change, in time order (including each robot's first role).
+    pub timeline: Vec<RoleChange>,
+    /// One entry per kill that happened within the duration.
+    pub kills: Vec<KillReport>,
+    /// The largest kill-to-takeover time over the kills that expected a takeover;
+    /// `None` if there was no such kill or one was never taken over.
+    pub reassignment_latency_s: Option<f64>,
+    /// Kills that expected a takeover and got none by the end.
+    pub unrecovered_kills: usize,
+    /// Total time during which two live robots held the same `at_most_one` role.
+    pub duplicate_role_s: f64,
+    /// Total time during which the live robots' computed assignments differed.
+    pub disagreement_s: f64,
+    /// Role changes after each robot's first role.
+    pub role_changes: usize,
+    /// `role_changes` per minute of simulated time.
+    pub role_changes_per_minute: f64,
+    /// Mean encoded message size in bytes.
+    pub bytes_per_message: f64,
+    /// Messages sent per live robot per second.
+    pub messages_per_second: f64,
+    /// Messages broadcast in total.
+    pub messages_sent: u64,
+    /// Message copies lost on the bus.
+    pub messages_lost: u64,
+    /// Each robot's role at the end (`None` for a removed robot).
+    pub final_roles: Vec<(RobotId, Option<String>)>,
+}
+
+// One sinusoid-plus-noise utility per robot and role.
+#[derive(Clone, Copy, Debug)]
+struct Drift {
+    offset: f64,
+    slow: (f64, f64, f64),
+    fast: (f64, f64, f64),
+}
+
+impl Drift {
+    fn new(rng: &mut SplitMix64, speed: f64) -> Self {
+        Self {
+            offset: rng.range(0.35, 0.65),
+            slow: (
+                rng.range(0.15, 0.3),
+                speed * rng.range(0.01, 0.04),
+                rng.range(0.0, TAU),
+            ),
+            fast: (
+                rng.range(0.03, 0.08),
+                speed * rng.range(0.05, 0.15),
+                rng.range(0.0, TAU),
+            ),
+        }
+    }
+
+    fn at(&self, t: f64) -> f64 {
+        let wave = |(a, f, p): (f64, f64, f64)| a * (TAU * f * t + p).sin();
+        self.offset + wave(self.slow) + wave(self.fast)
+    }
+}
+
+struct Member {
+    id: RobotId,
+    coordinator: Coordinator,
+    endpoint: Option<MemoryEndpoint>,
+    drift: Vec<Drift>,
+    kill_at: Option<f64>,
+}
+
+fn check_time(name: &'static str, value: f64, positive: bool) -> Result<(), TeamConfigError> {
+    if !value.is_finite() || value < 0.0 || (positive && value == 0.0) {
+        return Err(TeamConfigError::InvalidTime { name, value });
+    }
+    Ok(())
+}
+
+fn validate(config: &TeamConfig) -> Result<(), TeamConfigError> {
+    if config.robots == 0 {
+        return Err(TeamConfigError::NoRobots);
+    }
+    if config.roles.is_empty() {
+        return Err(TeamConfigError::NoRoles);
+    }
+    if !(0.0..=1.0).contains(&config.loss) {
+        return Err(TeamConfigError::InvalidLoss(config.loss));
+    }
+    check_time("tick", config.tick, true)?;
+    check_time("duration", config.duration, false)?;
+    check_time("delay", config.delay, false)?;
+    check_time("jitter", config.jitter, false)?;
+    check_time("coord.period", config.coord.period, true)?;
+    check_time("coord.timeout", config.coord.timeout, true)?;
+    check_time("coord.hold_time", config.coord.hold_time, false)?;
+    check_time(
+        "coord.failure_penalty_time",
+        config.coord.failure_penalty_time,
+        false,
+    )?;
+    for &(robot, time) in &config.kills {
+        if robot.0 == 0 || robot.0 > config.robots {
+            return Err(TeamConfigError::UnknownRobot(robot, config.robots));
+        }
+        check_time("kill time", time, false)?;
+    }
+    Ok(())
+}
+
+/// Simulates a team for `config.duration` seconds and returns its timeline and metrics.
+///
+/// Deterministic: the same configuration gives the same report. Each tick, every
+/// live robot first receives what arrived, then ticks with its drifting utilities
+/// and broadcasts what its coordinator returns; the metrics then look at the
+/// robots' roles and assignments.
+///
+/// ```
+/// use epicycle_coord::{run_team, RobotId, TeamConfig};
+/// let report = run_team(&TeamConfig {
+///     kills: vec![(RobotId(1), 5.0)],
+///     duration: 10.0,
+///     ..TeamConfig::default()
+/// })
+/// .unwrap();
+/// assert_eq!(report.unrecovered_kills, 0);
+/// assert!(report.final_roles[0].1.is_none(), "robot 1 was removed");
+/// ```
+pub fn run_team(config: &TeamConfig) -> Result<TeamReport, TeamConfigError> {
+    validate(config)?;
+    let coord = if config.hysteresis {
+        config.coord
+    } else {
+        config.coord.without_hysteresis()
+    };
+    let roles = &config.roles;
+    let name = |r: Option<RoleId>| r.map(|r| roles.name(r).to_owned());
+    let bus = MemoryBus::new(MemoryBusConfig {
+        loss: config.loss,
+        delay: config.delay,
+        jitter: config.jitter,
+        seed: config.seed ^ 0x5eed_b005,
+    });
+    let mut drift_rng = SplitMix64::new(config.seed);
+    let mut noise_rng = SplitMix64::new(config.seed.wrapping_add(1));
+    let mut members: Vec<Member> = (1..=config.robots)
+        .map(|i| {
+            let id = RobotId(i);
+            Member {
+                id,
+                coordinator: Coordinator::new(id, roles.clone(), coord),
+                endpoint: Some(bus.endpoint(id)),
+                drift: (0..roles.len())
+                    .map(|_| Drift::new(&mut drift_rng, config.drift_speed))
+                    .collect(),
+                kill_at: config
+                    .kills
+                    .iter()
+                    .filter(|k| k.0 == id)
+                    .map(|k| k.1)
+                    .reduce(f64::min),
+            }
+        })
+        .collect();
+
+    let mut timeline = Vec::new();
+    let mut kills: Vec<KillReport> = Vec::new();
+    let (mut duplicate_s, mut disagreement_s) = (0.0, 0.0);
+    let (mut messages, mut bytes, mut live_robot_s) = (0u64, 0u64, 0.0);
+    let mut utilities = vec![0.0f32; roles.len()];
+    let steps = (config.duration / config.tick).round() as u64;
+
+    for step in 0..steps {
+        let now = step as f64 * config.tick;
+        bus.set_now(now);
+
+        let first_new = kills.len();
+        for m in members.iter_mut() {
+            if m.endpoint.is_some() && m.kill_at.is_some_and(|t| now >= t - 1e-9) {
+                m.endpoint = None;
+                bus.disconnect(m.id);
+                kills.push(KillReport {
+                    robot: m.id,
+                    time: m.kill_at.unwrap_or(now),
+                    role: name(m.coordinator.my_role()),
+                    expected_takeover: false,
+                    taken_over_by: None,
+                    latency_s: None,
+                });
+            }
+        }
+        let live = members.iter().filter(|m| m.endpoint.is_some()).count();
+        for k in &mut kills[first_new..] {
+            let index = k
+                .role
+                .as_deref()
+                .and_then(|r| roles.find(r))
+                .map(RoleId::index);
+            k.expected_takeover = index.is_some_and(|i| i < live);
+        }
+
+        for m in members.iter_mut() {
+            let Some(endpoint) = m.endpoint.as_mut() else {
+                continue;
+            };
+            // The bus is never closed under a live robot, so receive cannot fail here.
+            for packet in endpoint.receive().unwrap_or_default() {
+                // Malformed or stale messages are the protocol's to ignore.
+                let _ = m.coordinator.receive_bytes(&packet, now);
+            }
+        }
+
+        for m in members.iter_mut() {
+            let Some(endpoint) = m.endpoint.as_mut() else {
+                continue;
+            };
+            for (u, d) in utilities.iter_mut().zip(&m.drift) {
+                let noise = f64::from(config.utility_noise) * noise_rng.range(-1.0, 1.0);
+                *u = (d.at(now) + noise) as f32;
+            }
+            let before = m.coordinator.my_role();
+            if let Some(message) = m.coordinator.tick(now, &utilities) {
+                let encoded = Message::encode(&message);
+                messages += 1;
+                bytes += encoded.len() as u64;
+                let _ = endpoint.send(&encoded);
+            }
+            let after = m.coordinator.my_role();
+            if after != before {
+                timeline.push(RoleChange {
+                    time: now,
+                    robot: m.id,
+                    from: name(before),
+                    to: name(after),
+                });
+            }
+        }
+
+        let alive: Vec<&Member> = members.iter().filter(|m| m.endpoint.is_some()).collect();
+        live_robot_s += alive.len() as f64 * config.tick;
+        let disagree = alive
+            .windows(2)
+            .any(|w| w[0].coordinator.assignment() != w[1].coordinator.assignment());
+        if disagree {
+            disagreement_s += config.tick;
+        }
+        let duplicated = roles.iter().any(|(role, spec)| {
+            spec.at_most_one
+                && alive
+                    .iter()
+                    .filter(|m| m.coordinator.my_role() == Some(role))
+                    .count()
+                    > 1
+        });
+        if duplicated {
+            duplicate_s += config.tick;
+        }
+        for k in kills.iter_mut().filter(|k| k.taken_over_by.is_none()) {
+            let Some(role) = k.role.as_deref().and_then(|r| roles.find(r)) else {
+                continue;
+            };
+            if let Some(m) = alive.iter().find(|m| m.coordinator.my_role() == Some(role)) {
+                k.taken_over_by = Some(m.id);
+                k.latency_s = Some((now - k.time).max(0.0));
+            }
+        }
+    }
+
+    let expected: Vec<&KillReport> = kills.iter().filter(|k| k.expected_takeover).collect();
+    let unrecovered_kills = expected.iter().filter(|k| k.latency_s.is_none()).count();
+    let reassignment_latency_s = if expected.is_empty() || unrecovered_kills > 0 {
+        None
+    } else {
+        expected.iter().filter_map(|k| k.latency_s).reduce(f64::max)
+    };
+    let role_changes = timeline.iter().filter(|c| c.from.is_some()).count();
+    let minutes = config.duration / 60.0;
+    Ok(TeamReport {
+        config: config.clone(),
+        kills,
+        reassignment_latency_s,
+        unrecovered_kills,
+        duplicate_role_s: duplicate_s,
+        disagreement_s,
+        role_changes,
+        role_changes_per_minute: if minutes > 0.0 {
+            role_changes as f64 / minutes
+        } else {
+            0.0
+        },
+        bytes_per_message: if messages > 0 {
+            bytes as f64 / messages as f64
+        } else {
+            0.0
+        },
+        messages_per_second: if live_robot_s > 0.0 {
+            messages as f64 / live_robot_s
+        } else {
+            0.0
+        },
+        messages_sent: messages,
+        messages_lost: bus.stats().lost,
+        final_roles: members
+            .iter()
+            .map(|m| (m.id, m.endpoint.as_ref().and(name(m.coordinator.my_role()))))
+            .collect(),
+        timeline,
+    })
+}
