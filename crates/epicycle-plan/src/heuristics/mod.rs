@@ -1,0 +1,5 @@
+//! Heuristic estimates for the search.
+
+mod hadd;
+
+pub use hadd::{AdditiveHeuristic, INFINITE};

@@ -1,0 +1,310 @@
+//! The plan graph: nodes are knowledge states with the step to execute, edges are outcomes.
+
+use epicycle_task::{ActionId, KnowledgeState, Literal, StepOutcome, Task};
+use serde::{Deserialize, Serialize};
+
+/// A node of a [`Plan`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct NodeId(pub u32);
+
+impl NodeId {
+    /// Returns the id as an index into [`Plan::nodes`].
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// What a plan guarantees.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Guarantee {
+    /// Every outcome reaches the goal in a bounded number of steps (the plan is acyclic).
+    Strong,
+    /// Loops are allowed; every run that terminates is at the goal, the goal stays reachable
+    /// from every node, and every loop can be left through an outcome that may change when
+    /// tried again (the paper's *partially strong* plans).
+    StrongCyclic,
+    /// Some sequence of outcomes reaches the goal.
+    Weak,
+}
+
+impl Guarantee {
+    /// Returns the name used by the CLI and the JSON format.
+    pub fn name(self) -> &'static str {
+        match self {
+            Guarantee::Strong => "strong",
+            Guarantee::StrongCyclic => "strong-cyclic",
+            Guarantee::Weak => "weak",
+        }
+    }
+
+    /// Parses a name produced by [`Guarantee::name`].
+    pub fn from_name(name: &str) -> Option<Guarantee> {
+        match name {
+            "strong" => Some(Guarantee::Strong),
+            "strong-cyclic" => Some(Guarantee::StrongCyclic),
+            "weak" => Some(Guarantee::Weak),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Guarantee {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An edge: after the node's step, this outcome leads to `to`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PlanEdge {
+    /// The target node; its state is entailed by the successor state of the outcome.
+    pub to: NodeId,
+    /// Which outcome (observed literals, `oneof` choices).
+    pub outcome: StepOutcome,
+}
+
+/// A node: an epistemic state, and either the step to execute or the goal.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PlanNode {
+    /// What the robot knows at this node.
+    pub state: KnowledgeState,
+    /// The actions to execute together; empty at a goal node.
+    pub step: Vec<ActionId>,
+    /// Whether the goal is known to hold here (the plan ends).
+    pub goal: bool,
+    /// One edge per outcome of the step.
+    pub edges: Vec<PlanEdge>,
+}
+
+/// A plan as a transition graph over knowledge states.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Plan {
+    /// The guarantee the planner claims (the verifier checks it).
+    pub guarantee: Guarantee,
+    /// The node to start from.
+    pub initial: NodeId,
+    /// The nodes; `NodeId(i)` is `nodes[i]`.
+    pub nodes: Vec<PlanNode>,
+}
+
+impl Plan {
+    /// Returns the node `id`.
+    pub fn node(&self, id: NodeId) -> &PlanNode {
+        &self.nodes[id.index()]
+    }
+
+    /// Returns the number of non-goal nodes, i.e. the number of steps the plan holds.
+    pub fn step_count(&self) -> usize {
+        self.nodes.iter().filter(|n| !n.goal).count()
+    }
+
+    /// Returns, for each node, the length of the shortest path to a goal node (`None` when the
+    /// goal is unreachable from it).
+    pub fn distances_to_goal(&self) -> Vec<Option<u32>> {
+        let n = self.nodes.len();
+        let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for (i, node) in self.nodes.iter().enumerate() {
+            for e in &node.edges {
+                preds[e.to.index()].push(i);
+            }
+        }
+        let mut dist = vec![None; n];
+        let mut queue = std::collections::VecDeque::new();
+        for (i, node) in self.nodes.iter().enumerate() {
+            if node.goal {
+                dist[i] = Some(0);
+                queue.push_back(i);
+            }
+        }
+        while let Some(i) = queue.pop_front() {
+            let d = dist[i].expect("queued nodes have a distance");
+            for &p in &preds[i] {
+                if dist[p].is_none() {
+                    dist[p] = Some(d + 1);
+                    queue.push_back(p);
+                }
+            }
+        }
+        dist
+    }
+
+    /// Returns the outcome's label as text: `(area-free)`, `(not (area-free))`, `outcome 2`.
+    pub fn outcome_label(task: &Task, outcome: &StepOutcome) -> String {
+        let mut parts: Vec<String> = outcome
+            .observed
+            .iter()
+            .map(|&l| task.literal_name(l))
+            .collect();
+        if outcome.choices.iter().any(|&c| c != 0)
+            || (parts.is_empty() && !outcome.choices.is_empty())
+        {
+            let c: Vec<String> = outcome
+                .choices
+                .iter()
+                .map(|c| (c + 1).to_string())
+                .collect();
+            parts.push(format!("outcome {}", c.join(",")));
+        }
+        parts.join(" ")
+    }
+
+    /// Returns the plan in the JSON format of `docs/plan-format.md`.
+    pub fn to_json(&self, task: &Task) -> serde_json::Value {
+        let nodes: Vec<PlanNodeJson> = self
+            .nodes
+            .iter()
+            .enumerate()
+            .map(|(i, n)| PlanNodeJson {
+                id: i as u32,
+                // Hidden bookkeeping literals are kept too, so that a plan read back is the same.
+                known: n.state.literals().map(|l| task.literal_name(l)).collect(),
+                actions: n
+                    .step
+                    .iter()
+                    .map(|&a| task.action(a).name.clone())
+                    .collect(),
+                goal: n.goal,
+                edges: n
+                    .edges
+                    .iter()
+                    .map(|e| EdgeJson {
+                        to: e.to.0,
+                        observed: e
+                            .outcome
+                            .observed
+                            .iter()
+                            .map(|&l| task.literal_name(l))
+                            .collect(),
+                        outcomes: e.outcome.choices.clone(),
+                    })
+                    .collect(),
+            })
+            .collect();
+        serde_json::to_value(PlanJson {
+            format: "epicycle-plan/1".into(),
+            task: task.name.clone(),
+            guarantee: self.guarantee,
+            initial: self.initial.0,
+            nodes,
+        })
+        .expect("plans serialise")
+    }
+
+    /// Reads a plan written by [`Plan::to_json`], resolving names against `task`.
+    pub fn from_json(task: &Task, text: &str) -> Result<Plan, PlanFormatError> {
+        let raw: PlanJson =
+            serde_json::from_str(text).map_err(|e| PlanFormatError(format!("not a plan: {e}")))?;
+        let literal = |s: &str| -> Result<Literal, PlanFormatError> {
+            let s = s.trim();
+            let (positive, atom) = match s.strip_prefix("(not ").and_then(|r| r.strip_suffix(')')) {
+                Some(inner) => (false, inner.trim()),
+                None => (true, s),
+            };
+            task.fluent_by_name(atom)
+                .map(|fluent| Literal { fluent, positive })
+                .ok_or_else(|| PlanFormatError(format!("unknown fluent `{atom}`")))
+        };
+        let count = raw.nodes.len() as u32;
+        if raw.initial >= count {
+            return Err(PlanFormatError(format!(
+                "initial node {} does not exist",
+                raw.initial
+            )));
+        }
+        let mut nodes = Vec::with_capacity(raw.nodes.len());
+        for (i, n) in raw.nodes.iter().enumerate() {
+            if n.id != i as u32 {
+                return Err(PlanFormatError(format!(
+                    "node {} is listed at position {i}",
+                    n.id
+                )));
+            }
+            let mut state = KnowledgeState::unknown(task.fluent_count());
+            for k in &n.known {
+                state.set(literal(k)?);
+            }
+            let step = n
+                .actions
+                .iter()
+                .map(|a| {
+                    task.action_by_name(a)
+                        .ok_or_else(|| PlanFormatError(format!("unknown action `{a}`")))
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let mut edges = Vec::new();
+            for e in &n.edges {
+                if e.to >= count {
+                    return Err(PlanFormatError(format!(
+                        "node {i}: edge to missing node {}",
+                        e.to
+                    )));
+                }
+                let observed = e
+                    .observed
+                    .iter()
+                    .map(|s| literal(s))
+                    .collect::<Result<Vec<_>, _>>()?;
+                edges.push(PlanEdge {
+                    to: NodeId(e.to),
+                    outcome: StepOutcome {
+                        choices: e.outcomes.clone(),
+                        observed,
+                    },
+                });
+            }
+            nodes.push(PlanNode {
+                state,
+                step,
+                goal: n.goal,
+                edges,
+            });
+        }
+        Ok(Plan {
+            guarantee: raw.guarantee,
+            initial: NodeId(raw.initial),
+            nodes,
+        })
+    }
+}
+
+/// A plan file that cannot be read.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PlanFormatError(pub String);
+
+impl std::fmt::Display for PlanFormatError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for PlanFormatError {}
+
+#[derive(Serialize, Deserialize)]
+struct PlanJson {
+    format: String,
+    #[serde(default)]
+    task: String,
+    guarantee: Guarantee,
+    initial: u32,
+    nodes: Vec<PlanNodeJson>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct PlanNodeJson {
+    id: u32,
+    known: Vec<String>,
+    actions: Vec<String>,
+    goal: bool,
+    edges: Vec<EdgeJson>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct EdgeJson {
+    to: u32,
+    #[serde(default)]
+    observed: Vec<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    outcomes: Vec<u16>,
+}

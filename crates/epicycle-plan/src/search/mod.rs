@@ -1,0 +1,446 @@
+//! Search over the knowledge-state graph, built lazily from the initial state.
+//!
+//! The search expands states best-first by the additive heuristic on the all-outcomes
+//! determinisation, never expanding a state the relaxation proves to be a dead end. Every so
+//! often (whenever the explicit graph has grown by a quarter, and when the frontier is empty) it
+//! labels the graph built so far with the fixpoints of [`label`]: strong (acyclic, least
+//! worst-case steps), strong cyclic with fairness, or weak. It stops as soon as the initial state
+//! is solved for the requested guarantee; under `auto` it keeps looking for a strong plan for a
+//! while after finding a strong cyclic one.
+
+pub mod graph;
+pub mod label;
+
+use crate::heuristics::AdditiveHeuristic;
+use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode};
+use epicycle_task::{ActionId, KnowledgeState, Task};
+use graph::{SearchGraph, StateIndex, Transition};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::time::{Duration, Instant};
+
+/// The guarantee a user asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Request {
+    /// A strong plan when one exists, otherwise a strong cyclic plan.
+    #[default]
+    Auto,
+    /// Only a given guarantee.
+    Exactly(Guarantee),
+}
+
+/// Progress of a running search, reported about once a second.
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    /// States expanded.
+    pub expanded: usize,
+    /// States generated.
+    pub states: usize,
+    /// Unexpanded states waiting.
+    pub frontier: usize,
+    /// Time since the search began.
+    pub elapsed: Duration,
+}
+
+/// Search settings not yet bound to a task.
+#[derive(Clone)]
+pub struct SearchConfig {
+    /// What guarantee to look for.
+    pub request: Request,
+    /// Explore the whole reachable graph and return a plan with the fewest worst-case steps
+    /// (strong) or steps along the best path (strong cyclic). For small problems.
+    pub optimal: bool,
+    /// At most this many actions per step.
+    pub max_parallel: usize,
+    /// Stop with [`SolveOutcome::Timeout`] after this long.
+    pub time_limit: Option<Duration>,
+    /// Stop with [`SolveOutcome::OutOfMemory`] when the search holds more than this many bytes.
+    pub memory_limit: Option<usize>,
+    /// Called about once a second.
+    pub progress: Option<std::sync::Arc<dyn Fn(Progress) + Send + Sync>>,
+}
+
+impl Default for SearchConfig {
+    fn default() -> Self {
+        SearchConfig {
+            request: Request::Auto,
+            optimal: false,
+            max_parallel: 1,
+            time_limit: None,
+            memory_limit: None,
+            progress: None,
+        }
+    }
+}
+
+/// How a search ended.
+#[derive(Clone, Debug)]
+pub enum SolveOutcome {
+    /// A plan; its `guarantee` says which kind.
+    Solved(Plan),
+    /// The whole reachable graph was explored: no plan of the requested guarantee exists.
+    Unsolvable,
+    /// The search stopped without a proof (e.g. steps were not all enumerated).
+    Incomplete,
+    /// The time limit was reached.
+    Timeout,
+    /// The memory limit was reached.
+    OutOfMemory,
+}
+
+/// Counters of one search.
+#[derive(Clone, Debug, Default)]
+pub struct SearchStats {
+    /// States expanded.
+    pub expanded: usize,
+    /// Distinct states generated.
+    pub states: usize,
+    /// Transitions generated.
+    pub transitions: usize,
+    /// Successor states computed (with duplicates).
+    pub successors: usize,
+    /// Dead ends detected by the relaxation.
+    pub dead_ends: usize,
+    /// Times the graph was labelled.
+    pub labellings: usize,
+    /// Estimated bytes held by the search graph at its largest.
+    pub graph_bytes: usize,
+    /// Wall-clock time.
+    pub elapsed: Duration,
+    /// Whether the search proved that no strong plan exists (only meaningful for `auto`).
+    pub strong_impossible: bool,
+}
+
+/// The result of [`solve`].
+#[derive(Clone, Debug)]
+pub struct SolveResult {
+    /// How it ended.
+    pub outcome: SolveOutcome,
+    /// Counters.
+    pub stats: SearchStats,
+}
+
+/// Searches `task` for a plan.
+pub fn solve(task: &Task, config: &SearchConfig) -> SolveResult {
+    Search::new(task, config).run()
+}
+
+struct Search<'a> {
+    task: &'a Task,
+    config: &'a SearchConfig,
+    graph: SearchGraph,
+    heuristic: AdditiveHeuristic,
+    open: BinaryHeap<Reverse<(u32, u32, StateIndex)>>,
+    stats: SearchStats,
+    start: Instant,
+    incomplete: bool,
+    compatible: rustc_hash::FxHashMap<(u32, u32), bool>,
+}
+
+/// At most this many steps are enumerated per state when actions run in parallel.
+const MAX_STEPS_PER_STATE: usize = 100_000;
+
+impl<'a> Search<'a> {
+    fn new(task: &'a Task, config: &'a SearchConfig) -> Self {
+        Search {
+            task,
+            config,
+            graph: SearchGraph::default(),
+            heuristic: AdditiveHeuristic::new(task),
+            open: BinaryHeap::new(),
+            stats: SearchStats::default(),
+            start: Instant::now(),
+            incomplete: false,
+            compatible: Default::default(),
+        }
+    }
+
+    fn run(mut self) -> SolveResult {
+        let init = self.add_state(self.task.initial.clone(), 0);
+        let mut next_label = 64usize;
+        let mut last_progress = Instant::now();
+        let mut found: Option<(Guarantee, label::Labels)> = None;
+        let mut found_at = 0usize;
+        let outcome = loop {
+            if let Some(limit) = self.config.time_limit {
+                if self.start.elapsed() >= limit {
+                    break found.map_or(SolveOutcome::Timeout, |(g, l)| {
+                        SolveOutcome::Solved(self.extract(init, g, &l))
+                    });
+                }
+            }
+            if let Some(limit) = self.config.memory_limit {
+                let bytes = self.graph.approximate_bytes();
+                self.stats.graph_bytes = self.stats.graph_bytes.max(bytes);
+                if bytes > limit {
+                    break found.map_or(SolveOutcome::OutOfMemory, |(g, l)| {
+                        SolveOutcome::Solved(self.extract(init, g, &l))
+                    });
+                }
+            }
+            if let Some(cb) = &self.config.progress {
+                if last_progress.elapsed() >= Duration::from_secs(1) {
+                    last_progress = Instant::now();
+                    cb(Progress {
+                        expanded: self.stats.expanded,
+                        states: self.graph.len(),
+                        frontier: self.open.len(),
+                        elapsed: self.start.elapsed(),
+                    });
+                }
+            }
+            let exhausted = self.open.is_empty();
+            if exhausted || (!self.config.optimal && self.stats.expanded >= next_label) {
+                next_label = (self.stats.expanded * 5 / 4).max(self.stats.expanded + 64);
+                self.stats.labellings += 1;
+                let strong = label::strong(&self.graph);
+                if strong.solved[init as usize] {
+                    break SolveOutcome::Solved(self.extract(init, Guarantee::Strong, &strong));
+                }
+                match self.config.request {
+                    Request::Exactly(Guarantee::Strong) => {}
+                    Request::Exactly(Guarantee::Weak) => {
+                        let weak = label::weak(&self.graph);
+                        if weak.solved[init as usize] {
+                            break SolveOutcome::Solved(self.extract(init, Guarantee::Weak, &weak));
+                        }
+                    }
+                    Request::Exactly(Guarantee::StrongCyclic) | Request::Auto => {
+                        if found.is_none() {
+                            let cyclic = label::strong_cyclic(&self.graph);
+                            if cyclic.solved[init as usize] {
+                                found = Some((Guarantee::StrongCyclic, cyclic));
+                                found_at = self.stats.expanded.max(1);
+                            }
+                        }
+                        if found.is_some() {
+                            // Keep looking for a strong plan for a while under `auto`.
+                            let done_looking = self.config.request != Request::Auto
+                                || exhausted
+                                || (!self.config.optimal
+                                    && self.stats.expanded >= 2 * found_at + 256);
+                            if done_looking {
+                                self.stats.strong_impossible = exhausted && !self.incomplete;
+                                let (g, l) = found.take().expect("found");
+                                break SolveOutcome::Solved(self.extract(init, g, &l));
+                            }
+                        }
+                    }
+                }
+                if exhausted {
+                    break if self.incomplete {
+                        SolveOutcome::Incomplete
+                    } else {
+                        SolveOutcome::Unsolvable
+                    };
+                }
+            }
+            let Some(Reverse((_, _, s))) = self.open.pop() else {
+                continue;
+            };
+            if self.graph.info[s as usize].expanded {
+                continue;
+            }
+            self.expand(s);
+        };
+        self.stats.states = self.graph.len();
+        self.stats.elapsed = self.start.elapsed();
+        self.stats.graph_bytes = self.stats.graph_bytes.max(self.graph.approximate_bytes());
+        SolveResult {
+            outcome,
+            stats: self.stats,
+        }
+    }
+
+    fn add_state(&mut self, state: KnowledgeState, g: u32) -> StateIndex {
+        let (i, new) = self.graph.intern(state);
+        if new {
+            let goal = self.task.is_goal(&self.graph.states[i as usize]);
+            let h = if goal {
+                0
+            } else {
+                self.heuristic.evaluate(&self.graph.states[i as usize])
+            };
+            let info = &mut self.graph.info[i as usize];
+            info.goal = goal;
+            info.h = h;
+            info.g = g;
+            if h == crate::heuristics::INFINITE {
+                info.dead = true;
+                self.stats.dead_ends += 1;
+            } else if !goal {
+                self.open.push(Reverse((h, g, i)));
+            }
+        }
+        i
+    }
+
+    fn expand(&mut self, s: StateIndex) {
+        self.stats.expanded += 1;
+        let state = self.graph.states[s as usize].clone();
+        let g = self.graph.info[s as usize].g;
+        let mut transitions = Vec::new();
+        // The free forget transition: stale knowledge of non-inertial fluents may be dropped.
+        let mut forgotten = state.clone();
+        forgotten.forget_mask(self.task.non_inertial_mask());
+        if forgotten != state {
+            let (f, _) = (self.add_state(forgotten, g), ());
+            transitions.push(Transition {
+                step: Box::new([]),
+                succ: Box::new([f]),
+                outcomes: Box::new([Default::default()]),
+                fair: true,
+            });
+        }
+        let applicable: Vec<ActionId> = (0..self.task.actions.len() as u32)
+            .map(ActionId)
+            .filter(|&a| self.task.applicable(&state, a))
+            .collect();
+        for step in self.steps(&applicable) {
+            let Ok(succ) = self.task.successors(&state, &step) else {
+                continue;
+            };
+            self.stats.successors += succ.items.len();
+            if succ.items.iter().all(|x| x.state == state) {
+                continue; // changes nothing, learns nothing
+            }
+            let mut ids = Vec::with_capacity(succ.items.len());
+            let mut outcomes = Vec::with_capacity(succ.items.len());
+            for item in succ.items {
+                ids.push(self.add_state(item.state, g + 1));
+                outcomes.push(item.outcome);
+            }
+            transitions.push(Transition {
+                step: step.into_boxed_slice(),
+                succ: ids.into_boxed_slice(),
+                outcomes: outcomes.into_boxed_slice(),
+                fair: succ.fair,
+            });
+        }
+        self.graph.transition_count += transitions.len();
+        self.stats.transitions += transitions.len();
+        let info = &mut self.graph.info[s as usize];
+        info.transitions = transitions;
+        info.expanded = true;
+    }
+
+    /// Enumerates the steps of up to `max_parallel` pairwise compatible applicable actions.
+    fn steps(&mut self, applicable: &[ActionId]) -> Vec<Vec<ActionId>> {
+        let mut out: Vec<Vec<ActionId>> = applicable.iter().map(|&a| vec![a]).collect();
+        if self.config.max_parallel <= 1 {
+            return out;
+        }
+        let mut frontier: Vec<(Vec<ActionId>, usize)> = (0..applicable.len())
+            .map(|i| (vec![applicable[i]], i))
+            .collect();
+        for _ in 1..self.config.max_parallel {
+            let mut next = Vec::new();
+            for (set, last) in &frontier {
+                for (j, &b) in applicable.iter().enumerate().skip(last + 1) {
+                    if set.iter().all(|&a| self.is_compatible(a, b)) {
+                        let mut bigger = set.clone();
+                        bigger.push(b);
+                        out.push(bigger.clone());
+                        next.push((bigger, j));
+                        if out.len() >= MAX_STEPS_PER_STATE {
+                            self.incomplete = true;
+                            return out;
+                        }
+                    }
+                }
+            }
+            frontier = next;
+        }
+        out
+    }
+
+    fn is_compatible(&mut self, a: ActionId, b: ActionId) -> bool {
+        let key = (a.0.min(b.0), a.0.max(b.0));
+        let task = self.task;
+        *self
+            .compatible
+            .entry(key)
+            .or_insert_with(|| task.compatible(a, b))
+    }
+
+    /// Builds the plan graph of the policy in `labels` from the initial state.
+    fn extract(&self, init: StateIndex, guarantee: Guarantee, labels: &label::Labels) -> Plan {
+        let mut node_of: rustc_hash::FxHashMap<StateIndex, NodeId> = Default::default();
+        let mut nodes: Vec<PlanNode> = Vec::new();
+        let mut pending: Vec<(StateIndex, NodeId)> = Vec::new();
+        let resolve = |mut s: StateIndex| -> StateIndex {
+            // Splice out forget transitions: edges point at the forgotten state directly, also
+            // when the forgotten state is solved with no higher rank (this is what makes the
+            // sensing loop go back to the sensing node itself).
+            loop {
+                let info = &self.graph.info[s as usize];
+                if info.goal {
+                    return s;
+                }
+                match info.transitions.first() {
+                    Some(tr) if tr.is_forget() => {
+                        let f = tr.succ[0];
+                        let chosen = labels.policy[s as usize] == Some(0);
+                        let no_worse = labels.solved[f as usize]
+                            && labels.rank[f as usize] <= labels.rank[s as usize];
+                        if chosen || no_worse {
+                            s = f;
+                            continue;
+                        }
+                        return s;
+                    }
+                    _ => return s,
+                }
+            }
+        };
+        let mut node_for = |s: StateIndex,
+                            nodes: &mut Vec<PlanNode>,
+                            pending: &mut Vec<(StateIndex, NodeId)>|
+         -> NodeId {
+            *node_of.entry(s).or_insert_with(|| {
+                let id = NodeId(nodes.len() as u32);
+                nodes.push(PlanNode {
+                    state: self.graph.states[s as usize].clone(),
+                    step: Vec::new(),
+                    goal: self.graph.info[s as usize].goal,
+                    edges: Vec::new(),
+                });
+                pending.push((s, id));
+                id
+            })
+        };
+        let root = node_for(resolve(init), &mut nodes, &mut pending);
+        let mut k = 0;
+        while k < pending.len() {
+            let (s, id) = pending[k];
+            k += 1;
+            let info = &self.graph.info[s as usize];
+            if info.goal {
+                continue;
+            }
+            let Some(t) = labels.policy[s as usize] else {
+                continue;
+            };
+            let tr = &info.transitions[t as usize];
+            let mut edges = Vec::with_capacity(tr.succ.len());
+            for (i, &c) in tr.succ.iter().enumerate() {
+                if guarantee == Guarantee::Weak && !labels.solved[c as usize] {
+                    continue;
+                }
+                let to = node_for(resolve(c), &mut nodes, &mut pending);
+                edges.push(PlanEdge {
+                    to,
+                    outcome: tr.outcomes[i].clone(),
+                });
+            }
+            let node = &mut nodes[id.index()];
+            node.step = tr.step.to_vec();
+            node.edges = edges;
+        }
+        Plan {
+            guarantee,
+            initial: root,
+            nodes,
+        }
+    }
+}
