@@ -194,13 +194,12 @@ impl AdditiveHeuristic {
         }
         self.goal
             .iter()
-            .map(|conj: &Vec<u32>| {
+            .filter_map(|conj: &Vec<u32>| {
                 conj.iter().try_fold(0u32, |acc, &g| {
                     let c = self.cost[g as usize];
                     (c != INFINITE).then(|| acc.saturating_add(c))
                 })
             })
-            .flatten()
             .min()
             .unwrap_or(INFINITE)
     }
