@@ -149,6 +149,31 @@ pub struct TeamReport {
     pub final_roles: Vec<(RobotId, Option<String>)>,
 }
 
+impl TeamReport {
+    /// Returns the robots holding the role named `role` at `time` (after that tick's changes), lowest id first.
+    pub fn holders_at(&self, role: &str, time: f64) -> Vec<RobotId> {
+        let mut current: Vec<(RobotId, Option<&str>)> = Vec::new();
+        for change in self.timeline.iter().take_while(|c| c.time <= time) {
+            match current.iter_mut().find(|c| c.0 == change.robot) {
+                Some(entry) => entry.1 = change.to.as_deref(),
+                None => current.push((change.robot, change.to.as_deref())),
+            }
+        }
+        let killed = |robot: RobotId| {
+            self.kills
+                .iter()
+                .any(|k| k.robot == robot && k.time <= time)
+        };
+        let mut holders: Vec<RobotId> = current
+            .into_iter()
+            .filter(|c| c.1 == Some(role) && !killed(c.0))
+            .map(|c| c.0)
+            .collect();
+        holders.sort();
+        holders
+    }
+}
+
 // One sinusoid-plus-noise utility per robot and role.
 #[derive(Clone, Copy, Debug)]
 struct Drift {
@@ -186,6 +211,11 @@ struct Member {
     endpoint: Option<MemoryEndpoint>,
     drift: Vec<Drift>,
     kill_at: Option<f64>,
+}
+
+// Rounds to microseconds, so sums of ticks print as 0.95 rather than 0.9500000000000028.
+fn round_time(t: f64) -> f64 {
+    (t * 1e6).round() / 1e6
 }
 
 fn check_time(name: &'static str, value: f64, positive: bool) -> Result<(), TeamConfigError> {
@@ -346,7 +376,7 @@ pub fn run_team(config: &TeamConfig) -> Result<TeamReport, TeamConfigError> {
             let after = m.coordinator.my_role();
             if after != before {
                 timeline.push(RoleChange {
-                    time: now,
+                    time: round_time(now),
                     robot: m.id,
                     from: name(before),
                     to: name(after),
@@ -379,7 +409,7 @@ pub fn run_team(config: &TeamConfig) -> Result<TeamReport, TeamConfigError> {
             };
             if let Some(m) = alive.iter().find(|m| m.coordinator.my_role() == Some(role)) {
                 k.taken_over_by = Some(m.id);
-                k.latency_s = Some((now - k.time).max(0.0));
+                k.latency_s = Some(round_time(now - k.time).max(0.0));
             }
         }
     }
@@ -398,8 +428,8 @@ pub fn run_team(config: &TeamConfig) -> Result<TeamReport, TeamConfigError> {
         kills,
         reassignment_latency_s,
         unrecovered_kills,
-        duplicate_role_s: duplicate_s,
-        disagreement_s,
+        duplicate_role_s: round_time(duplicate_s),
+        disagreement_s: round_time(disagreement_s),
         role_changes,
         role_changes_per_minute: if minutes > 0.0 {
             role_changes as f64 / minutes
