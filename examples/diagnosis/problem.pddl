@@ -1,0 +1,5 @@
+(define (problem three-illnesses)
+  (:domain diagnosis)
+  (:objects flu cold measles - illness)
+  (:init (oneof (ill flu) (ill cold) (ill measles)))
+  (:goal (cured)))

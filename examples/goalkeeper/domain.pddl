@@ -1,0 +1,42 @@
+; The goalkeeper exchange of Farinelli et al., robot 2's side: robot 2 becomes goalkeeper and
+; may enter the goal area only after sensing that it is free (the two-defender rule). Whether
+; the area is free changes under the robot (robot 1 leaves when it can): an exogenous event,
+; so knowledge of (area-free) does not persist and looping on the sensing is progress.
+(define (domain goalkeeper-exchange)
+  (:requirements :strips :typing :negative-preconditions :sensing :exogenous-events)
+  (:types robot)
+  (:predicates
+    (near-area ?r - robot)
+    (in-area ?r - robot)
+    (at-goal-pos ?r - robot)
+    (area-free))
+
+  (:action go-near-area
+    :parameters (?r - robot)
+    :precondition (and (not (in-area ?r)) (not (near-area ?r)))
+    :effect (near-area ?r))
+
+  (:action sense-free-area
+    :parameters (?r - robot)
+    :precondition (near-area ?r)
+    :observe (area-free))
+
+  (:action enter-area
+    :parameters (?r - robot)
+    :precondition (and (near-area ?r) (area-free))
+    :effect (and (in-area ?r) (not (near-area ?r))))
+
+  (:action go-to-goal-pos
+    :parameters (?r - robot)
+    :precondition (in-area ?r)
+    :effect (at-goal-pos ?r))
+
+  ; The teammate leaves the area (or comes back) without robot 2's doing.
+  (:event teammate-leaves
+    :parameters ()
+    :precondition (not (area-free))
+    :effect (area-free))
+  (:event teammate-returns
+    :parameters ()
+    :precondition (area-free)
+    :effect (not (area-free))))

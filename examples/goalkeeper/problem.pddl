@@ -1,0 +1,5 @@
+(define (problem robot2-becomes-goalkeeper)
+  (:domain goalkeeper-exchange)
+  (:objects r2 - robot)
+  (:init (unknown (area-free)))
+  (:goal (at-goal-pos r2)))

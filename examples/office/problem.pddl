@@ -1,0 +1,11 @@
+(define (problem reach-the-lab)
+  (:domain office)
+  (:objects corridor front-upper front-lower lab - location
+            upper lower - door)
+  (:init (at corridor)
+         (connected corridor front-upper) (connected front-upper corridor)
+         (connected corridor front-lower) (connected front-lower corridor)
+         (connected front-upper front-lower) (connected front-lower front-upper)
+         (door-between upper front-upper lab)
+         (door-between lower front-lower lab))
+  (:goal (at lab)))
