@@ -1,4 +1,60 @@
-//! The `epicycle` binary.
-fn main() {
-    println!("epicycle {}", env!("CARGO_PKG_VERSION"));
+//! The `epicycle` binary: parse, ground, solve, verify, run, team, sim and demo.
+//!
+//! Exit codes (also in `docs/exit-codes.md`): 0 success; 1 plan rejected by `verify`; 10 no plan
+//! of the requested guarantee exists; 11 search incomplete; 20 time limit; 21 memory limit;
+//! 30 input error; 31 unsupported feature; 32 internal error.
+
+mod demo;
+mod exit;
+mod lang;
+mod output;
+mod plan;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Planning with sensing for robots in a changing world.
+#[derive(Parser)]
+#[command(name = "epicycle", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Parse PDDL files and report every problem found (exit 0, or 30 with diagnostics).
+    Parse(lang::ParseArgs),
+    /// Parse and ground a domain and problem; print ground sizes.
+    Ground(lang::GroundArgs),
+    /// Search for a plan.
+    Solve(plan::SolveArgs),
+    /// Check a plan against a domain and problem (exit 0 valid, 1 not).
+    Verify(plan::VerifyArgs),
+    /// Run the main job on the built-in example.
+    Demo,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let args: Vec<String> = std::env::args().collect();
+    // Bugs are panics: report them as internal errors with the version and arguments.
+    std::panic::set_hook(Box::new(move |info| {
+        eprintln!(
+            "error: internal error — please report it with this message\n  epicycle {}\n  arguments: {}\n  {info}",
+            env!("CARGO_PKG_VERSION"),
+            args.join(" ")
+        );
+    }));
+    let result = std::panic::catch_unwind(|| match cli.command {
+        Command::Parse(a) => lang::parse(a),
+        Command::Ground(a) => lang::ground(a),
+        Command::Solve(a) => plan::solve(a),
+        Command::Verify(a) => plan::verify(a),
+        Command::Demo => demo::demo(),
+    });
+    match result {
+        Ok(code) => code.into(),
+        Err(_) => exit::INTERNAL_ERROR.into(),
+    }
 }

@@ -433,6 +433,14 @@ impl<'a> Search<'a> {
                     outcome: tr.outcomes[i].clone(),
                 });
             }
+            // Positive observations first: `if (p) … else …` reads naturally.
+            edges.sort_by_key(|e: &PlanEdge| {
+                e.outcome
+                    .observed
+                    .iter()
+                    .map(|l| !l.positive)
+                    .collect::<Vec<_>>()
+            });
             let node = &mut nodes[id.index()];
             node.step = tr.step.to_vec();
             node.edges = edges;

@@ -1,0 +1,149 @@
+//! `epicycle parse` and `epicycle ground`.
+
+use crate::exit::{self, Exit};
+use clap::{Args, ValueEnum};
+use epicycle_lang::{Diagnostic, SourceMap};
+use std::path::PathBuf;
+
+/// How diagnostics and results are printed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum TextOrJson {
+    /// For people.
+    #[default]
+    Text,
+    /// For programs.
+    Json,
+}
+
+#[derive(Args)]
+pub struct ParseArgs {
+    /// PDDL files (domains or problems).
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Output format of the diagnostics.
+    #[arg(long, value_enum, default_value_t)]
+    format: TextOrJson,
+}
+
+#[derive(Args)]
+pub struct GroundArgs {
+    /// The domain file.
+    domain: PathBuf,
+    /// The problem file.
+    problem: PathBuf,
+    /// Also print per-kind counts of the ground task.
+    #[arg(long)]
+    stats: bool,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    format: TextOrJson,
+}
+
+/// Prints diagnostics to stderr (text), or as one JSON array on stdout.
+pub fn report(diagnostics: &[Diagnostic], sources: &SourceMap, format: TextOrJson) {
+    match format {
+        TextOrJson::Text => {
+            for d in diagnostics {
+                eprint!("{}", epicycle_lang::render(d, sources));
+            }
+        }
+        TextOrJson::Json => {
+            if !diagnostics.is_empty() {
+                println!("{}", epicycle_lang::render_json(diagnostics, sources));
+            }
+        }
+    }
+}
+
+pub fn parse(args: ParseArgs) -> Exit {
+    let mut sources = SourceMap::new();
+    let mut all = Vec::new();
+    for f in &args.files {
+        let (_, diagnostics) = epicycle_lang::parse_file(&mut sources, f);
+        all.extend(diagnostics);
+    }
+    report(&all, &sources, args.format);
+    if epicycle_lang::has_errors(&all) {
+        exit::INPUT_ERROR
+    } else {
+        if args.format == TextOrJson::Text {
+            eprintln!(
+                "parsed {} file(s): no errors, {} warning(s)",
+                args.files.len(),
+                all.len()
+            );
+        }
+        exit::OK
+    }
+}
+
+/// Loads a domain and problem, printing diagnostics; `None` means an input error was reported.
+pub fn load(
+    domain: &std::path::Path,
+    problem: &std::path::Path,
+    format: TextOrJson,
+) -> Option<epicycle_lang::Loaded> {
+    match epicycle_lang::load(domain, problem) {
+        Ok(loaded) => {
+            report(&loaded.diagnostics, &loaded.sources, format);
+            Some(loaded)
+        }
+        Err(e) => {
+            report(&e.diagnostics, &e.sources, format);
+            None
+        }
+    }
+}
+
+pub fn ground(args: GroundArgs) -> Exit {
+    let Some(loaded) = load(&args.domain, &args.problem, args.format) else {
+        return exit::INPUT_ERROR;
+    };
+    let task = &loaded.task;
+    let s = &loaded.stats;
+    let outcomes: usize = task.actions.iter().map(|a| a.outcomes.len()).sum();
+    let sensing = task.actions.iter().filter(|a| a.is_sensing()).count();
+    let nondeterministic = task
+        .actions
+        .iter()
+        .filter(|a| a.is_nondeterministic())
+        .count();
+    let unknown = task
+        .fluents
+        .iter()
+        .enumerate()
+        .filter(|(i, f)| !f.hidden && task.initial.is_unknown(epicycle_task::FluentId(*i as u32)))
+        .count();
+    let fluents = task.fluents.iter().filter(|f| !f.hidden).count();
+    let value = serde_json::json!({
+        "task": task.name,
+        "fluents": fluents,
+        "actions": task.actions.len(),
+        "outcomes": outcomes,
+        "nondeterministic_actions": nondeterministic,
+        "sensing_actions": sensing,
+        "rules": task.rules.len(),
+        "events": task.events.len(),
+        "clauses": task.clauses.len(),
+        "non_inertial": task.non_inertial.len(),
+        "initially_unknown": unknown,
+        "ground_seconds": s.ground_time.as_secs_f64(),
+    });
+    match args.format {
+        TextOrJson::Json => println!("{value}"),
+        TextOrJson::Text => {
+            println!(
+                "{}: {} fluents, {} actions ({} outcomes), {} sensing, {} rules, {} events; grounded in {:.3} s",
+                task.name, fluents, task.actions.len(), outcomes, sensing, task.rules.len(), task.events.len(),
+                s.ground_time.as_secs_f64()
+            );
+            if args.stats {
+                println!("  nondeterministic actions: {nondeterministic}");
+                println!("  :init constraints:        {}", task.clauses.len());
+                println!("  non-inertial fluents:     {}", task.non_inertial.len());
+                println!("  initially unknown:        {unknown}");
+            }
+        }
+    }
+    exit::OK
+}

@@ -1,0 +1,283 @@
+//! `epicycle solve` and `epicycle verify`.
+
+use crate::exit::{self, Exit};
+use crate::lang::{load, TextOrJson};
+use crate::output::{emit, mib, peak_memory_bytes};
+use clap::{Args, ValueEnum};
+use epicycle_plan::{Guarantee, Plan, Request, SearchConfig, SolveOutcome};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// The guarantee asked of `solve`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum GuaranteeArg {
+    /// Strong when one exists, otherwise strong cyclic.
+    #[default]
+    Auto,
+    /// Every outcome reaches the goal; no loops.
+    Strong,
+    /// Loops allowed; every run that terminates is at the goal.
+    StrongCyclic,
+    /// Some outcome sequence reaches the goal.
+    Weak,
+}
+
+/// How `solve` prints the plan.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum PlanFormat {
+    /// A readable program.
+    #[default]
+    Text,
+    /// The JSON plan format (`docs/plan-format.md`).
+    Json,
+    /// Graphviz DOT.
+    Dot,
+    /// SVG, drawn by Graphviz `dot`.
+    Svg,
+}
+
+#[derive(Args)]
+pub struct SolveArgs {
+    /// The domain file.
+    pub domain: PathBuf,
+    /// The problem file.
+    pub problem: PathBuf,
+    /// The guarantee to look for.
+    #[arg(long, value_enum, default_value_t)]
+    pub guarantee: GuaranteeArg,
+    /// Explore the whole reachable graph for a plan with the fewest worst-case steps.
+    #[arg(long)]
+    pub optimal: bool,
+    /// At most this many compatible actions per step.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=8))]
+    pub max_parallel: u32,
+    /// Give up after this many seconds (exit 20).
+    #[arg(long)]
+    pub time_limit: Option<f64>,
+    /// Give up when the search holds this many MiB (exit 21).
+    #[arg(long)]
+    pub memory_limit: Option<u64>,
+    /// How to print the plan.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: PlanFormat,
+    /// Write the plan here instead of stdout (atomically).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the summary line as JSON on stderr.
+    #[arg(long)]
+    pub json_summary: bool,
+}
+
+#[derive(Args)]
+pub struct VerifyArgs {
+    /// The domain file.
+    domain: PathBuf,
+    /// The problem file.
+    problem: PathBuf,
+    /// The plan, in the JSON plan format.
+    plan: PathBuf,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    format: TextOrJson,
+}
+
+/// Runs the search with the CLI's settings; shared with `run` and `demo`.
+pub fn search_config(args: &SolveArgs) -> SearchConfig {
+    let request = match args.guarantee {
+        GuaranteeArg::Auto => Request::Auto,
+        GuaranteeArg::Strong => Request::Exactly(Guarantee::Strong),
+        GuaranteeArg::StrongCyclic => Request::Exactly(Guarantee::StrongCyclic),
+        GuaranteeArg::Weak => Request::Exactly(Guarantee::Weak),
+    };
+    let tty = std::io::stderr().is_terminal();
+    let progress: Arc<dyn Fn(epicycle_plan::Progress) + Send + Sync> = Arc::new(move |p| {
+        // Once a second on a terminal, every ten seconds in a log.
+        if tty {
+            eprint!(
+                "\rsearching: {} expanded, {} states, {} open, {:.0} s   ",
+                p.expanded,
+                p.states,
+                p.frontier,
+                p.elapsed.as_secs_f64()
+            );
+        } else if p.elapsed.as_secs() % 10 == 0 {
+            eprintln!(
+                "searching: {} expanded, {} states, {} open, {:.0} s",
+                p.expanded,
+                p.states,
+                p.frontier,
+                p.elapsed.as_secs_f64()
+            );
+        }
+    });
+    SearchConfig {
+        request,
+        optimal: args.optimal,
+        max_parallel: args.max_parallel as usize,
+        time_limit: args.time_limit.map(Duration::from_secs_f64),
+        memory_limit: args.memory_limit.map(|mb| (mb as usize) * 1024 * 1024),
+        progress: Some(progress),
+    }
+}
+
+pub fn solve(args: SolveArgs) -> Exit {
+    let Some(loaded) = load(&args.domain, &args.problem, TextOrJson::Text) else {
+        return exit::INPUT_ERROR;
+    };
+    let task = &loaded.task;
+    let config = search_config(&args);
+    let result = epicycle_plan::solve(task, &config);
+    if std::io::stderr().is_terminal() && result.stats.elapsed >= Duration::from_secs(1) {
+        eprintln!();
+    }
+    let stats = &result.stats;
+    let peak = peak_memory_bytes().unwrap_or(0);
+    let (outcome, code, guarantee, nodes) = match &result.outcome {
+        SolveOutcome::Solved(plan) => ("solved", exit::OK, Some(plan.guarantee), plan.nodes.len()),
+        SolveOutcome::Unsolvable => ("unsolvable", exit::UNSOLVABLE, None, 0),
+        SolveOutcome::Incomplete => ("incomplete", exit::INCOMPLETE, None, 0),
+        SolveOutcome::Timeout => ("timeout", exit::TIMEOUT, None, 0),
+        SolveOutcome::OutOfMemory => ("out-of-memory", exit::OUT_OF_MEMORY, None, 0),
+    };
+    let note = match (guarantee, stats.strong_impossible) {
+        (Some(Guarantee::StrongCyclic), true) => " (no strong plan exists)",
+        (Some(Guarantee::StrongCyclic), false) if args.guarantee == GuaranteeArg::Auto => {
+            " (no strong plan found)"
+        }
+        _ => "",
+    };
+    if args.json_summary {
+        let v = serde_json::json!({
+            "outcome": outcome,
+            "guarantee": guarantee.map(|g| g.name()),
+            "strong_impossible": stats.strong_impossible,
+            "plan_nodes": nodes,
+            "expanded": stats.expanded,
+            "states": stats.states,
+            "seconds": stats.elapsed.as_secs_f64(),
+            "peak_memory_bytes": peak,
+        });
+        eprintln!("{v}");
+    } else {
+        eprintln!(
+            "{outcome}{}{note}: {nodes} plan nodes, {} states expanded ({} generated), {:.3} s, peak memory {}",
+            guarantee.map(|g| format!(" {g}")).unwrap_or_default(),
+            stats.expanded,
+            stats.states,
+            stats.elapsed.as_secs_f64(),
+            mib(peak)
+        );
+    }
+    let SolveOutcome::Solved(plan) = &result.outcome else {
+        return code;
+    };
+    match render_plan(plan, task, args.format) {
+        Ok(text) => {
+            if let Err(e) = emit(&text, args.out.as_deref()) {
+                eprintln!("error: cannot write the plan: {e}");
+                return exit::INPUT_ERROR;
+            }
+            code
+        }
+        Err(message) => {
+            eprintln!("{message}");
+            exit::UNSUPPORTED
+        }
+    }
+}
+
+/// Renders a plan in `format`; SVG needs Graphviz.
+pub fn render_plan(
+    plan: &Plan,
+    task: &epicycle_task::Task,
+    format: PlanFormat,
+) -> Result<String, String> {
+    Ok(match format {
+        PlanFormat::Text => plan.to_text(task),
+        PlanFormat::Json => {
+            let mut s = serde_json::to_string_pretty(&plan.to_json(task)).expect("json");
+            s.push('\n');
+            s
+        }
+        PlanFormat::Dot => plan.to_dot(task),
+        PlanFormat::Svg => dot_to_svg(&plan.to_dot(task))?,
+    })
+}
+
+/// Runs Graphviz `dot -Tsvg`.
+pub fn dot_to_svg(dot: &str) -> Result<String, String> {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new("dot")
+        .arg("-Tsvg")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|_| {
+            "error: --format svg needs Graphviz `dot`, which is not installed\n  = help: install Graphviz (Debian: apt-get install graphviz), or use --format dot".to_string()
+        })?;
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(dot.as_bytes())
+        .map_err(|e| e.to_string())?;
+    let out = child.wait_with_output().map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        return Err(format!(
+            "error: dot failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+pub fn verify(args: VerifyArgs) -> Exit {
+    let Some(loaded) = load(&args.domain, &args.problem, args.format) else {
+        return exit::INPUT_ERROR;
+    };
+    let task = &loaded.task;
+    let text = match std::fs::read_to_string(&args.plan) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("error: cannot read {}: {e}", args.plan.display());
+            return exit::INPUT_ERROR;
+        }
+    };
+    let plan = match Plan::from_json(task, &text) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: {}: {e}", args.plan.display());
+            return exit::INPUT_ERROR;
+        }
+    };
+    let verdict = epicycle_plan::verify(task, &plan);
+    match (args.format, &verdict) {
+        (TextOrJson::Json, Ok(v)) => println!(
+            "{}",
+            serde_json::json!({"valid": true, "guarantee": v.guarantee.name(), "strongest": v.strongest.name(), "reachable_nodes": v.reachable_nodes})
+        ),
+        (TextOrJson::Json, Err(e)) => println!(
+            "{}",
+            serde_json::json!({"valid": false, "violation": e.to_string()})
+        ),
+        (TextOrJson::Text, Ok(v)) => {
+            println!(
+                "valid: {} plan ({} reachable nodes)",
+                v.guarantee, v.reachable_nodes
+            );
+            if v.strongest != v.guarantee {
+                println!("note: the plan is also {}", v.strongest);
+            }
+        }
+        (TextOrJson::Text, Err(e)) => println!("invalid: {e}"),
+    }
+    if verdict.is_ok() {
+        exit::OK
+    } else {
+        exit::INVALID_PLAN
+    }
+}
