@@ -302,19 +302,29 @@ impl Coordinator {
         assign(&self.roles, &bids, self.config.hysteresis_bonus)
     }
 
-    // Moves this robot to its assigned role, after the hold time unless the move
-    // cannot create a duplicate or leaves a penalised role. Returns true on a change.
+    // Moves this robot to its assigned role after the hold time, or at once when it
+    // has no role, the new role is free, the old one is penalised or duplicated.
+    // Returns true on a change.
     fn update_role(&mut self, now: f64) -> bool {
         let target = self.assignment.role_of(self.me);
         if target == self.role {
             self.pending = None;
             return false;
         }
-        let unheld =
-            target.is_none_or(|r| !self.teammates.values().any(|t| t.message.role == Some(r)));
+        let held_by_teammate =
+            |r: RoleId| self.teammates.values().any(|t| t.message.role == Some(r));
+        // Taking a free role cannot create a duplicate: this is how a lost robot's role is refilled.
+        let free = target.is_some_and(|r| !held_by_teammate(r));
         let leaving_failed = self
             .role
             .is_some_and(|r| self.broadcast_utilities.get(r.index()) == Some(&PENALISED));
+        // Two holders of an at-most-one role: the one the assignment does not keep leaves at once.
+        let duplicated = self.role.is_some_and(|r| {
+            self.roles.get(r).is_some_and(|spec| spec.at_most_one)
+                && self.teammates.values().any(|t| {
+                    t.message.role == Some(r) && self.assignment.role_of(t.message.robot) == Some(r)
+                })
+        });
         let since = match self.pending {
             Some((pending, since)) if pending == target => since,
             _ => {
@@ -322,7 +332,7 @@ impl Coordinator {
                 now
             }
         };
-        let immediate = self.role.is_none() || unheld || leaving_failed;
+        let immediate = self.role.is_none() || free || leaving_failed || duplicated;
         if immediate || now - since >= self.config.hold_time - EPSILON {
             self.role = target;
             self.pending = None;
@@ -505,6 +515,47 @@ mod tests {
         assert_eq!(m.failed_role, None);
         assert_ne!(m.utilities[0], PENALISED);
         assert_eq!(c.assignment().role_of(RobotId(1)), Some(A));
+    }
+
+    #[test]
+    fn giving_up_a_role_to_an_idle_robot_waits_for_the_hold_time() {
+        let roles = RoleSet::new().with("a", true).with("b", true);
+        let mut c = Coordinator::new(RobotId(2), roles, CoordConfig::default());
+        c.receive(&message(1, 1, Some(A), &[0.9, 0.9]), 0.0)
+            .unwrap();
+        c.receive(&message(3, 1, None, &[0.1, 0.1]), 0.0).unwrap();
+        c.tick(0.0, &[0.5, 0.5]);
+        assert_eq!(c.my_role(), Some(D));
+        // Robot 3 becomes the better second robot; robot 2 must not drop its role at once.
+        c.receive(&message(1, 2, Some(A), &[0.9, 0.9]), 0.2)
+            .unwrap();
+        c.receive(&message(3, 2, None, &[0.9, 0.9]), 0.2).unwrap();
+        c.tick(0.2, &[0.5, 0.5]);
+        assert_eq!(c.assignment().role_of(RobotId(2)), None);
+        assert_eq!(c.my_role(), Some(D));
+        c.receive(&message(1, 3, Some(A), &[0.9, 0.9]), 1.2)
+            .unwrap();
+        c.receive(&message(3, 3, None, &[0.9, 0.9]), 1.2).unwrap();
+        c.tick(1.2, &[0.5, 0.5]);
+        assert_eq!(c.my_role(), None);
+    }
+
+    #[test]
+    fn the_robot_the_assignment_drops_leaves_a_duplicated_role_at_once() {
+        let mut c = coordinator(2);
+        c.tick(0.0, &[0.5, 0.5, 0.5]);
+        assert_eq!(c.my_role(), Some(A), "alone, it attacks");
+        // Robot 1 also attacks and wins the tie; robot 2 leaves for the supporter
+        // role without waiting, although robot 4 holds it.
+        c.receive(&message(1, 1, Some(A), &[0.5, 0.5, 0.5]), 0.05)
+            .unwrap();
+        c.receive(&message(3, 1, Some(D), &[0.1, 0.9, 0.1]), 0.05)
+            .unwrap();
+        c.receive(&message(4, 1, Some(S), &[0.1, 0.1, 0.1]), 0.05)
+            .unwrap();
+        c.tick(0.05, &[0.5, 0.5, 0.5]);
+        assert_eq!(c.assignment().role_of(RobotId(1)), Some(A));
+        assert_eq!(c.my_role(), Some(S));
     }
 
     #[test]
