@@ -195,3 +195,30 @@ fn print_metrics_at_three_loss_rates() {
         }
     }
 }
+
+#[test]
+fn a_five_robot_team_survives_two_kills_with_shared_supporters() {
+    let config = TeamConfig {
+        robots: 5,
+        loss: 0.1,
+        duration: 60.0,
+        seed: 5,
+        ..TeamConfig::default()
+    };
+    let baseline = run_team(&config).unwrap();
+    let attacker = baseline.holders_at("attacker", 15.0)[0];
+    let defender = baseline.holders_at("defender", 30.0)[0];
+    let report = run_team(&TeamConfig {
+        kills: vec![(attacker, 15.0), (defender, 30.0)],
+        ..config
+    })
+    .unwrap();
+    assert_eq!(report.unrecovered_kills, 0);
+    assert!(report.kills.iter().all(|k| k.expected_takeover));
+    assert!(report.reassignment_latency_s.unwrap() <= 1.5);
+    assert_eq!(report.holders_at("attacker", 59.0).len(), 1);
+    assert_eq!(report.holders_at("defender", 59.0).len(), 1);
+    assert_eq!(report.holders_at("supporter", 59.0).len(), 1);
+    // Duplicates of the at-most-one roles stay short: startup and swaps only.
+    assert!(report.duplicate_role_s < 1.0, "{}", report.duplicate_role_s);
+}
