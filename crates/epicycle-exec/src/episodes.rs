@@ -73,6 +73,7 @@ impl RunConfig {
             max_loop_seconds: self.max_seconds,
             max_step_failures: self.max_step_failures,
             step_timeout: None,
+            strict_recovery: false,
         }
     }
 

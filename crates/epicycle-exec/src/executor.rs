@@ -424,10 +424,13 @@ impl<'a, C: WorldModel + ?Sized> Executor<'a, C> {
 
     /// Continues from the best recovery state, or reports a failure when there is none.
     fn recover(&mut self, cause: RecoveryCause, context: &mut C) {
-        match self
-            .search
-            .find(self.task, self.plan, self.current, context)
-        {
+        match self.search.find(
+            self.task,
+            self.plan,
+            self.current,
+            context,
+            self.config.strict_recovery,
+        ) {
             Some(to) => self.enter(to, Some(cause)),
             None => {
                 let reason = match cause {

@@ -55,7 +55,9 @@ pub use episodes::{
 };
 pub use events::{write_json_lines, ExecEvent, ExecEventKind, RecoveryCause};
 pub use executor::Executor;
-pub use recovery::{consistent, contradicted, contradicted_precondition, RecoverySearch};
+pub use recovery::{
+    confirmed, consistent, contradicted, contradicted_precondition, RecoverySearch,
+};
 pub use rng::SplitMix64;
 pub use status::{ExecConfig, ExecCounters, ExecStatus, FailureReason, FailureReport};
 pub use symbolic::{

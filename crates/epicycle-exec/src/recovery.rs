@@ -13,6 +13,16 @@ pub fn consistent<W: WorldModel + ?Sized>(state: &KnowledgeState, world: &W) -> 
         .all(|l| literal_truth(world, l) != Truth::False)
 }
 
+/// Returns whether the world confirms `state`: every known literal of a fluent users can see
+/// (not a hidden bookkeeping fluent of `task`) is reported as holding. The strict variant of
+/// [`consistent`].
+pub fn confirmed<W: WorldModel + ?Sized>(task: &Task, state: &KnowledgeState, world: &W) -> bool {
+    state.literals().all(|l| {
+        task.fluents.get(l.fluent.index()).is_some_and(|f| f.hidden)
+            || literal_truth(world, l) == Truth::True
+    })
+}
+
 /// Returns the known literals of `state` that the world contradicts.
 pub fn contradicted<W: WorldModel + ?Sized>(state: &KnowledgeState, world: &W) -> Vec<Literal> {
     state
@@ -96,13 +106,14 @@ impl RecoverySearch {
     /// Returns the best recovery state for an executor at `from`, or `None` when no node of the
     /// plan is consistent with the world, has a step the world does not rule out, and reaches
     /// the goal. `from` itself is a candidate (after a failed step that changed nothing, the
-    /// best recovery is to retry).
+    /// best recovery is to retry). With `strict`, a candidate must also be [`confirmed`].
     pub fn find<W: WorldModel + ?Sized>(
         &self,
         task: &Task,
         plan: &Plan,
         from: NodeId,
         world: &W,
+        strict: bool,
     ) -> Option<NodeId> {
         let hops = self.nearness(from);
         (0..plan.nodes.len())
@@ -110,6 +121,7 @@ impl RecoverySearch {
                 let node = &plan.nodes[i];
                 let d = self.distances[i]?;
                 let usable = consistent(&node.state, world)
+                    && (!strict || confirmed(task, &node.state, world))
                     && contradicted_precondition(task, &node.step, world).is_none();
                 usable.then_some((d, hops[i].unwrap_or(u32::MAX), i))
             })
@@ -162,7 +174,7 @@ mod tests {
             ],
         );
         let found = search
-            .find(&task, &plan, plan.initial, &w)
+            .find(&task, &plan, plan.initial, &w, false)
             .expect("a recovery state");
         assert_eq!(search.distance_to_goal(found), Some(1));
         assert!(consistent(&plan.node(found).state, &w));
@@ -174,6 +186,6 @@ mod tests {
         let search = RecoverySearch::new(&plan);
         // In the area and near it at once: no node of the plan allows it.
         let w = world(&task, &[("(in-area)", true), ("(near-area)", true)]);
-        assert_eq!(search.find(&task, &plan, plan.initial, &w), None);
+        assert_eq!(search.find(&task, &plan, plan.initial, &w, false), None);
     }
 }

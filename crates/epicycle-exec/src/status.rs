@@ -114,6 +114,14 @@ pub struct ExecConfig {
     pub max_step_failures: u32,
     /// Treat a step that runs longer than this (seconds) as failed; `None`: no timeout.
     pub step_timeout: Option<f64>,
+    /// Accept as recovery state only a node the world *confirms* (every visible known literal
+    /// reported as holding), not merely one it does not contradict.
+    ///
+    /// IMPORTANT: with the default (`false`), a world model that cannot tell a fluent lets the
+    /// executor jump to a node that assumes it: in the goalkeeper plan, a robot that cannot see
+    /// whether the area is free may recover straight to "enter the area", skipping the sensing.
+    /// Turn this on when the world model is partial and such a jump is unsafe.
+    pub strict_recovery: bool,
 }
 
 impl Default for ExecConfig {
@@ -123,6 +131,7 @@ impl Default for ExecConfig {
             max_loop_seconds: f64::INFINITY,
             max_step_failures: 3,
             step_timeout: None,
+            strict_recovery: false,
         }
     }
 }
