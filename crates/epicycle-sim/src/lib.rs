@@ -1,5 +1,22 @@
 //! The RoboCup legged-league soccer simulator of epicycle (work in progress).
 
+pub mod behaviours;
 pub mod field;
+pub mod library;
 pub mod physics;
 pub mod referee;
+pub mod world_model;
+
+/// Why a simulation could not run.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SimError {
+    /// A soccer domain did not load, solve or verify.
+    #[error("soccer domain `{0}`: {1}")]
+    Domain(String, String),
+    /// No scenario has this name.
+    #[error("unknown scenario `{0}` (known: {1})")]
+    UnknownScenario(String, String),
+    /// Reading or writing a file, or serving, failed.
+    #[error("{0}")]
+    Io(String),
+}

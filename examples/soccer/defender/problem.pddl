@@ -1,0 +1,5 @@
+(define (problem become-defender)
+  (:domain soccer-defender)
+  (:objects me - robot)
+  (:init (unknown (in-area me)))
+  (:goal (at-defence-pos me)))

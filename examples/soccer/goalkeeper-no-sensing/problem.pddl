@@ -1,0 +1,5 @@
+(define (problem become-goalkeeper-no-sensing)
+  (:domain soccer-goalkeeper-no-sensing)
+  (:objects me - robot)
+  (:init)
+  (:goal (at-goal-pos me)))

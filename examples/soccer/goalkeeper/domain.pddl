@@ -1,0 +1,43 @@
+; The soccer goalkeeper role (Farinelli et al., Fig. 3b): a robot becoming goalkeeper walks near
+; its goal area and may enter only after sensing that no teammate is in it (the two-defender
+; rule). Whether the area is free changes under the robot (the old goalkeeper leaves when it can):
+; an exogenous event, so knowledge of (area-free) does not persist and looping on the sensing is
+; progress. The plan is strong cyclic (the seed's "partially strong" plan).
+(define (domain soccer-goalkeeper)
+  (:requirements :strips :typing :negative-preconditions :sensing :exogenous-events)
+  (:types robot)
+  (:predicates
+    (near-area ?r - robot)
+    (in-area ?r - robot)
+    (at-goal-pos ?r - robot)
+    (area-free))
+
+  (:action go-near-area
+    :parameters (?r - robot)
+    :precondition (and (not (in-area ?r)) (not (near-area ?r)))
+    :effect (near-area ?r))
+
+  (:action sense-free-area
+    :parameters (?r - robot)
+    :precondition (near-area ?r)
+    :observe (area-free))
+
+  (:action enter-area
+    :parameters (?r - robot)
+    :precondition (and (near-area ?r) (area-free))
+    :effect (and (in-area ?r) (not (near-area ?r))))
+
+  (:action go-to-goal-pos
+    :parameters (?r - robot)
+    :precondition (in-area ?r)
+    :effect (at-goal-pos ?r))
+
+  ; A teammate leaves the area (or comes back) without this robot's doing.
+  (:event teammate-leaves
+    :parameters ()
+    :precondition (not (area-free))
+    :effect (area-free))
+  (:event teammate-returns
+    :parameters ()
+    :precondition (area-free)
+    :effect (not (area-free))))
