@@ -1,1 +1,191 @@
-//! epicycle-lang (placeholder until its issue lands).
+//! The PDDL front end of epicycle: source files, diagnostics, the lexer, the error-resilient
+//! parser (→ [`Ast`]), lowering (→ lifted [`Model`]) and grounding (→ [`Task`]).
+//!
+//! Stages 1–3 of **parse → lower → ground** → solve → verify → execute. It reads classical PDDL
+//! (STRIPS, typing, ADL conditions, conditional effects), FOND (`oneof` effects), contingent
+//! planning (`:observe`, `(unknown …)`, `oneof`/`or` in `:init`, `:hidden`, PO-PRP sensors,
+//! multi-valued variables) and the paper's extensions (`:non-inertial`, `:rule`, `:event`,
+//! `:resources`, `:partial-observability`). Problems with the input are [`Diagnostic`]s with
+//! stable codes, rendered like rustc ([`render`]) or as JSON ([`render_json`]).
+//!
+//! ```
+//! let domain = "(define (domain d) (:requirements :non-deterministic)
+//!   (:predicates (at ?l) (road ?a ?b))
+//!   (:action move :parameters (?a ?b)
+//!     :precondition (and (at ?a) (road ?a ?b))
+//!     :effect (oneof (and (not (at ?a)) (at ?b)) (and))))";
+//! let problem = "(define (problem p) (:domain d) (:objects l1 l2)
+//!   (:init (at l1) (road l1 l2)) (:goal (at l2)))";
+//! let loaded = epicycle_lang::load_str(domain, "d.pddl", problem, "p.pddl").unwrap();
+//! let task = &loaded.task;
+//! assert_eq!(task.actions.len(), 1);
+//! assert_eq!(task.actions[0].name, "(move l1 l2)");
+//! assert_eq!(task.actions[0].outcomes.len(), 2);
+//! assert!(task.fluent_by_name("(at l2)").is_some());
+//! assert!(task.fluent_by_name("(road l1 l2)").is_none()); // static, compiled away
+//! ```
+
+pub mod ast;
+pub mod diagnostic;
+mod ground;
+pub mod lexer;
+mod lower;
+pub mod model;
+pub mod parser;
+pub mod source;
+
+pub use ast::Ast;
+pub use diagnostic::{has_errors, render, render_json, to_json, Code, Diagnostic, Severity};
+pub use ground::{ground, GroundStats};
+pub use lower::lower;
+pub use model::Model;
+pub use source::{FileId, SourceMap, Span};
+
+use epicycle_task::Task;
+use std::path::Path;
+
+/// Adds `bytes` as a source file, reporting binary content and invalid UTF-8. Returns `None`
+/// for a binary file (nothing to parse).
+pub fn add_source(
+    sources: &mut SourceMap,
+    name: &str,
+    bytes: &[u8],
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<FileId> {
+    if bytes.contains(&0) {
+        diagnostics.push(
+            Diagnostic::file(Code::BinaryFile, name, "the file is binary (it contains NUL bytes)")
+                .help("pass a PDDL text file"),
+        );
+        return None;
+    }
+    let text = String::from_utf8_lossy(bytes).into_owned();
+    let invalid = std::str::from_utf8(bytes).is_err();
+    let id = sources.add(name, text);
+    if invalid {
+        let file = sources.get(id)?;
+        let at = file.text.find('\u{FFFD}').unwrap_or(0);
+        let count = file.text.matches('\u{FFFD}').count();
+        diagnostics.push(
+            Diagnostic::new(
+                Code::InvalidUtf8,
+                Span::new(id, at, at + '\u{FFFD}'.len_utf8()),
+                format!("the file is not valid UTF-8 ({count} invalid sequence(s))"),
+            )
+            .label("first invalid byte")
+            .help("save the file as UTF-8 (PDDL is ASCII)"),
+        );
+    }
+    Some(id)
+}
+
+/// Parses source text. Returns the AST (if the text is a definition) and every diagnostic.
+pub fn parse_str(
+    sources: &mut SourceMap,
+    name: &str,
+    bytes: &[u8],
+) -> (Option<Ast>, Vec<Diagnostic>) {
+    let mut diagnostics = Vec::new();
+    let ast = add_source(sources, name, bytes, &mut diagnostics)
+        .and_then(|id| parser::parse_source(sources, id, &mut diagnostics));
+    (ast, diagnostics)
+}
+
+/// Reads and parses a file. Returns the AST (if the file is a definition) and every diagnostic.
+pub fn parse_file(sources: &mut SourceMap, path: &Path) -> (Option<Ast>, Vec<Diagnostic>) {
+    let name = path.display().to_string();
+    match std::fs::read(path) {
+        Ok(bytes) => parse_str(sources, &name, &bytes),
+        Err(e) => (
+            None,
+            vec![Diagnostic::file(
+                Code::UnreadableFile,
+                name,
+                format!("cannot read the file: {e}"),
+            )],
+        ),
+    }
+}
+
+/// A grounded domain and problem.
+#[derive(Debug)]
+pub struct Loaded {
+    /// The ground task, finalized.
+    pub task: Task,
+    /// The lifted model (names, types, objects, hidden states).
+    pub model: Model,
+    /// Warnings (no errors: those make [`load`] fail).
+    pub diagnostics: Vec<Diagnostic>,
+    /// The source files, for rendering the diagnostics.
+    pub sources: SourceMap,
+    /// Ground sizes and time.
+    pub stats: GroundStats,
+}
+
+/// Why a load failed: every diagnostic (errors and warnings) with the sources to render them.
+#[derive(Debug)]
+pub struct LoadError {
+    /// The diagnostics, errors first in file order.
+    pub diagnostics: Vec<Diagnostic>,
+    /// The source files, for rendering.
+    pub sources: SourceMap,
+}
+
+impl LoadError {
+    /// Renders every diagnostic, rustc-style.
+    pub fn render(&self) -> String {
+        self.diagnostics
+            .iter()
+            .map(|d| render(d, &self.sources))
+            .collect()
+    }
+}
+
+/// Parses, lowers and grounds a domain and a problem file.
+pub fn load(domain: &Path, problem: &Path) -> Result<Loaded, LoadError> {
+    let mut sources = SourceMap::new();
+    let (d, mut diagnostics) = parse_file(&mut sources, domain);
+    let (p, more) = parse_file(&mut sources, problem);
+    diagnostics.extend(more);
+    finish(d, p, sources, diagnostics)
+}
+
+/// Like [`load`], from strings (for tests and embedding).
+pub fn load_str(
+    domain_src: &str,
+    domain_name: &str,
+    problem_src: &str,
+    problem_name: &str,
+) -> Result<Loaded, LoadError> {
+    let mut sources = SourceMap::new();
+    let (d, mut diagnostics) = parse_str(&mut sources, domain_name, domain_src.as_bytes());
+    let (p, more) = parse_str(&mut sources, problem_name, problem_src.as_bytes());
+    diagnostics.extend(more);
+    finish(d, p, sources, diagnostics)
+}
+
+fn finish(
+    domain: Option<Ast>,
+    problem: Option<Ast>,
+    sources: SourceMap,
+    mut diagnostics: Vec<Diagnostic>,
+) -> Result<Loaded, LoadError> {
+    let fail = |diagnostics, sources| Err(LoadError { diagnostics, sources });
+    let (Some(domain), Some(problem)) = (domain, problem) else {
+        return fail(diagnostics, sources);
+    };
+    let model = lower(&domain, &problem, &mut diagnostics);
+    let Some(model) = model.filter(|_| !has_errors(&diagnostics)) else {
+        return fail(diagnostics, sources);
+    };
+    match ground(&model, &mut diagnostics) {
+        Some((task, stats)) if !has_errors(&diagnostics) => Ok(Loaded {
+            task,
+            model,
+            diagnostics,
+            sources,
+            stats,
+        }),
+        _ => fail(diagnostics, sources),
+    }
+}
