@@ -254,9 +254,10 @@ pub fn run_episodes(task: &Task, plan: &Plan, config: &RunConfig) -> RunReport {
 /// Returns a Markdown table with one row per report (for issue notes and the CLI).
 pub fn summary_table(reports: &[&RunReport]) -> String {
     let mut out = String::from(
-        "| task | plan | episodes | fail p | event p | goal | failure reports | unfinished \
-         | recoveries | loop iterations | loop-bound hits | mean steps | inconsistent continuations |\n\
-         |---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|\n",
+        "| task | plan | episodes | fail p | fault | event p | events | goal | failure reports \
+         | unfinished | recoveries | loop iterations | loop-bound hits | mean steps \
+         | inconsistent continuations |\n\
+         |---|---|---:|---:|---|---:|---|---:|---|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in reports {
         let s = &r.summary;
@@ -271,12 +272,14 @@ pub fn summary_table(reports: &[&RunReport]) -> String {
         };
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {} |",
             r.task,
             r.guarantee,
             s.episodes,
             r.config.fail_prob,
+            r.config.fault.name(),
             r.config.event_prob,
+            r.config.exogenous.name(),
             s.goal_reached,
             failures,
             s.unfinished,

@@ -15,6 +15,9 @@ struct RunningStep<C: ?Sized> {
     behaviours: Vec<(ActionId, Box<dyn Behaviour<C>>, BehaviourStatus)>,
 }
 
+/// A callback that sees every event as it happens.
+type Observer<'a> = Box<dyn FnMut(&ExecEvent) + 'a>;
+
 /// How a running step stands after a tick.
 enum StepProgress {
     Running,
@@ -55,7 +58,7 @@ pub struct Executor<'a, C: WorldModel + ?Sized> {
     failure: Option<FailureReport>,
     events: Vec<ExecEvent>,
     record: bool,
-    observer: Option<Box<dyn FnMut(&ExecEvent) + 'a>>,
+    observer: Option<Observer<'a>>,
     tick: u64,
     now: f64,
 }

@@ -20,6 +20,16 @@ pub enum FaultMode {
     SilentNoEffect,
 }
 
+impl FaultMode {
+    /// Returns the name used in JSON and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            FaultMode::ReportFailure => "report-failure",
+            FaultMode::SilentNoEffect => "silent-no-effect",
+        }
+    }
+}
+
 /// What an exogenous event does.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -31,6 +41,16 @@ pub enum ExogenousMode {
     /// A flip of any visible fluent, inertial or not: surprises the plan did not model (a robot
     /// pushed into the area, a door shut), to stress recovery.
     AnyFluent,
+}
+
+impl ExogenousMode {
+    /// Returns the name used in JSON and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            ExogenousMode::Model => "model",
+            ExogenousMode::AnyFluent => "any-fluent",
+        }
+    }
 }
 
 /// Which fluents the world model reports (the others are unknown).
