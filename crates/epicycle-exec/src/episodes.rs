@@ -1,6 +1,7 @@
 //! Seeded batches of episodes in the [`SymbolicWorld`], for the CLI's `epicycle run` and for
 //! measuring how often execution reaches the goal under faults.
 
+use crate::events::ExecEvent;
 use crate::executor::Executor;
 use crate::rng::SplitMix64;
 use crate::status::{ExecConfig, ExecCounters, ExecStatus, FailureReason, FailureReport};
@@ -175,10 +176,31 @@ pub fn episode_seed(seed: u64, episode: u32) -> u64 {
 /// Runs one episode: a fresh [`SymbolicWorld`] and [`Executor`], ticked until the goal, a
 /// failure report, or `max_ticks`.
 pub fn run_episode(task: &Task, plan: &Plan, config: &RunConfig, episode: u32) -> EpisodeReport {
+    run(task, plan, config, episode, false).0
+}
+
+/// Runs one episode as [`run_episode`] does and also returns the executor's event log (for
+/// `epicycle run --log` and the viewer; see [`write_json_lines`](crate::write_json_lines)).
+pub fn run_episode_logged(
+    task: &Task,
+    plan: &Plan,
+    config: &RunConfig,
+    episode: u32,
+) -> (EpisodeReport, Vec<ExecEvent>) {
+    run(task, plan, config, episode, true)
+}
+
+fn run(
+    task: &Task,
+    plan: &Plan,
+    config: &RunConfig,
+    episode: u32,
+    record: bool,
+) -> (EpisodeReport, Vec<ExecEvent>) {
     let seed = episode_seed(config.seed, episode);
     let mut world = SymbolicWorld::new(task, plan, config.world_config(), seed);
     let mut executor = Executor::new(task, plan, SymbolicBehaviours, config.exec_config());
-    executor.set_recording(false);
+    executor.set_recording(record);
     let mut ticks = 0;
     let outcome = loop {
         let now = ticks as f64 * config.tick_seconds;
@@ -195,7 +217,7 @@ pub fn run_episode(task: &Task, plan: &Plan, config: &RunConfig, episode: u32) -
         }
         world.exogenous();
     };
-    EpisodeReport {
+    let report = EpisodeReport {
         episode,
         seed,
         outcome,
@@ -203,7 +225,8 @@ pub fn run_episode(task: &Task, plan: &Plan, config: &RunConfig, episode: u32) -
         counters: executor.counters(),
         world: world.counters(),
         failure: executor.failure().cloned(),
-    }
+    };
+    (report, executor.take_events())
 }
 
 /// Runs `config.episodes` seeded episodes of `plan` in the symbolic world and sums them up.
@@ -255,9 +278,9 @@ pub fn run_episodes(task: &Task, plan: &Plan, config: &RunConfig) -> RunReport {
 pub fn summary_table(reports: &[&RunReport]) -> String {
     let mut out = String::from(
         "| task | plan | episodes | fail p | fault | event p | events | goal | failure reports \
-         | unfinished | recoveries | loop iterations | loop-bound hits | mean steps \
-         | inconsistent continuations |\n\
-         |---|---|---:|---:|---|---:|---|---:|---|---:|---:|---:|---:|---:|---:|\n",
+         | unfinished | faults injected | events fired | recoveries | loop iterations \
+         | loop-bound hits | mean steps | inconsistent continuations |\n\
+         |---|---|---:|---:|---|---:|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in reports {
         let s = &r.summary;
@@ -272,7 +295,7 @@ pub fn summary_table(reports: &[&RunReport]) -> String {
         };
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {} |",
             r.task,
             r.guarantee,
             s.episodes,
@@ -283,6 +306,8 @@ pub fn summary_table(reports: &[&RunReport]) -> String {
             s.goal_reached,
             failures,
             s.unfinished,
+            s.action_faults,
+            s.exogenous_events,
             s.recoveries,
             s.loop_iterations,
             s.loop_bound_hits,

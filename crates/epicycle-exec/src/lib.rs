@@ -50,8 +50,8 @@ pub use behaviour::{
     schema_name, Behaviour, BehaviourCreator, BehaviourFactory, BehaviourRegistry, BehaviourStatus,
 };
 pub use episodes::{
-    episode_seed, run_episode, run_episodes, summary_table, EpisodeOutcome, EpisodeReport,
-    RunConfig, RunReport, RunSummary,
+    episode_seed, run_episode, run_episode_logged, run_episodes, summary_table, EpisodeOutcome,
+    EpisodeReport, RunConfig, RunReport, RunSummary,
 };
 pub use events::{write_json_lines, ExecEvent, ExecEventKind, RecoveryCause};
 pub use executor::Executor;

@@ -1,7 +1,9 @@
 //! Episodes in the symbolic world: strong plans always reach the goal without faults, and under
 //! faults every episode ends, never continuing from a node the world contradicts.
 
-use epicycle_exec::{run_episodes, summary_table, ExogenousMode, FaultMode, RunConfig, RunReport};
+use epicycle_exec::{
+    run_episode_logged, run_episodes, summary_table, ExogenousMode, FaultMode, RunConfig, RunReport,
+};
 use epicycle_plan::examples::{goalkeeper, slippery, two_doors, TaskBuilder};
 use epicycle_plan::{solve, verify, Guarantee, Plan, Request, SearchConfig, SolveOutcome};
 use epicycle_task::Task;
@@ -89,6 +91,10 @@ fn equal_configs_give_equal_reports() {
         },
     );
     assert_ne!(a.episodes, c.episodes);
+    // A logged episode is the same episode.
+    let (logged, events) = run_episode_logged(&task, &plan, &faulty(50), 3);
+    assert_eq!(logged, a.episodes[3]);
+    assert!(!events.is_empty());
     // The report is JSON for the CLI.
     let json = serde_json::to_value(&a).unwrap();
     assert_eq!(json["summary"]["episodes"], 50);
