@@ -100,6 +100,38 @@ impl Plan {
         self.nodes.iter().filter(|n| !n.goal).count()
     }
 
+    /// Returns whether no cycle is reachable from the initial node.
+    pub fn is_acyclic(&self) -> bool {
+        // Kahn's algorithm on the reachable part.
+        let n = self.nodes.len();
+        let mut reach = vec![false; n];
+        let mut stack = vec![self.initial];
+        while let Some(id) = stack.pop() {
+            if !std::mem::replace(&mut reach[id.index()], true) {
+                stack.extend(self.node(id).edges.iter().map(|e| e.to));
+            }
+        }
+        let mut indegree = vec![0usize; n];
+        for (i, node) in self.nodes.iter().enumerate().filter(|(i, _)| reach[*i]) {
+            let _ = i;
+            for e in &node.edges {
+                indegree[e.to.index()] += 1;
+            }
+        }
+        let mut ready: Vec<usize> = (0..n).filter(|&i| reach[i] && indegree[i] == 0).collect();
+        let mut done = 0;
+        while let Some(i) = ready.pop() {
+            done += 1;
+            for e in &self.nodes[i].edges {
+                indegree[e.to.index()] -= 1;
+                if indegree[e.to.index()] == 0 {
+                    ready.push(e.to.index());
+                }
+            }
+        }
+        done == reach.iter().filter(|&&r| r).count()
+    }
+
     /// Returns, for each node, the length of the shortest path to a goal node (`None` when the
     /// goal is unreachable from it).
     pub fn distances_to_goal(&self) -> Vec<Option<u32>> {

@@ -10,6 +10,7 @@
 
 pub mod graph;
 pub mod label;
+mod policy;
 
 use crate::heuristics::AdditiveHeuristic;
 use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode};
@@ -135,6 +136,16 @@ struct Search<'a> {
     start: Instant,
     incomplete: bool,
     compatible: rustc_hash::FxHashMap<(u32, u32), bool>,
+    /// Set when a time or memory limit stopped the search.
+    limit: Option<Limit>,
+    budget_checks: u32,
+    last_progress: Instant,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Limit {
+    Time,
+    Memory,
 }
 
 /// At most this many steps are enumerated per state when actions run in parallel.
@@ -152,35 +163,45 @@ impl<'a> Search<'a> {
             start: Instant::now(),
             incomplete: false,
             compatible: Default::default(),
+            limit: None,
+            budget_checks: 0,
+            last_progress: Instant::now(),
         }
     }
 
     fn run(mut self) -> SolveResult {
         let init = self.add_state(self.task.initial.clone(), 0);
-        let mut next_label = 64usize;
-        let mut last_progress = Instant::now();
-        let mut found: Option<(Guarantee, label::Labels)> = None;
-        let mut found_at = 0usize;
-        let outcome = loop {
-            if let Some(limit) = self.config.time_limit {
-                if self.start.elapsed() >= limit {
-                    break found.map_or(SolveOutcome::Timeout, |(g, l)| {
-                        SolveOutcome::Solved(self.extract(init, g, &l))
-                    });
-                }
+        let explicit = self.config.optimal
+            || matches!(self.config.request, Request::Exactly(Guarantee::Strong) | Request::Exactly(Guarantee::Weak));
+        let outcome = if explicit { self.run_explicit(init) } else { self.run_policy_mode(init) };
+        self.stats.states = self.graph.len();
+        self.stats.elapsed = self.start.elapsed();
+        self.stats.graph_bytes = self.stats.graph_bytes.max(self.graph.approximate_bytes());
+        SolveResult { outcome, stats: self.stats }
+    }
+
+    /// Returns true when a time or memory limit is reached; reports progress.
+    fn out_of_budget(&mut self) -> bool {
+        if self.limit.is_some() {
+            return true;
+        }
+        if let Some(limit) = self.config.time_limit {
+            if self.start.elapsed() >= limit {
+                self.limit = Some(Limit::Time);
+                return true;
             }
-            if let Some(limit) = self.config.memory_limit {
-                let bytes = self.graph.approximate_bytes();
-                self.stats.graph_bytes = self.stats.graph_bytes.max(bytes);
-                if bytes > limit {
-                    break found.map_or(SolveOutcome::OutOfMemory, |(g, l)| {
-                        SolveOutcome::Solved(self.extract(init, g, &l))
-                    });
-                }
+        }
+        self.budget_checks = self.budget_checks.wrapping_add(1);
+        if self.budget_checks % 256 == 0 {
+            let bytes = self.graph.approximate_bytes();
+            self.stats.graph_bytes = self.stats.graph_bytes.max(bytes);
+            if self.config.memory_limit.is_some_and(|m| bytes > m) {
+                self.limit = Some(Limit::Memory);
+                return true;
             }
             if let Some(cb) = &self.config.progress {
-                if last_progress.elapsed() >= Duration::from_secs(1) {
-                    last_progress = Instant::now();
+                if self.last_progress.elapsed() >= Duration::from_secs(1) {
+                    self.last_progress = Instant::now();
                     cb(Progress {
                         expanded: self.stats.expanded,
                         states: self.graph.len(),
@@ -188,6 +209,60 @@ impl<'a> Search<'a> {
                         elapsed: self.start.elapsed(),
                     });
                 }
+            }
+        }
+        false
+    }
+
+    fn limit_outcome(&self) -> SolveOutcome {
+        match self.limit {
+            Some(Limit::Memory) => SolveOutcome::OutOfMemory,
+            _ => SolveOutcome::Timeout,
+        }
+    }
+
+    /// The default: policy search by weak plans, then a strong plan if the policy is acyclic
+    /// (or the explored graph has one).
+    fn run_policy_mode(&mut self, init: StateIndex) -> SolveOutcome {
+        if self.graph.info[init as usize].dead {
+            return SolveOutcome::Unsolvable;
+        }
+        let mut ps = policy::PolicySearch::new();
+        match self.run_policy(init, &mut ps) {
+            Ok(labels) => {
+                let mut plan = self.extract(init, Guarantee::StrongCyclic, &labels);
+                if plan.is_acyclic() {
+                    plan.guarantee = Guarantee::Strong;
+                } else if self.config.request == Request::Auto {
+                    self.stats.labellings += 1;
+                    let strong = label::strong(&self.graph);
+                    if strong.solved[init as usize] {
+                        plan = self.extract(init, Guarantee::Strong, &strong);
+                    }
+                }
+                SolveOutcome::Solved(plan)
+            }
+            Err(policy::PolicyEnd::Limit) => self.limit_outcome(),
+            Err(policy::PolicyEnd::Dead) => {
+                if ps.heuristic_forbids || self.incomplete {
+                    SolveOutcome::Incomplete
+                } else {
+                    SolveOutcome::Unsolvable
+                }
+            }
+        }
+    }
+
+    /// Explores the graph best-first and labels it with fixpoints: complete, and optimal with
+    /// `optimal`; used for strong and weak requests.
+    fn run_explicit(&mut self, init: StateIndex) -> SolveOutcome {
+        let mut next_label = 64usize;
+        let mut found: Option<(Guarantee, label::Labels)> = None;
+        let mut found_at = 0usize;
+        loop {
+            if self.out_of_budget() {
+                let limited = self.limit_outcome();
+                break found.map_or(limited, |(g, l)| SolveOutcome::Solved(self.extract(init, g, &l)));
             }
             let exhausted = self.open.is_empty();
             if exhausted || (!self.config.optimal && self.stats.expanded >= next_label) {
@@ -242,13 +317,6 @@ impl<'a> Search<'a> {
                 continue;
             }
             self.expand(s);
-        };
-        self.stats.states = self.graph.len();
-        self.stats.elapsed = self.start.elapsed();
-        self.stats.graph_bytes = self.stats.graph_bytes.max(self.graph.approximate_bytes());
-        SolveResult {
-            outcome,
-            stats: self.stats,
         }
     }
 

@@ -1,0 +1,277 @@
+//! Policy search by repeated weak plans (in the style of FIP and PRP): the default for strong
+//! cyclic and `auto` requests.
+//!
+//! Starting from the initial state, every open state gets a weak plan on the all-outcomes
+//! determinisation (greedy best-first on h-add) to the goal or to a state the policy already
+//! handles; the plan's steps enter the policy and the outcomes it does not follow become open
+//! states. A state with no weak plan is a dead end: every policy step with an outcome leading to
+//! it is forbidden and its state is planned again. When no state is open, the policy graph is
+//! checked with the strong cyclic fixpoint under fairness; steps at states it rejects are
+//! forbidden and planned again. All states and transitions live in the shared [`SearchGraph`],
+//! so a state is expanded once however many weak searches pass through it.
+
+use super::graph::StateIndex;
+use super::label::Labels;
+use super::Search;
+use crate::heuristics::INFINITE;
+use rustc_hash::{FxHashMap, FxHashSet};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// Why the policy search stopped without a policy.
+pub(super) enum PolicyEnd {
+    /// The initial state is a dead end (proved, unless the search forbade steps heuristically).
+    Dead,
+    /// A time or memory limit.
+    Limit,
+}
+
+pub(super) struct PolicySearch {
+    policy: FxHashMap<StateIndex, u32>,
+    forbidden: FxHashSet<(StateIndex, u32)>,
+    /// Policy-graph predecessors: the states whose chosen step has this state as an outcome.
+    parents: FxHashMap<StateIndex, Vec<StateIndex>>,
+    open: Vec<StateIndex>,
+    /// A step was forbidden by the fixpoint check, not by a dead end: dead ends found afterwards
+    /// are not proofs.
+    pub heuristic_forbids: bool,
+    // Scratch space for the weak searches.
+    stamp: Vec<u32>,
+    round: u32,
+}
+
+impl PolicySearch {
+    pub fn new() -> Self {
+        PolicySearch {
+            policy: FxHashMap::default(),
+            forbidden: FxHashSet::default(),
+            parents: FxHashMap::default(),
+            open: Vec::new(),
+            heuristic_forbids: false,
+            stamp: Vec::new(),
+            round: 0,
+        }
+    }
+}
+
+impl Search<'_> {
+    /// Runs the policy search; on success returns labels describing the policy.
+    pub(super) fn run_policy(&mut self, init: StateIndex, ps: &mut PolicySearch) -> Result<Labels, PolicyEnd> {
+        ps.open.push(init);
+        loop {
+            while let Some(s) = ps.open.pop() {
+                if self.out_of_budget() {
+                    return Err(PolicyEnd::Limit);
+                }
+                let info = &self.graph.info[s as usize];
+                if info.goal || info.dead || ps.policy.contains_key(&s) {
+                    continue;
+                }
+                match self.weak_plan(s, ps) {
+                    Some(path) => {
+                        for (state, t) in path {
+                            ps.policy.insert(state, t);
+                            let succ = self.graph.info[state as usize].transitions[t as usize].succ.clone();
+                            for &c in succ.iter() {
+                                ps.parents.entry(c).or_default().push(state);
+                                let ci = &self.graph.info[c as usize];
+                                if !ci.goal && !ci.dead && !ps.policy.contains_key(&c) {
+                                    ps.open.push(c);
+                                }
+                            }
+                        }
+                    }
+                    None => {
+                        if s == init {
+                            return Err(PolicyEnd::Dead);
+                        }
+                        self.mark_dead(s, ps);
+                    }
+                }
+            }
+            // Every open state is handled: check the policy graph.
+            let labels = self.policy_labels(init, ps);
+            if labels.solved[init as usize] {
+                return Ok(labels);
+            }
+            let mut rejected = Vec::new();
+            for &s in &self.policy_reachable(init, ps) {
+                if !labels.solved[s as usize] && !self.graph.info[s as usize].goal {
+                    rejected.push(s);
+                }
+            }
+            if rejected.is_empty() {
+                return Err(PolicyEnd::Dead);
+            }
+            ps.heuristic_forbids = true;
+            for s in rejected {
+                if let Some(t) = ps.policy.remove(&s) {
+                    ps.forbidden.insert((s, t));
+                }
+                ps.open.push(s);
+            }
+        }
+    }
+
+    /// Marks `s` a dead end and forbids the policy steps that lead to it.
+    fn mark_dead(&mut self, s: StateIndex, ps: &mut PolicySearch) {
+        if !self.graph.info[s as usize].dead {
+            self.graph.info[s as usize].dead = true;
+            self.stats.dead_ends += 1;
+        }
+        for p in ps.parents.remove(&s).unwrap_or_default() {
+            if let Some(&t) = ps.policy.get(&p) {
+                if self.graph.info[p as usize].transitions[t as usize].succ.contains(&s) {
+                    ps.policy.remove(&p);
+                    ps.forbidden.insert((p, t));
+                    ps.open.push(p);
+                }
+            }
+        }
+    }
+
+    /// Greedy best-first search on the all-outcomes determinisation from `s` to a goal state or
+    /// a state the policy handles. Returns the (state, transition) pairs along the way.
+    fn weak_plan(&mut self, s: StateIndex, ps: &mut PolicySearch) -> Option<Vec<(StateIndex, u32)>> {
+        ps.round = ps.round.wrapping_add(1);
+        if ps.round == 0 {
+            ps.stamp.fill(0);
+            ps.round = 1;
+        }
+        let round = ps.round;
+        let mut parent: FxHashMap<StateIndex, (StateIndex, u32)> = FxHashMap::default();
+        let mut heap = BinaryHeap::new();
+        let mut counter = 0u32;
+        heap.push(Reverse((self.graph.info[s as usize].h, 0u32, s)));
+        self.visit(ps, s, round);
+        while let Some(Reverse((_, _, x))) = heap.pop() {
+            if self.out_of_budget() {
+                return None;
+            }
+            if !self.graph.info[x as usize].expanded {
+                self.expand(x);
+            }
+            for ti in 0..self.graph.info[x as usize].transitions.len() {
+                if ps.forbidden.contains(&(x, ti as u32)) {
+                    continue;
+                }
+                for k in 0..self.graph.info[x as usize].transitions[ti].succ.len() {
+                    let c = self.graph.info[x as usize].transitions[ti].succ[k];
+                    let ci = &self.graph.info[c as usize];
+                    if ci.dead || ci.h == INFINITE || self.visited(ps, c, round) {
+                        continue;
+                    }
+                    self.visit(ps, c, round);
+                    parent.insert(c, (x, ti as u32));
+                    if ci.goal || ps.policy.contains_key(&c) {
+                        let mut path = Vec::new();
+                        let mut y = c;
+                        while y != s {
+                            let (p, t) = parent[&y];
+                            path.push((p, t));
+                            y = p;
+                        }
+                        path.reverse();
+                        return Some(path);
+                    }
+                    counter += 1;
+                    heap.push(Reverse((ci.h, counter, c)));
+                }
+            }
+        }
+        None
+    }
+
+    fn visit(&self, ps: &mut PolicySearch, s: StateIndex, round: u32) {
+        if ps.stamp.len() <= s as usize {
+            ps.stamp.resize(self.graph.len().max(s as usize + 1) * 2, 0);
+        }
+        ps.stamp[s as usize] = round;
+    }
+
+    fn visited(&self, ps: &PolicySearch, s: StateIndex, round: u32) -> bool {
+        ps.stamp.get(s as usize).is_some_and(|&r| r == round)
+    }
+
+    fn policy_reachable(&self, init: StateIndex, ps: &PolicySearch) -> Vec<StateIndex> {
+        let mut seen = FxHashSet::default();
+        let mut stack = vec![init];
+        let mut out = Vec::new();
+        while let Some(s) = stack.pop() {
+            if !seen.insert(s) {
+                continue;
+            }
+            out.push(s);
+            if let Some(&t) = ps.policy.get(&s) {
+                stack.extend(self.graph.info[s as usize].transitions[t as usize].succ.iter().copied());
+            }
+        }
+        out
+    }
+
+    /// The strong cyclic fixpoint with fairness on the policy graph reachable from `init`.
+    fn policy_labels(&self, init: StateIndex, ps: &PolicySearch) -> Labels {
+        let n = self.graph.len();
+        let nodes = self.policy_reachable(init, ps);
+        let mut preds: FxHashMap<StateIndex, Vec<StateIndex>> = FxHashMap::default();
+        for &s in &nodes {
+            if let Some(&t) = ps.policy.get(&s) {
+                for &c in self.graph.info[s as usize].transitions[t as usize].succ.iter() {
+                    preds.entry(c).or_default().push(s);
+                }
+            }
+        }
+        let tr = |s: StateIndex| ps.policy.get(&s).map(|&t| &self.graph.info[s as usize].transitions[t as usize]);
+        let mut y: FxHashSet<StateIndex> = nodes
+            .iter()
+            .copied()
+            .filter(|&s| self.graph.info[s as usize].goal || ps.policy.contains_key(&s))
+            .collect();
+        loop {
+            let mut rank = vec![u32::MAX; n];
+            let mut x: FxHashSet<StateIndex> = FxHashSet::default();
+            let mut remaining: FxHashMap<StateIndex, usize> = FxHashMap::default();
+            let mut queue = std::collections::VecDeque::new();
+            for &s in &nodes {
+                if self.graph.info[s as usize].goal {
+                    x.insert(s);
+                    rank[s as usize] = 0;
+                    queue.push_back(s);
+                }
+            }
+            while let Some(s) = queue.pop_front() {
+                for &q in preds.get(&s).map(Vec::as_slice).unwrap_or(&[]) {
+                    if x.contains(&q) || !y.contains(&q) {
+                        continue;
+                    }
+                    let t = tr(q).expect("policy states have a step");
+                    if !t.succ.iter().all(|c| y.contains(c)) {
+                        continue;
+                    }
+                    let progress = if t.fair && t.succ.len() > 1 {
+                        true
+                    } else {
+                        let r = remaining.entry(q).or_insert(t.succ.len());
+                        *r -= 1;
+                        *r == 0
+                    };
+                    if progress {
+                        x.insert(q);
+                        rank[q as usize] = rank[s as usize] + 1;
+                        queue.push_back(q);
+                    }
+                }
+            }
+            if x == y {
+                let mut solved = vec![false; n];
+                let mut policy = vec![None; n];
+                for &s in &x {
+                    solved[s as usize] = true;
+                    policy[s as usize] = ps.policy.get(&s).copied();
+                }
+                return Labels { solved, policy, rank };
+            }
+            y = x;
+        }
+    }
+}
