@@ -9,6 +9,7 @@ mod exit;
 mod lang;
 mod output;
 mod plan;
+mod run;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -31,6 +32,8 @@ enum Command {
     Solve(plan::SolveArgs),
     /// Check a plan against a domain and problem (exit 0 valid, 1 not).
     Verify(plan::VerifyArgs),
+    /// Execute a plan many times in a symbolic world with injected faults.
+    Run(run::RunArgs),
     /// Run the main job on the built-in example.
     Demo,
 }
@@ -51,6 +54,7 @@ fn main() -> ExitCode {
         Command::Ground(a) => lang::ground(a),
         Command::Solve(a) => plan::solve(a),
         Command::Verify(a) => plan::verify(a),
+        Command::Run(a) => run::run(a),
         Command::Demo => demo::demo(),
     });
     match result {
