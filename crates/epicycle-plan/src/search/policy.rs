@@ -67,7 +67,11 @@ impl Search<'_> {
                 if info.goal || info.dead || ps.policy.contains_key(&s) {
                     continue;
                 }
-                match self.weak_plan(s, ps) {
+                let planned = self.weak_plan(s, ps);
+                if self.limit.is_some() {
+                    return Err(PolicyEnd::Limit);
+                }
+                match planned {
                     Some(path) => {
                         for (state, t) in path {
                             ps.policy.insert(state, t);
@@ -153,6 +157,12 @@ impl Search<'_> {
             }
             for ti in 0..self.graph.info[x as usize].transitions.len() {
                 if ps.forbidden.contains(&(x, ti as u32)) {
+                    continue;
+                }
+                // A step with an outcome known to be a dead end can be in no policy.
+                let tr = &self.graph.info[x as usize].transitions[ti];
+                if tr.succ.iter().any(|&c| self.graph.info[c as usize].dead) {
+                    ps.forbidden.insert((x, ti as u32));
                     continue;
                 }
                 for k in 0..self.graph.info[x as usize].transitions[ti].succ.len() {
