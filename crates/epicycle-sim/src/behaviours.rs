@@ -118,7 +118,7 @@ impl Target {
                 area.max.x + c.robot_radius + 0.2,
                 p.pose.position.y.clamp(area.min.y - 0.2, area.max.y + 0.2),
             ),
-            Target::DefencePosition => c.defence_position(p.ball_position().unwrap_or_default()),
+            Target::DefencePosition => c.defence_position(),
         }
     }
 }

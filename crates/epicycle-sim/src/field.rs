@@ -162,7 +162,7 @@ pub struct SimConfig {
     pub reentry: Vec2,
     /// Half-angle of a robot's field of view. Default 1.4 rad (camera plus head pan).
     pub view_half_angle: f64,
-    /// Range of a robot's camera. Default 3.0 m.
+    /// Range of a robot's camera. Default 4.5 m (the whole field).
     pub view_range: f64,
     /// Period of the pose broadcast robots use to track teammates. Default 0.2 s.
     pub pose_period: f64,
@@ -196,7 +196,7 @@ impl Default for SimConfig {
             penalty_time: 30.0,
             reentry: Vec2::new(0.0, -1.15),
             view_half_angle: 1.4,
-            view_range: 3.0,
+            view_range: 4.5,
             pose_period: 0.2,
             message_delay: 0.05,
             message_loss: 0.0,
@@ -239,14 +239,10 @@ impl SimConfig {
         let a = self.own_area();
         Vec2::new(a.max.x + self.robot_radius + 0.08, -0.3)
     }
-    /// Returns the field defender's position for a ball at `ball`: on the line from our goal
-    /// to the ball, outside the goal area.
-    pub fn defence_position(&self, ball: Vec2) -> Vec2 {
-        let goal = self.own_goal();
-        let dir = (ball - goal).normalised();
-        let dir = if dir.length() == 0.0 { Vec2::new(1.0, 0.0) } else { dir };
-        let p = goal + dir * (self.area_depth + 0.45);
-        Vec2::new(p.x.max(self.own_area().max.x + self.robot_radius + 0.05), p.y)
+    /// Returns the field defender's position: just outside the goal area on the lower flank,
+    /// out of the way of the goalkeeper's waiting point and of clearances up the middle.
+    pub fn defence_position(&self) -> Vec2 {
+        Vec2::new(self.own_area().max.x + self.robot_radius + 0.25, -0.8)
     }
     /// Returns whether a ball at `p` counts as advanced: deep in the opponent half.
     pub fn ball_advanced(&self, p: Vec2) -> bool {
@@ -265,7 +261,8 @@ mod tests {
         assert!(area.contains(c.goal_position()));
         assert!(!area.contains(c.near_area_point()));
         assert!(c.field().contains(c.reentry));
-        assert!(!area.contains(c.defence_position(Vec2::new(0.0, 0.0))));
+        assert!(!area.contains(c.defence_position()));
+        assert!(c.defence_position().distance(c.near_area_point()) > 0.45);
         assert!((wrap_angle(3.5 * std::f64::consts::PI) + std::f64::consts::FRAC_PI_2).abs() < 1e-9);
     }
 }

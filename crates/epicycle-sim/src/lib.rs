@@ -1,11 +1,18 @@
 //! The RoboCup legged-league soccer simulator of epicycle (work in progress).
 
+pub mod agent;
 pub mod behaviours;
 pub mod field;
 pub mod library;
 pub mod physics;
+pub mod record;
 pub mod referee;
+pub mod report;
+pub mod scenario;
 pub mod world_model;
+
+pub use scenario::{run_scenario, simulate, ScenarioOptions, SCENARIOS};
+pub use report::ScenarioReport;
 
 /// Why a simulation could not run.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]

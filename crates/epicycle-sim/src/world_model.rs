@@ -66,6 +66,8 @@ pub struct Estimate {
     pub time: f64,
     /// Whether the robot saw it itself (false: a teammate's message).
     pub own: bool,
+    /// Its velocity when observed (zero when unknown).
+    pub velocity: Vec2,
 }
 
 /// One robot's perception at one instant: its own pose, and estimates of the ball and of
@@ -94,6 +96,13 @@ impl Perception {
         self.ball
             .filter(|b| self.now - b.time < 2.0)
             .map(|b| b.position)
+    }
+
+    /// Returns where the ball will stop, from its fresh estimate and velocity (friction only).
+    pub fn ball_rest_point(&self) -> Option<Vec2> {
+        let b = self.ball.filter(|b| self.now - b.time < 2.0)?;
+        let v = b.velocity.length();
+        Some(b.position + b.velocity.normalised() * (v * v / (2.0 * self.config.ball_friction)))
     }
 
     /// Returns the teammates believed on the field (heard from or seen within the timeout).
@@ -125,8 +134,7 @@ impl Perception {
                 None => Truth::Unknown,
             },
             FluentKind::AtDefencePos => {
-                let ball = self.ball_position().unwrap_or_default();
-                b(p.distance(c.defence_position(ball)) < 0.15)
+b(p.distance(c.defence_position()) < 0.15)
             }
             FluentKind::Unmodelled => Truth::Unknown,
         }
@@ -188,6 +196,7 @@ impl Senses {
                     position: world.ball.position,
                     time: now,
                     own: true,
+                    velocity: world.ball.velocity,
                 });
             }
             for other in world.robots.iter().filter(|o| o.id != r.id && o.on_field) {
@@ -246,7 +255,12 @@ impl Senses {
 }
 
 fn remember(list: &mut Vec<(RobotId, Estimate)>, id: RobotId, position: Vec2, time: f64, own: bool) {
-    let e = Estimate { position, time, own };
+    let e = Estimate {
+        position,
+        time,
+        own,
+        velocity: Vec2::default(),
+    };
     match list.iter_mut().find(|(i, _)| *i == id) {
         Some((_, old)) if old.time <= time => *old = e,
         Some(_) => {}

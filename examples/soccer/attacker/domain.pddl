@@ -1,14 +1,18 @@
 ; The soccer attacker role: find the ball, reach it, push it towards the opponent goal. A push
-; may lose the ball (it rolls away, a robot deflects it): then the robot goes to the ball again.
+; sends the ball away from the robot; it may not go far enough (it stops short, a robot deflects
+; it): then the robot goes to the ball again.
 ; Pushing carries the robot out of its own goal area (the goalkeeper clearing the ball).
 (define (domain soccer-attacker)
-  (:requirements :strips :typing :negative-preconditions :non-deterministic)
+  (:requirements :strips :typing :negative-preconditions :non-deterministic :non-inertial)
   (:types robot)
   (:predicates
     (in-area ?r - robot)
     (ball-seen ?r - robot)
     (has-ball ?r - robot)
     (ball-advanced))
+  ; Whether the ball is at the robot's feet changes with every push and every touch by others:
+  ; known only right after reaching the ball.
+  (:non-inertial (has-ball ?r))
 
   (:action look-for-ball
     :parameters (?r - robot)
@@ -24,4 +28,4 @@
     :parameters (?r - robot)
     :precondition (has-ball ?r)
     :effect (and (not (in-area ?r))
-                 (oneof (ball-advanced) (not (has-ball ?r))))))
+                 (oneof (ball-advanced) (and)))))

@@ -1,0 +1,328 @@
+//! The deliberative level of one robot: its Coordinator (which role), its plan library and an
+//! Executor running the plan of its current role, with failure reports going back to the
+//! coordinator.
+
+use crate::behaviours::{self, turn_to, walk_to};
+use crate::library::{PlanLibrary, RolePlan};
+use crate::physics::Command;
+use crate::world_model::{Perception, RobotContext};
+use epicycle_coord::{CoordConfig, Coordinator, MemoryEndpoint, RobotId, RoleId, RoleSet, Transport};
+use epicycle_exec::{literal_truth, ExecConfig, ExecEventKind, ExecStatus, Executor};
+use epicycle_task::Truth;
+use serde::Serialize;
+
+/// The team's roles, in priority order: `attacker`, then `goalkeeper` (the seed's "defender":
+/// the robot defending the goal from inside the area), then `defender` (a field defender in
+/// front of the area, shared by the robots left over).
+pub fn soccer_roles() -> RoleSet {
+    RoleSet::new()
+        .with("attacker", true)
+        .with("goalkeeper", true)
+        .with("defender", false)
+}
+
+/// Returns the robot's utility for each of [`soccer_roles`], from its own perception.
+///
+/// Attacker: closeness to where the ball will stop (0.85, within 2 m) and facing it (0.15):
+/// a pass makes the receiver the better attacker at once. Goalkeeper: closeness to the goal
+/// position. Defender: closeness to the defence position, scaled by 0.9.
+pub fn utilities(p: &Perception) -> [f32; 3] {
+    let c = &p.config;
+    let dmax = c.field_length.hypot(c.field_width);
+    let here = p.pose.position;
+    let close = |q: crate::field::Vec2| (1.0 - here.distance(q) / dmax).max(0.0);
+    let attacker = match p.ball_rest_point() {
+        Some(b) => {
+            let bearing = crate::field::wrap_angle((b - here).angle() - p.pose.heading).abs();
+            let near = (1.0 - here.distance(b) / 2.0).max(0.0);
+            0.85 * near + 0.15 * (std::f64::consts::PI - bearing) / std::f64::consts::PI
+        }
+        None => 0.05,
+    };
+    let goalkeeper = close(c.goal_position());
+    let defender = 0.9 * close(c.defence_position());
+    [attacker as f32, goalkeeper as f32, defender as f32]
+}
+
+/// Returns the executor settings for a role's plan. The goalkeeper's sensing loop is bounded
+/// at 5 s (then the executor reports failure instead of livelocking); the attacker's
+/// chase-and-push loop is progress on the field, so its bound is loose, and a walk to the
+/// ball is retried twice before the plan fails.
+pub fn exec_config(plan: &str) -> ExecConfig {
+    let attacker = plan == "attacker";
+    ExecConfig {
+        max_loop_iterations: if attacker { 200 } else { 60 },
+        max_loop_seconds: if attacker { 90.0 } else { 5.0 },
+        max_step_failures: if attacker { 2 } else { 1 },
+        step_timeout: Some(30.0),
+        ..ExecConfig::default()
+    }
+}
+
+/// What a robot's deliberative level did in one tick.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum AgentEvent {
+    /// The coordinator changed the robot's role.
+    RoleChange {
+        /// The robot.
+        robot: RobotId,
+        /// The role before, by name.
+        from: Option<String>,
+        /// The role now, by name.
+        to: Option<String>,
+    },
+    /// The executor reported a plan failure to the coordinator.
+    PlanFailure {
+        /// The robot.
+        robot: RobotId,
+        /// The role it failed in.
+        role: String,
+        /// Why (the executor's reason).
+        reason: String,
+        /// The executor's explanation.
+        detail: String,
+    },
+    /// A sensing action read false and the plan loops back (one `SenseFreeArea*` iteration).
+    SensingLoop {
+        /// The robot.
+        robot: RobotId,
+        /// The fluent read.
+        fluent: String,
+    },
+    /// The executor continued from a recovery state.
+    Recovery {
+        /// The robot.
+        robot: RobotId,
+    },
+    /// The plan reached its goal.
+    PlanSucceeded {
+        /// The robot.
+        robot: RobotId,
+        /// The plan.
+        plan: String,
+    },
+}
+
+/// One robot's deliberative level.
+pub struct Agent {
+    id: RobotId,
+    coordinator: Coordinator,
+    endpoint: MemoryEndpoint,
+    library: &'static PlanLibrary,
+    role: Option<RoleId>,
+    plan: Option<&'static RolePlan>,
+    executor: Option<Executor<'static, RobotContext>>,
+    restart_at: Option<f64>,
+    goal_lost_since: Option<f64>,
+    without_sensing: bool,
+}
+
+impl Agent {
+    /// Returns the agent of robot `id` on a coordination endpoint. With `without_sensing`, the
+    /// robot uses the baseline goalkeeper plan (it enters the area without sensing).
+    pub fn new(
+        id: RobotId,
+        endpoint: MemoryEndpoint,
+        library: &'static PlanLibrary,
+        without_sensing: bool,
+    ) -> Self {
+        // A 0.2 bonus (the top of the 10-20 % range) keeps a slow goalkeeper on the attack
+        // after its clearance instead of handing over to a teammate that walks past the ball.
+        let config = CoordConfig {
+            hysteresis_bonus: 0.2,
+            hold_time: 0.4,
+            failure_penalty_time: 8.0,
+            ..CoordConfig::default()
+        };
+        Self {
+            id,
+            coordinator: Coordinator::new(id, soccer_roles(), config),
+            endpoint,
+            library,
+            role: None,
+            plan: None,
+            executor: None,
+            restart_at: None,
+            goal_lost_since: None,
+            without_sensing,
+        }
+    }
+
+    /// Returns the robot's current role, by name.
+    pub fn role_name(&self) -> Option<&str> {
+        self.role.map(|r| self.coordinator.roles().name(r))
+    }
+
+    /// Returns the current plan node and the running actions, for the viewer.
+    pub fn plan_position(&self) -> (Option<u32>, Option<String>) {
+        match (&self.executor, self.plan) {
+            (Some(e), Some(p)) => {
+                let actions: Vec<String> = e
+                    .running_actions()
+                    .iter()
+                    .map(|&a| p.task.action(a).name.clone())
+                    .collect();
+                let action = if actions.is_empty() {
+                    format!("{:?}", e.status()).to_lowercase()
+                } else {
+                    actions.join(" | ")
+                };
+                (Some(e.current_node().0), Some(action))
+            }
+            _ => (None, None),
+        }
+    }
+
+    /// Returns the name of the plan the robot runs, if any.
+    pub fn plan_name(&self) -> Option<&'static str> {
+        self.plan.map(|p| p.name)
+    }
+
+    /// Reads the messages that arrived; a removed robot still listens but does nothing else.
+    fn listen(&mut self, now: f64) {
+        if let Ok(messages) = self.endpoint.receive() {
+            for bytes in messages {
+                // Stale or echoed messages are expected on a broadcast bus and are dropped.
+                let _ = self.coordinator.receive_bytes(&bytes, now);
+            }
+        }
+    }
+
+    /// Stops the running plan (the robot was removed from the field).
+    pub fn suspend(&mut self, perception: Perception, now: f64) {
+        self.listen(now);
+        if let (Some(mut e), Some(p)) = (self.executor.take(), self.plan) {
+            let mut context = self.context(perception, p, Default::default());
+            e.halt(&mut context, now);
+        }
+        self.restart_at = Some(now);
+    }
+
+    fn context(&self, perception: Perception, plan: &'static RolePlan, kick: crate::field::Vec2) -> RobotContext {
+        RobotContext {
+            perception,
+            fluents: &plan.fluents,
+            command: Command::default(),
+            kick_target: kick,
+        }
+    }
+
+    fn start_plan(&mut self) {
+        self.plan = self.role.and_then(|r| {
+            let name = match self.coordinator.roles().name(r) {
+                "goalkeeper" if self.without_sensing => "goalkeeper-no-sensing",
+                other => other,
+            };
+            self.library.get(name)
+        });
+        self.executor = self.plan.map(|p| {
+            let mut e = Executor::new(&p.task, &p.plan, behaviours::create, exec_config(p.name));
+            e.set_recording(true);
+            e
+        });
+        self.goal_lost_since = None;
+    }
+
+    /// Runs one control cycle at `now`: coordination, then one executor tick. Returns the
+    /// command for the robot's legs and what happened.
+    pub fn tick(
+        &mut self,
+        perception: Perception,
+        kick_target: crate::field::Vec2,
+        now: f64,
+    ) -> (Command, Vec<AgentEvent>) {
+        let mut events = Vec::new();
+        self.listen(now);
+        let u = utilities(&perception);
+        if let Some(message) = self.coordinator.tick(now, &u) {
+            // The in-process bus cannot fail to send.
+            let _ = self.endpoint.send(&message.encode());
+        }
+        let role = self.coordinator.my_role();
+        if role != self.role || self.restart_at.is_some_and(|t| now >= t) {
+            if role != self.role {
+                let roles = self.coordinator.roles();
+                events.push(AgentEvent::RoleChange {
+                    robot: self.id,
+                    from: self.role.map(|r| roles.name(r).to_string()),
+                    to: role.map(|r| roles.name(r).to_string()),
+                });
+            }
+            if let (Some(mut e), Some(p)) = (self.executor.take(), self.plan) {
+                let mut context = self.context(perception.clone(), p, kick_target);
+                e.halt(&mut context, now);
+            }
+            self.role = role;
+            self.restart_at = None;
+            self.start_plan();
+        }
+        let Some(plan) = self.plan else {
+            return (Command::default(), events);
+        };
+        let mut context = self.context(perception, plan, kick_target);
+        let status = match self.executor.as_mut() {
+            Some(e) => e.tick(&mut context, now),
+            None => ExecStatus::Halted,
+        };
+        if let Some(e) = self.executor.as_mut() {
+            for event in e.take_events() {
+                match event.kind {
+                    ExecEventKind::Sensed { fluent, value: Some(false), .. } => {
+                        events.push(AgentEvent::SensingLoop { robot: self.id, fluent });
+                    }
+                    ExecEventKind::Recovered { .. } => {
+                        events.push(AgentEvent::Recovery { robot: self.id });
+                    }
+                    ExecEventKind::Succeeded { .. } => events.push(AgentEvent::PlanSucceeded {
+                        robot: self.id,
+                        plan: plan.name.to_string(),
+                    }),
+                    ExecEventKind::Failed { reason, detail, .. } => {
+                        events.push(AgentEvent::PlanFailure {
+                            robot: self.id,
+                            role: self.role_name().unwrap_or("?").to_string(),
+                            reason: reason.name().to_string(),
+                            detail,
+                        });
+                    }
+                    _ => {}
+                }
+            }
+        }
+        match status {
+            ExecStatus::Failed(_) => {
+                if let Some(role) = self.role {
+                    self.coordinator.report_failure(role, now);
+                }
+                self.executor = None;
+                self.restart_at = Some(now + 0.5);
+            }
+            ExecStatus::Succeeded => self.hold(&mut context, plan, now),
+            _ => {}
+        }
+        (context.command, events)
+    }
+
+    /// After the plan's goal: keep the role's position, and run the plan again once the goal
+    /// has been lost for a second (the ball moved, the robot was pushed).
+    fn hold(&mut self, context: &mut RobotContext, plan: &'static RolePlan, now: f64) {
+        let p = &context.perception;
+        let ball = p.ball_position().unwrap_or_default();
+        match plan.name {
+            "attacker" => turn_to(context, ball),
+            "defender" => walk_to(context, p.config.defence_position(), ball),
+            _ => walk_to(context, p.config.goal_position(), ball),
+        }
+        let holds = plan.task.goal.disjuncts.iter().any(|c| {
+            c.literals
+                .iter()
+                .all(|&l| literal_truth(context, l) != Truth::False)
+        });
+        if holds {
+            self.goal_lost_since = None;
+        } else if now - *self.goal_lost_since.get_or_insert(now) > 1.0 {
+            self.restart_at = Some(now);
+        }
+    }
+}
