@@ -9,10 +9,12 @@ pub mod record;
 pub mod referee;
 pub mod report;
 pub mod scenario;
+pub mod viewer;
 pub mod world_model;
 
 pub use scenario::{run_scenario, simulate, ScenarioOptions, SCENARIOS};
 pub use report::ScenarioReport;
+pub use viewer::{serve, write_replay_html};
 
 /// Why a simulation could not run.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]

@@ -1,0 +1,117 @@
+//! Renders the self-contained replay page in headless Chromium and checks the screenshot is
+//! not blank. Skips (passing, with a message) when Chromium is not installed.
+
+use std::path::Path;
+use std::process::Command;
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+
+/// Decodes an 8-bit RGB or RGBA PNG (no interlacing) into its pixels, one `[r, g, b]` each.
+fn decode_png(bytes: &[u8]) -> Vec<[u8; 3]> {
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "not a PNG");
+    let (mut width, mut height, mut channels) = (0usize, 0usize, 0usize);
+    let mut data = Vec::new();
+    let mut at = 8;
+    while at + 8 <= bytes.len() {
+        let len = u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+        let kind = &bytes[at + 4..at + 8];
+        let body = &bytes[at + 8..at + 8 + len];
+        match kind {
+            b"IHDR" => {
+                width = u32::from_be_bytes(body[0..4].try_into().unwrap()) as usize;
+                height = u32::from_be_bytes(body[4..8].try_into().unwrap()) as usize;
+                assert_eq!(body[8], 8, "8-bit depth");
+                channels = match body[9] {
+                    2 => 3,
+                    6 => 4,
+                    other => panic!("colour type {other}"),
+                };
+                assert_eq!(body[12], 0, "no interlacing");
+            }
+            b"IDAT" => data.extend_from_slice(body),
+            _ => {}
+        }
+        at += 12 + len;
+    }
+    let raw = miniz_oxide::inflate::decompress_to_vec_zlib(&data).unwrap();
+    let stride = width * channels;
+    let mut prev = vec![0u8; stride];
+    let mut pixels = Vec::with_capacity(width * height);
+    for row in 0..height {
+        let line = &raw[row * (stride + 1)..(row + 1) * (stride + 1)];
+        let mut cur = line[1..].to_vec();
+        for i in 0..stride {
+            let a = if i >= channels { cur[i - channels] as i32 } else { 0 };
+            let b = prev[i] as i32;
+            let c = if i >= channels { prev[i - channels] as i32 } else { 0 };
+            let predictor = match line[0] {
+                0 => 0,
+                1 => a,
+                2 => b,
+                3 => (a + b) / 2,
+                4 => {
+                    let p = a + b - c;
+                    let (pa, pb, pc) = ((p - a).abs(), (p - b).abs(), (p - c).abs());
+                    if pa <= pb && pa <= pc { a } else if pb <= pc { b } else { c }
+                }
+                f => panic!("filter {f}"),
+            };
+            cur[i] = cur[i].wrapping_add(predictor as u8);
+        }
+        for px in cur.chunks(channels) {
+            pixels.push([px[0], px[1], px[2]]);
+        }
+        prev = cur;
+    }
+    pixels
+}
+
+#[test]
+fn replay_page_renders_in_headless_chromium() {
+    if !Path::new(CHROMIUM).exists() {
+        eprintln!("SKIPPED: {CHROMIUM} not found (apt-get install -y chromium)");
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("epicycle-viewer-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let html = dir.join("demo.html");
+    let png = dir.join("out.png");
+    let (_, recording) =
+        epicycle_sim::simulate("exchange", 1, &epicycle_sim::ScenarioOptions::default()).unwrap();
+    epicycle_sim::write_replay_html(&recording, &html).unwrap();
+    let profile = dir.join("profile");
+    let status = Command::new(CHROMIUM)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--screenshot={}", png.display()))
+        .arg("--window-size=1000,700")
+        .arg(format!("file://{}#t=7", html.display()))
+        .output()
+        .unwrap();
+    assert!(png.exists(), "no screenshot: {}", String::from_utf8_lossy(&status.stderr));
+    let pixels = decode_png(&std::fs::read(&png).unwrap());
+    assert_eq!(pixels.len(), 1000 * 700);
+    let mut colours: Vec<[u8; 3]> = pixels.clone();
+    colours.sort_unstable();
+    colours.dedup();
+    assert!(colours.len() > 20, "blank page: {} colours", colours.len());
+    // The field is drawn: a good share of the pixels are the pitch green.
+    let green = pixels
+        .iter()
+        .filter(|p| i32::from(p[1]) > i32::from(p[0]) + 40 && i32::from(p[1]) > i32::from(p[2]) + 40)
+        .count();
+    assert!(green > pixels.len() / 10, "field not drawn ({green} green pixels)");
+    if let Ok(target) = std::env::var("EPICYCLE_SCREENSHOT") {
+        std::fs::copy(&png, target).unwrap();
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
