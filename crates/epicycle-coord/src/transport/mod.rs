@@ -1,9 +1,15 @@
 //! Transports: how encoded messages travel between robots.
 //!
 //! [`MemoryBus`] is the deterministic in-process bus for simulations and tests.
+//! With the cargo feature `zenoh`, `ZenohTransport` carries the same bytes over
+//! Zenoh (peer mode, multicast scouting off, explicit endpoints).
 
 mod memory;
+#[cfg(feature = "zenoh")]
+mod zenoh;
 
+#[cfg(feature = "zenoh")]
+pub use self::zenoh::{ZenohConfig, ZenohTransport};
 pub use memory::{BusStats, MemoryBus, MemoryBusConfig, MemoryEndpoint};
 
 /// Why a transport could not send or receive.
