@@ -228,17 +228,29 @@ pub fn render(diagnostic: &Diagnostic, sources: &SourceMap) -> String {
             let pad = " ".repeat(gutter);
             out.push_str(&format!("{pad}--> {}:{line}:{col}\n", file.name));
             out.push_str(&format!("{pad} |\n"));
-            let text: String = file
+            let chars: Vec<char> = file
                 .line_text(line)
                 .chars()
                 .map(|c| if c == '\t' { ' ' } else { c })
                 .collect();
-            out.push_str(&format!("{line} | {text}\n"));
-            let width = if end_line == line {
+            let mut width = if end_line == line {
                 end_col.saturating_sub(col).max(1)
             } else {
-                text.chars().count().saturating_sub(col - 1).max(1)
+                chars.len().saturating_sub(col - 1).max(1)
             };
+            // Long lines (generated problems) are shown as a window around the span.
+            let (text, col) = if chars.len() > 160 {
+                let start = (col - 1).saturating_sub(60);
+                let end = (start + 120).min(chars.len());
+                width = width.min(end.saturating_sub(col - 1).max(1));
+                let lead = if start > 0 { "…" } else { "" };
+                let tail = if end < chars.len() { "…" } else { "" };
+                let window: String = chars[start..end].iter().collect();
+                (format!("{lead}{window}{tail}"), col - start + usize::from(start > 0))
+            } else {
+                (chars.iter().collect(), col)
+            };
+            out.push_str(&format!("{line} | {text}\n"));
             let mut caret = format!("{pad} | {}{}", " ".repeat(col - 1), "^".repeat(width));
             if !label.message.is_empty() {
                 caret.push(' ');

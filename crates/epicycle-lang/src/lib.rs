@@ -79,25 +79,36 @@ pub fn add_source(
     Some(id)
 }
 
-/// Parses source text. Returns the AST (if the text is a definition) and every diagnostic.
+/// Parses source text. Returns its definitions (usually one) and every diagnostic.
+pub fn parse_definitions(
+    sources: &mut SourceMap,
+    name: &str,
+    bytes: &[u8],
+) -> (Vec<Ast>, Vec<Diagnostic>) {
+    let mut diagnostics = Vec::new();
+    let asts = add_source(sources, name, bytes, &mut diagnostics)
+        .map(|id| parser::parse_source(sources, id, &mut diagnostics))
+        .unwrap_or_default();
+    (asts, diagnostics)
+}
+
+/// Parses source text. Returns the (first) AST, if the text holds a definition, and every
+/// diagnostic.
 pub fn parse_str(
     sources: &mut SourceMap,
     name: &str,
     bytes: &[u8],
 ) -> (Option<Ast>, Vec<Diagnostic>) {
-    let mut diagnostics = Vec::new();
-    let ast = add_source(sources, name, bytes, &mut diagnostics)
-        .and_then(|id| parser::parse_source(sources, id, &mut diagnostics));
-    (ast, diagnostics)
+    let (asts, diagnostics) = parse_definitions(sources, name, bytes);
+    (asts.into_iter().next(), diagnostics)
 }
 
-/// Reads and parses a file. Returns the AST (if the file is a definition) and every diagnostic.
-pub fn parse_file(sources: &mut SourceMap, path: &Path) -> (Option<Ast>, Vec<Diagnostic>) {
+fn read(sources: &mut SourceMap, path: &Path) -> (Vec<Ast>, Vec<Diagnostic>) {
     let name = path.display().to_string();
     match std::fs::read(path) {
-        Ok(bytes) => parse_str(sources, &name, &bytes),
+        Ok(bytes) => parse_definitions(sources, &name, &bytes),
         Err(e) => (
-            None,
+            Vec::new(),
             vec![Diagnostic::file(
                 Code::UnreadableFile,
                 name,
@@ -105,6 +116,13 @@ pub fn parse_file(sources: &mut SourceMap, path: &Path) -> (Option<Ast>, Vec<Dia
             )],
         ),
     }
+}
+
+/// Reads and parses a file. Returns the (first) AST, if the file holds a definition, and
+/// every diagnostic.
+pub fn parse_file(sources: &mut SourceMap, path: &Path) -> (Option<Ast>, Vec<Diagnostic>) {
+    let (asts, diagnostics) = read(sources, path);
+    (asts.into_iter().next(), diagnostics)
 }
 
 /// A grounded domain and problem.
@@ -144,8 +162,8 @@ impl LoadError {
 /// Parses, lowers and grounds a domain and a problem file.
 pub fn load(domain: &Path, problem: &Path) -> Result<Loaded, LoadError> {
     let mut sources = SourceMap::new();
-    let (d, mut diagnostics) = parse_file(&mut sources, domain);
-    let (p, more) = parse_file(&mut sources, problem);
+    let (d, mut diagnostics) = read(&mut sources, domain);
+    let (p, more) = read(&mut sources, problem);
     diagnostics.extend(more);
     finish(d, p, sources, diagnostics)
 }
@@ -157,21 +175,38 @@ pub fn load_str(
     problem_src: &str,
     problem_name: &str,
 ) -> Result<Loaded, LoadError> {
+    load_bytes(domain_src.as_bytes(), domain_name, problem_src.as_bytes(), problem_name)
+}
+
+/// Like [`load`], from bytes that may be anything (binary, not UTF-8): never panics.
+pub fn load_bytes(
+    domain_src: &[u8],
+    domain_name: &str,
+    problem_src: &[u8],
+    problem_name: &str,
+) -> Result<Loaded, LoadError> {
     let mut sources = SourceMap::new();
-    let (d, mut diagnostics) = parse_str(&mut sources, domain_name, domain_src.as_bytes());
-    let (p, more) = parse_str(&mut sources, problem_name, problem_src.as_bytes());
+    let (d, mut diagnostics) = parse_definitions(&mut sources, domain_name, domain_src);
+    let (p, more) = parse_definitions(&mut sources, problem_name, problem_src);
     diagnostics.extend(more);
     finish(d, p, sources, diagnostics)
 }
 
+/// Picks the definition of the wanted kind (a file may hold a domain and a problem).
+fn pick(asts: Vec<Ast>, domain: bool) -> Option<Ast> {
+    let wanted = |a: &Ast| matches!(a, Ast::Domain(_)) == domain;
+    let i = asts.iter().position(wanted).unwrap_or(0);
+    asts.into_iter().nth(i)
+}
+
 fn finish(
-    domain: Option<Ast>,
-    problem: Option<Ast>,
+    domain: Vec<Ast>,
+    problem: Vec<Ast>,
     sources: SourceMap,
     mut diagnostics: Vec<Diagnostic>,
 ) -> Result<Loaded, LoadError> {
     let fail = |diagnostics, sources| Err(LoadError { diagnostics, sources });
-    let (Some(domain), Some(problem)) = (domain, problem) else {
+    let (Some(domain), Some(problem)) = (pick(domain, true), pick(problem, false)) else {
         return fail(diagnostics, sources);
     };
     let model = lower(&domain, &problem, &mut diagnostics);

@@ -92,7 +92,7 @@ pub(crate) fn for_each_assignment<E>(
     Ok(())
 }
 
-impl Grounder<'_> {
+impl Grounder {
     /// Relaxed check: can the formula hold, when every reachable fluent may be true or false?
     pub(crate) fn possible(&mut self, f: &MFormula, scope: &Scope, binding: &mut Vec<u32>, positive: bool) -> bool {
         match f {

@@ -38,18 +38,20 @@ pub struct GroundStats {
     pub ground_time: Duration,
 }
 
-pub(crate) struct Grounder<'m> {
-    model: &'m Model,
+pub(crate) struct Grounder {
     is_static: Vec<bool>,
     static_true: FxHashSet<GroundAtom>,
     fluents: FxHashMap<GroundAtom, FluentId>,
     fluent_atoms: Vec<GroundAtom>,
     /// Per predicate, the atoms that may hold (static true ones and reachable fluents).
     by_pred: Vec<Vec<Vec<u32>>>,
+    /// (predicate, argument position, object) → indices into `by_pred[predicate]`.
+    fact_index: FxHashMap<(u32, u32, u32), Vec<u32>>,
+    no_facts: Vec<u32>,
     scratch: Vec<u32>,
 }
 
-impl Grounder<'_> {
+impl Grounder {
     /// Returns what is known of an atom under `binding`.
     pub(crate) fn value(&mut self, a: &crate::model::MAtom, binding: &[u32]) -> AtomValue {
         let mut args = std::mem::take(&mut self.scratch);
@@ -73,10 +75,20 @@ impl Grounder<'_> {
             return id;
         }
         let id = FluentId(self.fluent_atoms.len() as u32);
-        self.by_pred[atom.0 as usize].push(atom.1.clone());
+        self.add_fact(&atom);
         self.fluent_atoms.push(atom.clone());
         self.fluents.insert(atom, id);
         id
+    }
+
+    /// Adds an atom to the fact lists used for matching.
+    fn add_fact(&mut self, atom: &GroundAtom) {
+        let facts = &mut self.by_pred[atom.0 as usize];
+        let j = facts.len() as u32;
+        facts.push(atom.1.clone());
+        for (i, &o) in atom.1.iter().enumerate() {
+            self.fact_index.entry((atom.0, i as u32, o)).or_default().push(j);
+        }
     }
 
     pub(crate) fn intern_bound(&mut self, a: &crate::model::MAtom, binding: &[u32]) -> FluentId {
@@ -208,12 +220,13 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
         }
     }
     let mut g = Grounder {
-        model,
         is_static: non_static.iter().map(|n| !n).collect(),
         static_true: FxHashSet::default(),
         fluents: FxHashMap::default(),
         fluent_atoms: Vec::new(),
         by_pred: vec![Vec::new(); np],
+        fact_index: FxHashMap::default(),
+        no_facts: Vec::new(),
         scratch: Vec::new(),
     };
 
@@ -226,7 +239,7 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
         match i {
             MInit::Known(a, true) if g.is_static[a.0 as usize] => {
                 if g.static_true.insert(a.clone()) {
-                    g.by_pred[a.0 as usize].push(a.1.clone());
+                    g.add_fact(a);
                 }
             }
             MInit::Known(a, true) => {
@@ -416,6 +429,13 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
     task.actions = actions;
     task.events = events;
     task.rules = rules;
+    // Duplicate constraints (`(or a b)` and `(or b a)`) would each cost a validity fluent.
+    for c in &mut clauses {
+        c.literals.sort();
+        c.literals.dedup();
+    }
+    let mut seen_clauses = FxHashSet::default();
+    clauses.retain(|c| seen_clauses.insert((c.literals.clone(), c.kind == ClauseKind::ExactlyOne)));
     task.clauses = clauses;
     task.non_inertial = non_inertial;
     task.partial_observability = model.partial_observability;

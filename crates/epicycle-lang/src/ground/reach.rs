@@ -28,12 +28,30 @@ fn matchers<'f>(f: &'f MFormula, params: usize, out: &mut Vec<&'f MAtom>) {
     }
 }
 
-impl Grounder<'_> {
+impl Grounder {
     /// Returns every parameter binding whose matchable atoms are in the current fact lists.
     fn candidates(&self, scope: &Scope, condition: &MFormula) -> Vec<Vec<u32>> {
-        let mut ms = Vec::new();
-        matchers(condition, scope.params, &mut ms);
-        ms.sort_by_key(|a| self.by_pred[a.predicate as usize].len());
+        let mut pending = Vec::new();
+        matchers(condition, scope.params, &mut pending);
+        // Join order: start with the smallest relation, then prefer atoms sharing variables.
+        let mut ms: Vec<&MAtom> = Vec::with_capacity(pending.len());
+        let mut bound = vec![false; scope.vars.len()];
+        while !pending.is_empty() {
+            let best = (0..pending.len())
+                .min_by_key(|&i| {
+                    let a = pending[i];
+                    let shared = a.args.iter().filter(|t| matches!(t, MTerm::Obj(_)) || matches!(t, MTerm::Var(v) if bound[*v as usize])).count();
+                    (usize::MAX - shared, self.by_pred[a.predicate as usize].len())
+                })
+                .unwrap_or(0);
+            let a = pending.swap_remove(best);
+            for t in &a.args {
+                if let MTerm::Var(v) = t {
+                    bound[*v as usize] = true;
+                }
+            }
+            ms.push(a);
+        }
         let mut out = Vec::new();
         let mut binding = vec![UNBOUND; scope.vars.len()];
         self.search(0, &ms, scope, &mut binding, &mut out);
@@ -52,8 +70,18 @@ impl Grounder<'_> {
             }
             return;
         };
+        let facts = &self.by_pred[m.predicate as usize];
+        // Use the index on the first argument already known, if any.
+        let key = m.args.iter().enumerate().find_map(|(i, t)| match *t {
+            MTerm::Obj(o) => Some((i, o)),
+            MTerm::Var(v) if binding[v as usize] != UNBOUND => Some((i, binding[v as usize])),
+            MTerm::Var(_) => None,
+        });
+        let indexed: Option<&Vec<u32>> = key.map(|(i, o)| self.fact_index.get(&(m.predicate, i as u32, o)).unwrap_or(&self.no_facts));
+        let count = indexed.map_or(facts.len(), Vec::len);
         let mut newly: Vec<u32> = Vec::with_capacity(m.args.len());
-        'facts: for args in &self.by_pred[m.predicate as usize] {
+        'facts: for j in 0..count {
+            let args = &facts[indexed.map_or(j, |ix| ix[j] as usize)];
             for v in newly.drain(..) {
                 binding[v as usize] = UNBOUND;
             }

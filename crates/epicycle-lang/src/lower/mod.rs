@@ -44,7 +44,7 @@ pub fn lower(domain: &Ast, problem: &Ast, diagnostics: &mut Vec<Diagnostic>) -> 
     };
     l.header(d, p);
     l.declare_types(d);
-    l.declare_objects(&d.constants, false);
+    l.declare_objects(&d.constants, true);
     l.declare_objects(&p.objects, true);
     l.compute_type_domains();
     l.declare_predicates(d);
@@ -290,9 +290,7 @@ impl Lowerer<'_> {
     fn problem(&mut self, p: &Problem) {
         let mut init = Vec::new();
         for item in &p.init {
-            if let Some(m) = self.init_item(item) {
-                init.push(m);
-            }
+            self.init_item(item, &mut init);
         }
         self.model.init = init;
         for h in &p.hidden {
@@ -337,25 +335,73 @@ impl Lowerer<'_> {
         Some((pred, args))
     }
 
-    fn init_item(&mut self, item: &InitItem) -> Option<MInit> {
+    fn init_item(&mut self, item: &InitItem, out: &mut Vec<MInit>) {
         match item {
-            InitItem::Literal(a, positive) => Some(MInit::Known(self.ground_atom(a)?, *positive)),
-            InitItem::Unknown(a) => Some(MInit::Unknown(self.ground_atom(a)?)),
-            InitItem::OneOf(fs, _) | InitItem::Or(fs, _) => {
+            InitItem::Literal(a, positive) => out.extend(self.ground_atom(a).map(|a| MInit::Known(a, *positive))),
+            InitItem::Unknown(a) => out.extend(self.ground_atom(a).map(MInit::Unknown)),
+            InitItem::OneOf(fs, _) => {
                 let mut alternatives = Vec::new();
                 for f in fs {
                     let mut conj = Vec::new();
-                    self.init_conjunction(f, true, &mut conj)?;
+                    if self.init_conjunction(f, true, &mut conj).is_none() {
+                        return;
+                    }
                     alternatives.push(conj);
                 }
-                Some(if matches!(item, InitItem::OneOf(..)) {
-                    MInit::OneOf(alternatives)
-                } else {
-                    MInit::Or(alternatives)
-                })
+                out.push(MInit::OneOf(alternatives));
             }
-            InitItem::Ignored(_) => None,
+            InitItem::Or(fs, span) => {
+                // `(or φ…)` with any nesting: its clauses (CNF), each an at-least-one constraint.
+                let f = ast::Formula::Or(fs.clone(), *span);
+                if let Some(cnf) = self.init_cnf(&f, true) {
+                    for clause in cnf {
+                        out.push(MInit::Or(clause.into_iter().map(|l| vec![l]).collect()));
+                    }
+                }
+            }
+            InitItem::Ignored(_) => {}
         }
+    }
+
+    fn init_cnf(&mut self, f: &ast::Formula, positive: bool) -> Option<Vec<Vec<(GroundAtom, bool)>>> {
+        use ast::Formula as F;
+        Some(match f {
+            F::Atom(a) => vec![vec![(self.ground_atom(a)?, positive)]],
+            F::Not(g, _) => self.init_cnf(g, !positive)?,
+            F::And(gs, _) | F::Or(gs, _) if matches!(f, F::And(..)) == positive => {
+                let mut out = Vec::new();
+                for g in gs {
+                    out.extend(self.init_cnf(g, positive)?);
+                }
+                out
+            }
+            F::And(gs, span) | F::Or(gs, span) => {
+                let mut acc: Vec<Vec<(GroundAtom, bool)>> = vec![Vec::new()];
+                for g in gs {
+                    let part = self.init_cnf(g, positive)?;
+                    let mut next = Vec::new();
+                    for a in &acc {
+                        for p in &part {
+                            let mut c = a.clone();
+                            c.extend(p.iter().cloned());
+                            next.push(c);
+                        }
+                    }
+                    if next.len() > 10_000 {
+                        self.error(Code::GroundingTooLarge, *span, "this `:init` formula has too many clauses")
+                            .help("write the constraint as several `(or …)` clauses");
+                        return None;
+                    }
+                    acc = next;
+                }
+                acc
+            }
+            other => {
+                self.error(Code::MisplacedConstruct, other.span(), "expected literals, `and`, `or` and `not` here")
+                    .help("`(or …)` in `:init` takes a propositional formula over ground atoms");
+                return None;
+            }
+        })
     }
 
     fn init_conjunction(&mut self, f: &ast::Formula, positive: bool, out: &mut Vec<(GroundAtom, bool)>) -> Option<()> {

@@ -15,14 +15,16 @@ use crate::lexer;
 use crate::source::{FileId, SourceMap, Span};
 use sexpr::Sexpr;
 
-/// Parses the file `id` of `sources`. Returns the AST when the file is a definition (even with
-/// errors in it, which are in `diagnostics`).
+/// Parses the file `id` of `sources`. Returns its definitions (usually one; a file may hold a
+/// domain and a problem), even with errors in them, which are in `diagnostics`.
 pub fn parse_source(
     sources: &SourceMap,
     id: FileId,
     diagnostics: &mut Vec<Diagnostic>,
-) -> Option<Ast> {
-    let file = sources.get(id)?;
+) -> Vec<Ast> {
+    let Some(file) = sources.get(id) else {
+        return Vec::new();
+    };
     let text = &file.text;
     let end = Span::new(id, text.len(), text.len());
     let tokens = lexer::lex(id, text, diagnostics);
@@ -31,23 +33,18 @@ pub fn parse_source(
             Diagnostic::new(Code::EmptyFile, end, "the file has no PDDL in it")
                 .help("a domain file starts with `(define (domain NAME)`"),
         );
-        return None;
+        return Vec::new();
     }
     let top = sexpr::read(&tokens, end, diagnostics);
     let mut p = Parser { diagnostics };
-    let mut ast = None;
+    let mut asts = Vec::new();
     for item in &top {
-        if ast.is_some() {
-            p.error(
-                Code::TrailingContent,
-                item.span(),
-                "content after the definition",
-            )
-            .help("a file holds one `(define …)`");
-            break;
-        }
         match item.head() {
-            Some("define") => ast = p.define(item),
+            Some("define") => asts.extend(p.define(item)),
+            _ if !asts.is_empty() => {
+                p.error(Code::TrailingContent, item.span(), "content after the definition")
+                    .label("not part of any `(define …)`");
+            }
             _ => {
                 p.error(
                     Code::NotADefinition,
@@ -57,7 +54,7 @@ pub fn parse_source(
             }
         }
     }
-    ast
+    asts
 }
 
 /// The recursive-descent part: s-expressions → AST.
@@ -235,7 +232,7 @@ impl Parser<'_> {
 mod tests {
     use super::*;
 
-    fn parse(text: &str) -> (Option<Ast>, Vec<Diagnostic>) {
+    fn parse(text: &str) -> (Vec<Ast>, Vec<Diagnostic>) {
         let mut sources = SourceMap::new();
         let id = sources.add("t.pddl", text.to_string());
         let mut d = Vec::new();

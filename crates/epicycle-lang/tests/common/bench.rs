@@ -30,7 +30,7 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
             walk(&p, out);
         } else {
             let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            let ext_ok = [".pddl", ".ppddl", ".pddl.orig"].iter().any(|e| name.ends_with(e)) || name.starts_with("pfile");
+            let ext_ok = [".pddl", ".ppddl"].iter().any(|e| name.ends_with(e)) || name.starts_with("pfile");
             if ext_ok {
                 out.push(p);
             }
@@ -96,7 +96,12 @@ pub fn contingent_pairs(root: &Path) -> Vec<Pair> {
         while let Some(d) = dir {
             if let Some(cands) = domains.get(&d) {
                 let matching: Vec<&(PathBuf, String)> = cands.iter().filter(|(_, n)| Some(n) == dom.as_ref()).collect();
-                let chosen: Vec<&(PathBuf, String)> = if matching.is_empty() { cands.iter().collect() } else { matching };
+                let mut chosen: Vec<&(PathBuf, String)> = if matching.is_empty() { cands.iter().collect() } else { matching };
+                // `new-p5.pddl` goes with `new-d.pddl`, `p5.pddl` with `d.pddl`.
+                let is_new = |f: &Path| f.file_name().is_some_and(|n| n.to_string_lossy().starts_with("new-"));
+                if chosen.iter().any(|(d, _)| is_new(d) == is_new(&p)) {
+                    chosen.retain(|(d, _)| is_new(d) == is_new(&p));
+                }
                 let rel = p.strip_prefix(&base).unwrap_or(&p);
                 let family: Vec<String> = rel.iter().take(2).map(|s| s.to_string_lossy().into_owned()).collect();
                 for (df, _) in chosen {
