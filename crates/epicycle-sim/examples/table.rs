@@ -11,7 +11,10 @@ fn mean(v: &[f64]) -> String {
 }
 
 fn main() {
-    let n: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(50);
+    let n: u64 = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(50);
     println!("| scenario | completed | runs with violations | violations (sensing plan) | exchange s | latency s | sensing loops | role changes | plan failures | recoveries | sim s / wall s |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for name in SCENARIOS {
@@ -20,7 +23,10 @@ fn main() {
             (vec![], vec![], vec![], vec![], vec![], vec![]);
         let (mut sim, mut wall) = (0.0, 0.0);
         for seed in 1..=n {
-            let opts = ScenarioOptions { record_every: u64::MAX, ..Default::default() };
+            let opts = ScenarioOptions {
+                record_every: u64::MAX,
+                ..Default::default()
+            };
             let (r, _) = simulate(name, seed, &opts).unwrap();
             done += usize::from(r.completed);
             viol_runs += usize::from(r.violations > 0);

@@ -28,7 +28,13 @@ fn main() {
                     )
                 })
                 .collect();
-            println!("{:6.2} ball ({:5.2},{:5.2}) | {}", f.t, f.ball[0], f.ball[1], robots.join(" | "));
+            println!(
+                "{:6.2} ball ({:5.2},{:5.2}) | {}",
+                f.t,
+                f.ball[0],
+                f.ball[1],
+                robots.join(" | ")
+            );
         }
     }
 }

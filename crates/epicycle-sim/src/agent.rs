@@ -6,7 +6,9 @@ use crate::behaviours::{self, turn_to, walk_to};
 use crate::library::{PlanLibrary, RolePlan};
 use crate::physics::Command;
 use crate::world_model::{Perception, RobotContext};
-use epicycle_coord::{CoordConfig, Coordinator, MemoryEndpoint, RobotId, RoleId, RoleSet, Transport};
+use epicycle_coord::{
+    CoordConfig, Coordinator, MemoryEndpoint, RobotId, RoleId, RoleSet, Transport,
+};
 use epicycle_exec::{literal_truth, ExecConfig, ExecEventKind, ExecStatus, Executor};
 use epicycle_task::Truth;
 use serde::Serialize;
@@ -199,7 +201,12 @@ impl Agent {
         self.restart_at = Some(now);
     }
 
-    fn context(&self, perception: Perception, plan: &'static RolePlan, kick: crate::field::Vec2) -> RobotContext {
+    fn context(
+        &self,
+        perception: Perception,
+        plan: &'static RolePlan,
+        kick: crate::field::Vec2,
+    ) -> RobotContext {
         RobotContext {
             perception,
             fluents: &plan.fluents,
@@ -268,8 +275,15 @@ impl Agent {
         if let Some(e) = self.executor.as_mut() {
             for event in e.take_events() {
                 match event.kind {
-                    ExecEventKind::Sensed { fluent, value: Some(false), .. } => {
-                        events.push(AgentEvent::SensingLoop { robot: self.id, fluent });
+                    ExecEventKind::Sensed {
+                        fluent,
+                        value: Some(false),
+                        ..
+                    } => {
+                        events.push(AgentEvent::SensingLoop {
+                            robot: self.id,
+                            fluent,
+                        });
                     }
                     ExecEventKind::Recovered { .. } => {
                         events.push(AgentEvent::Recovery { robot: self.id });

@@ -23,9 +23,11 @@ pub fn create(task: &Task, action: ActionId) -> Option<Box<dyn Behaviour<RobotCo
         "enter-area" => Box::new(GoTo::new(Target::AreaEntry, FluentKind::InArea, true)),
         "go-to-goal-pos" => Box::new(GoTo::new(Target::GoalPosition, FluentKind::AtGoalPos, true)),
         "leave-area" => Box::new(GoTo::new(Target::AreaExit, FluentKind::InArea, false)),
-        "go-to-defence-pos" => {
-            Box::new(GoTo::new(Target::DefencePosition, FluentKind::AtDefencePos, true))
-        }
+        "go-to-defence-pos" => Box::new(GoTo::new(
+            Target::DefencePosition,
+            FluentKind::AtDefencePos,
+            true,
+        )),
         "sense-free-area" => Box::new(SenseFreeArea { until: 0.0 }),
         "look-for-ball" => Box::new(LookForBall { since: 0.0 }),
         "go-to-ball" => Box::new(GoToBall {
@@ -141,14 +143,20 @@ impl GoTo {
         }
     }
     fn finished(&self, p: &Perception) -> bool {
-        p.truth(self.done) == if self.wanted { Truth::True } else { Truth::False }
+        p.truth(self.done)
+            == if self.wanted {
+                Truth::True
+            } else {
+                Truth::False
+            }
     }
 }
 
 impl Behaviour<RobotContext> for GoTo {
     fn start(&mut self, context: &mut RobotContext, now: f64) {
         let p = &context.perception;
-        self.progress.start(p.pose.position.distance(self.target.point(p)), now);
+        self.progress
+            .start(p.pose.position.distance(self.target.point(p)), now);
     }
     fn tick(&mut self, context: &mut RobotContext, now: f64) -> BehaviourStatus {
         let p = &context.perception;
@@ -222,7 +230,11 @@ fn approach_point(p: &Perception, ball: Vec2, aim: Vec2) -> Vec2 {
     let from_ball = p.pose.position - ball;
     if from_ball.dot(dir) > -0.05 && from_ball.length() < 0.45 {
         let perp = Vec2::new(-dir.y, dir.x);
-        let sign = if from_ball.dot(perp) >= 0.0 { 1.0 } else { -1.0 };
+        let sign = if from_ball.dot(perp) >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
         return ball - dir * 0.3 + perp * (0.28 * sign);
     }
     behind
@@ -236,7 +248,9 @@ struct GoToBall {
 impl Behaviour<RobotContext> for GoToBall {
     fn start(&mut self, context: &mut RobotContext, now: f64) {
         let p = &context.perception;
-        let d = p.ball_position().map_or(10.0, |b| b.distance(p.pose.position));
+        let d = p
+            .ball_position()
+            .map_or(10.0, |b| b.distance(p.pose.position));
         self.progress.start(d, now);
     }
     fn tick(&mut self, context: &mut RobotContext, now: f64) -> BehaviourStatus {
@@ -284,7 +298,8 @@ impl Behaviour<RobotContext> for PushBall {
         let Some(ball) = p.ball_position() else {
             return BehaviourStatus::Success;
         };
-        if p.truth(FluentKind::HasBall) == Truth::False || now - self.progress.since > STALL_SECONDS {
+        if p.truth(FluentKind::HasBall) == Truth::False || now - self.progress.since > STALL_SECONDS
+        {
             // The ball got away before the kick: the executor takes the "lost it" edge.
             return BehaviourStatus::Success;
         }

@@ -263,6 +263,8 @@ mod tests {
         assert!(c.field().contains(c.reentry));
         assert!(!area.contains(c.defence_position()));
         assert!(c.defence_position().distance(c.near_area_point()) > 0.45);
-        assert!((wrap_angle(3.5 * std::f64::consts::PI) + std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+        assert!(
+            (wrap_angle(3.5 * std::f64::consts::PI) + std::f64::consts::FRAC_PI_2).abs() < 1e-9
+        );
     }
 }

@@ -121,7 +121,15 @@ mod tests {
         // The goalkeeper loops on sensing the area, as in the seed's Fig. 3b.
         let gk = library.get("goalkeeper").unwrap();
         let sense = gk.task.action_by_name("(sense-free-area me)").unwrap();
-        let node = gk.plan.nodes.iter().position(|n| n.step == [sense]).unwrap();
-        assert!(gk.plan.nodes[node].edges.iter().any(|e| e.to.index() == node));
+        let node = gk
+            .plan
+            .nodes
+            .iter()
+            .position(|n| n.step == [sense])
+            .unwrap();
+        assert!(gk.plan.nodes[node]
+            .edges
+            .iter()
+            .any(|e| e.to.index() == node));
     }
 }

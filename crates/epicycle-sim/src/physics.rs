@@ -125,7 +125,10 @@ impl World {
         let field = c.field();
         let area = c.own_area();
         for r in self.robots.iter_mut().filter(|r| r.on_field) {
-            let v = r.command.velocity.clamp_length(c.robot_speed * r.speed_factor);
+            let v = r
+                .command
+                .velocity
+                .clamp_length(c.robot_speed * r.speed_factor);
             let turn = r.command.turn.clamp(-c.robot_turn_rate, c.robot_turn_rate);
             let before = r.pose.position;
             let mut p = before + v * dt;
@@ -174,7 +177,11 @@ impl World {
                     continue;
                 }
                 // Coincident centres: separate along x, deterministically.
-                let n = if len < 1e-9 { Vec2::new(1.0, 0.0) } else { d * (1.0 / len) };
+                let n = if len < 1e-9 {
+                    Vec2::new(1.0, 0.0)
+                } else {
+                    d * (1.0 / len)
+                };
                 let push = n * ((min - len) / 2.0);
                 let field = self.config.field();
                 for (k, sign) in [(i, -1.0), (j, 1.0)] {
@@ -206,7 +213,11 @@ impl World {
             if len >= min {
                 continue;
             }
-            let n = if len < 1e-9 { Vec2::from_angle(r.pose.heading) } else { d * (1.0 / len) };
+            let n = if len < 1e-9 {
+                Vec2::from_angle(r.pose.heading)
+            } else {
+                d * (1.0 / len)
+            };
             ball.position = r.pose.position + n * min;
             // Bounce relative to the robot, then carry the robot's own velocity: walking into
             // the ball pushes it.
@@ -245,7 +256,11 @@ mod tests {
             position: Vec2::new(0.0, 0.0),
             heading: 0.0,
         };
-        World::new(SimConfig::default(), vec![Robot::new(RobotId(1), pose)], Vec2::new(0.5, 0.0))
+        World::new(
+            SimConfig::default(),
+            vec![Robot::new(RobotId(1), pose)],
+            Vec2::new(0.5, 0.0),
+        )
     }
 
     #[test]
@@ -270,7 +285,11 @@ mod tests {
         }
         assert_eq!(w.ball.velocity.length(), 0.0);
         // v²/2a = 1/1.2 ≈ 0.83 m
-        assert!((w.ball.position.x - 1.03).abs() < 0.05, "{:?}", w.ball.position);
+        assert!(
+            (w.ball.position.x - 1.03).abs() < 0.05,
+            "{:?}",
+            w.ball.position
+        );
     }
 
     #[test]

@@ -87,7 +87,10 @@ impl Recording {
             out.push_str(&v.to_string());
             out.push('\n');
         };
-        line(serde_json::to_value(&self.header).unwrap_or_default(), "header");
+        line(
+            serde_json::to_value(&self.header).unwrap_or_default(),
+            "header",
+        );
         for f in &self.frames {
             line(serde_json::to_value(f).unwrap_or_default(), "frame");
         }

@@ -188,12 +188,18 @@ mod tests {
         let events = referee.check(&mut w);
         assert_eq!(events.len(), 1);
         assert!(!w.robots[1].on_field);
-        assert!(w.robots[0].on_field, "the goalkeeper already inside is not at fault");
+        assert!(
+            w.robots[0].on_field,
+            "the goalkeeper already inside is not at fault"
+        );
         assert_eq!(referee.violations()[0].robot, RobotId(2));
         w.time = 29.0;
         assert!(referee.check(&mut w).is_empty());
         w.time = 30.0;
-        assert_eq!(referee.check(&mut w), vec![RefereeEvent::Returned(RobotId(2))]);
+        assert_eq!(
+            referee.check(&mut w),
+            vec![RefereeEvent::Returned(RobotId(2))]
+        );
         assert!(w.robots[1].on_field);
         assert_eq!(w.robots[1].pose.position, c.reentry);
         assert_eq!(referee.violations().len(), 1);

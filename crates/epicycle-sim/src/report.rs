@@ -87,7 +87,11 @@ impl ScenarioReport {
             "scenario {} (seed {}): {}\n",
             self.scenario,
             self.seed,
-            if self.completed { "completed" } else { "NOT completed" }
+            if self.completed {
+                "completed"
+            } else {
+                "NOT completed"
+            }
         );
         s += &format!(
             "  violations {} (with sensing {}), crowded steps {}\n",

@@ -21,7 +21,13 @@ use epicycle_coord::{MemoryBus, MemoryBusConfig, RobotId, SplitMix64};
 use std::path::PathBuf;
 
 /// The scenarios [`run_scenario`] knows, in the order of the seed paper.
-pub const SCENARIOS: [&str; 5] = ["exchange", "exchange-no-sensing", "pass-back", "stuck", "removal"];
+pub const SCENARIOS: [&str; 5] = [
+    "exchange",
+    "exchange-no-sensing",
+    "pass-back",
+    "stuck",
+    "removal",
+];
 
 /// Returns a one-line description of a scenario's set-up and purpose.
 pub fn describe(name: &str) -> Option<&'static str> {
@@ -156,7 +162,8 @@ pub fn simulate(
         .ok_or_else(|| SimError::UnknownScenario(name.to_string(), SCENARIOS.join(", ")))?;
     let library = PlanLibrary::shared()?;
     let mut rng = SplitMix64::new(seed);
-    let mut jitter = |p: Vec2| Vec2::new(p.x + rng.range(-0.03, 0.03), p.y + rng.range(-0.03, 0.03));
+    let mut jitter =
+        |p: Vec2| Vec2::new(p.x + rng.range(-0.03, 0.03), p.y + rng.range(-0.03, 0.03));
 
     let robots: Vec<Robot> = setup
         .robots
@@ -185,7 +192,14 @@ pub fn simulate(
     let mut agents: Vec<Agent> = setup
         .robots
         .iter()
-        .map(|r| Agent::new(RobotId(r.id), bus.endpoint(RobotId(r.id)), library, r.without_sensing))
+        .map(|r| {
+            Agent::new(
+                RobotId(r.id),
+                bus.endpoint(RobotId(r.id)),
+                library,
+                r.without_sensing,
+            )
+        })
         .collect();
     let mut senses = Senses::new(&world, seed);
     let mut referee = Referee::new(&world);
@@ -204,7 +218,12 @@ pub fn simulate(
         if (now - ball_drop.0).abs() < config.dt / 2.0 {
             world.ball.position = ball_drop.1;
             world.ball.velocity = Vec2::default();
-            pending.push(event(now, None, "ball-placed", "the ball is placed in front of robot 1".into()));
+            pending.push(event(
+                now,
+                None,
+                "ball-placed",
+                "the ball is placed in front of robot 1".into(),
+            ));
         }
         bus.set_now(now);
         senses.update(&world);
@@ -258,11 +277,19 @@ pub fn simulate(
             match e {
                 RefereeEvent::Removed(v) => {
                     removed_at.get_or_insert(v.time);
-                    let text = format!("{} enters the occupied area: removed for {} s", v.robot, config.penalty_time);
+                    let text = format!(
+                        "{} enters the occupied area: removed for {} s",
+                        v.robot, config.penalty_time
+                    );
                     pending.push(event(v.time, Some(v.robot.0), "violation", text));
                 }
                 RefereeEvent::Returned(id) => {
-                    pending.push(event(world.time, Some(id.0), "returned", format!("{id} re-enters")));
+                    pending.push(event(
+                        world.time,
+                        Some(id.0),
+                        "returned",
+                        format!("{id} re-enters"),
+                    ));
                 }
             }
         }
@@ -275,7 +302,7 @@ pub fn simulate(
                 *monitor.covered.entry(role.to_string()).or_default() += config.dt;
             }
         }
-        if world.steps % options.record_every.max(1) == 0 {
+        if world.steps.is_multiple_of(options.record_every.max(1)) {
             frames.push(frame(&world, &agents, std::mem::take(&mut pending)));
         }
     }
@@ -312,7 +339,12 @@ pub fn simulate(
         goals: monitor.goals,
         role_coverage: roles
             .iter()
-            .map(|r| (r.to_string(), monitor.covered.get(*r).copied().unwrap_or(0.0) / sim_seconds))
+            .map(|r| {
+                (
+                    r.to_string(),
+                    monitor.covered.get(*r).copied().unwrap_or(0.0) / sim_seconds,
+                )
+            })
             .collect(),
         sim_seconds,
         wall_seconds: started.elapsed().as_secs_f64(),
@@ -356,7 +388,11 @@ fn judge(
             };
             let r2 = m.took_role(2, "attacker", pass);
             let back = r2.and_then(|t| m.succeeded(1, "goalkeeper", t));
-            (back.is_some(), exchange(2, r1_attacker), r2.map(|t| t - pass))
+            (
+                back.is_some(),
+                exchange(2, r1_attacker),
+                r2.map(|t| t - pass),
+            )
         }
         "stuck" => {
             let failure = m
@@ -365,7 +401,8 @@ fn judge(
                 .find(|f| f.robot == RobotId(1) && f.role == "attacker")
                 .map(|f| f.time);
             let r2 = failure.and_then(|t| m.took_role(2, "attacker", t));
-            let r2_kicked = r2.is_some_and(|t| m.kicks.iter().any(|(k, id)| *id == RobotId(2) && *k > t));
+            let r2_kicked =
+                r2.is_some_and(|t| m.kicks.iter().any(|(k, id)| *id == RobotId(2) && *k > t));
             let done = r2_kicked
                 && m.final_role(2) == Some("attacker")
                 && m.final_role(1) == Some("goalkeeper");
@@ -377,7 +414,10 @@ fn judge(
             };
             let r3 = m.took_role(3, "goalkeeper", removed);
             let r3_in_goal = r3.and_then(|t| m.succeeded(3, "goalkeeper", t));
-            let back = world.robots.iter().any(|r| r.id == RobotId(2) && r.on_field)
+            let back = world
+                .robots
+                .iter()
+                .any(|r| r.id == RobotId(2) && r.on_field)
                 && m.final_role(2).is_some();
             let covered = r3_in_goal.is_some_and(|t| t < removed + world.config.penalty_time);
             (covered && back, exchange(3, r3), r3.map(|t| t - removed))
@@ -402,18 +442,36 @@ fn agent_frame_event(t: f64, e: &crate::agent::AgentEvent) -> FrameEvent {
             t,
             Some(robot.0),
             "role-change",
-            format!("{robot}: {} -> {}", from.as_deref().unwrap_or("none"), to.as_deref().unwrap_or("none")),
+            format!(
+                "{robot}: {} -> {}",
+                from.as_deref().unwrap_or("none"),
+                to.as_deref().unwrap_or("none")
+            ),
         ),
-        A::PlanFailure { robot, role, reason, .. } => {
-            event(t, Some(robot.0), "plan-failure", format!("{robot} fails as {role}: {reason}"))
-        }
-        A::SensingLoop { robot, fluent } => {
-            event(t, Some(robot.0), "sensing-loop", format!("{robot} senses {fluent}: false"))
-        }
+        A::PlanFailure {
+            robot,
+            role,
+            reason,
+            ..
+        } => event(
+            t,
+            Some(robot.0),
+            "plan-failure",
+            format!("{robot} fails as {role}: {reason}"),
+        ),
+        A::SensingLoop { robot, fluent } => event(
+            t,
+            Some(robot.0),
+            "sensing-loop",
+            format!("{robot} senses {fluent}: false"),
+        ),
         A::Recovery { robot } => event(t, Some(robot.0), "recovery", format!("{robot} recovers")),
-        A::PlanSucceeded { robot, plan } => {
-            event(t, Some(robot.0), "plan-succeeded", format!("{robot} completes {plan}"))
-        }
+        A::PlanSucceeded { robot, plan } => event(
+            t,
+            Some(robot.0),
+            "plan-succeeded",
+            format!("{robot} completes {plan}"),
+        ),
     }
 }
 

@@ -24,15 +24,24 @@ pub fn replay_html(recording: &Recording) -> String {
     // where `<\/` means the same.
     let lines = recording.to_json_lines().replace("</", "<\\/");
     let data = format!("<script id=\"recording\" type=\"application/x-ndjson\">\n{lines}</script>");
-    INDEX_HTML
-        .replace("<!--RECORDING-->", &data)
-        .replace("<!--VIEWER_JS-->", &format!("<script>\n{}</script>", VIEWER_JS.replace("</", "<\\/")))
+    INDEX_HTML.replace("<!--RECORDING-->", &data).replace(
+        "<!--VIEWER_JS-->",
+        &format!("<script>\n{}</script>", VIEWER_JS.replace("</", "<\\/")),
+    )
 }
 
 /// Writes the self-contained replay page (e.g. `demo.html`) for `recording` to `path`.
 pub fn write_replay_html(recording: &Recording, path: &Path) -> Result<(), SimError> {
     std::fs::write(path, replay_html(recording))
         .map_err(|e| SimError::Io(format!("cannot write {}: {e}", path.display())))
+}
+
+/// Runs the `exchange` scenario (seed 1) and writes its self-contained replay page to `path`
+/// (what `epicycle demo` shows). Returns the run's report.
+pub fn write_demo(path: &Path) -> Result<crate::ScenarioReport, SimError> {
+    let (report, recording) = simulate("exchange", 1, &ScenarioOptions::default())?;
+    write_replay_html(&recording, path)?;
+    Ok(report)
 }
 
 /// Runs `scenario` with `seed`, then serves the viewer and the recording on
@@ -52,7 +61,10 @@ pub fn serve_recording(
     max_requests: Option<usize>,
 ) -> Result<(), SimError> {
     let page = INDEX_HTML
-        .replace("<!--RECORDING-->", "<script>window.RECORDING_URL = \"recording.jsonl\";</script>")
+        .replace(
+            "<!--RECORDING-->",
+            "<script>window.RECORDING_URL = \"recording.jsonl\";</script>",
+        )
         .replace("<!--VIEWER_JS-->", "<script src=\"viewer.js\"></script>");
     let lines = recording.to_json_lines();
     let mut served = 0;
@@ -108,7 +120,15 @@ mod tests {
 
     #[test]
     fn serves_page_script_and_recording_over_http() {
-        let (_, recording) = simulate("exchange", 1, &ScenarioOptions { duration: Some(1.0), ..Default::default() }).unwrap();
+        let (_, recording) = simulate(
+            "exchange",
+            1,
+            &ScenarioOptions {
+                duration: Some(1.0),
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let listener = TcpListener::bind("127.0.0.1:0").unwrap();
         let addr = listener.local_addr().unwrap();
         let server = std::thread::spawn(move || serve_recording(&recording, &listener, Some(4)));
@@ -122,10 +142,21 @@ mod tests {
 
     #[test]
     fn replay_page_embeds_script_and_frames() {
-        let (_, recording) = simulate("exchange", 1, &ScenarioOptions { duration: Some(1.0), ..Default::default() }).unwrap();
+        let (_, recording) = simulate(
+            "exchange",
+            1,
+            &ScenarioOptions {
+                duration: Some(1.0),
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let html = replay_html(&recording);
         assert!(html.contains("id=\"recording\""));
         assert!(!html.contains("<!--VIEWER_JS-->"));
-        assert_eq!(html.matches("\"type\":\"frame\"").count(), recording.frames.len());
+        assert_eq!(
+            html.matches("\"type\":\"frame\"").count(),
+            recording.frames.len()
+        );
     }
 }

@@ -53,7 +53,10 @@ impl FluentKind {
 
     /// Returns the kind of every fluent of `task`, indexed by [`FluentId`].
     pub fn bind(task: &Task) -> Vec<FluentKind> {
-        task.fluents.iter().map(|f| FluentKind::of_name(&f.name)).collect()
+        task.fluents
+            .iter()
+            .map(|f| FluentKind::of_name(&f.name))
+            .collect()
     }
 }
 
@@ -133,9 +136,7 @@ impl Perception {
                 Some(q) => b(c.ball_advanced(q)),
                 None => Truth::Unknown,
             },
-            FluentKind::AtDefencePos => {
-b(p.distance(c.defence_position()) < 0.15)
-            }
+            FluentKind::AtDefencePos => b(p.distance(c.defence_position()) < 0.15),
             FluentKind::Unmodelled => Truth::Unknown,
         }
     }
@@ -178,7 +179,7 @@ impl Senses {
             teammates: vec![Vec::new(); n],
             in_flight: Vec::new(),
             last_broadcast: f64::NEG_INFINITY,
-            rng: SplitMix64::new(seed ^ 0x5EED_0F_5E_45E5),
+            rng: SplitMix64::new(seed ^ 0x5EED_0F5E_45E5),
         }
     }
 
@@ -201,12 +202,20 @@ impl Senses {
             }
             for other in world.robots.iter().filter(|o| o.id != r.id && o.on_field) {
                 if in_view(&c, r.pose, other.pose.position) {
-                    remember(&mut self.teammates[i], other.id, other.pose.position, now, true);
+                    remember(
+                        &mut self.teammates[i],
+                        other.id,
+                        other.pose.position,
+                        now,
+                        true,
+                    );
                 }
             }
         }
-        let (due, later): (Vec<_>, Vec<_>) =
-            self.in_flight.iter().partition(|m| m.deliver_at <= now + 1e-9);
+        let (due, later): (Vec<_>, Vec<_>) = self
+            .in_flight
+            .iter()
+            .partition(|m| m.deliver_at <= now + 1e-9);
         self.in_flight = later;
         for m in due {
             let Some(i) = world.robots.iter().position(|r| r.id == m.to) else {
@@ -254,7 +263,13 @@ impl Senses {
     }
 }
 
-fn remember(list: &mut Vec<(RobotId, Estimate)>, id: RobotId, position: Vec2, time: f64, own: bool) {
+fn remember(
+    list: &mut Vec<(RobotId, Estimate)>,
+    id: RobotId,
+    position: Vec2,
+    time: f64,
+    own: bool,
+) {
     let e = Estimate {
         position,
         time,
@@ -310,22 +325,39 @@ mod tests {
         let c = SimConfig::default();
         // Robot 2 outside the area looks away from robot 1, the goalkeeper inside.
         let robots = vec![
-            Robot::new(RobotId(1), Pose { position: c.goal_position(), heading: 0.0 }),
+            Robot::new(
+                RobotId(1),
+                Pose {
+                    position: c.goal_position(),
+                    heading: 0.0,
+                },
+            ),
             Robot::new(RobotId(2), pose(-1.2, -0.3, 0.0)),
         ];
         let mut world = World::new(c, robots, Vec2::new(1.0, 0.0));
         let mut senses = Senses::new(&world, 1);
         let p = senses.perception(&world, 1);
-        assert_eq!(p.truth(FluentKind::AreaFree), Truth::True, "nothing heard yet");
+        assert_eq!(
+            p.truth(FluentKind::AreaFree),
+            Truth::True,
+            "nothing heard yet"
+        );
         senses.update(&world);
         world.time += c.message_delay;
         senses.update(&world);
         let p = senses.perception(&world, 1);
-        assert_eq!(p.truth(FluentKind::AreaFree), Truth::False, "robot 1's broadcast");
+        assert_eq!(
+            p.truth(FluentKind::AreaFree),
+            Truth::False,
+            "robot 1's broadcast"
+        );
         assert_eq!(p.truth(FluentKind::NearArea), Truth::True);
         assert_eq!(p.truth(FluentKind::BallSeen), Truth::True);
         assert_eq!(p.truth(FluentKind::HasBall), Truth::False);
-        assert_eq!(senses.perception(&world, 0).truth(FluentKind::AtGoalPos), Truth::True);
+        assert_eq!(
+            senses.perception(&world, 0).truth(FluentKind::AtGoalPos),
+            Truth::True
+        );
     }
 
     #[test]

@@ -17,7 +17,10 @@ fn exchange_senses_before_entering_and_never_violates() {
         assert!(r.completed, "seed {seed}:\n{}", r.to_text());
         assert_eq!(r.violations, 0, "seed {seed}");
         assert_eq!(r.steps_crowded, 0, "seed {seed}");
-        assert!(r.sensing_loops > 0, "robot 2 waited for robot 1 to leave (seed {seed})");
+        assert!(
+            r.sensing_loops > 0,
+            "robot 2 waited for robot 1 to leave (seed {seed})"
+        );
         assert!(r.exchange_time_s.is_some_and(|t| t > 0.0 && t < 20.0));
     }
 }
@@ -50,8 +53,14 @@ fn stuck_goalkeeper_loses_the_attacker_role_and_the_loop_is_bounded() {
         assert!(r.completed, "seed {seed}:\n{}", r.to_text());
         assert_eq!(r.violations, 0);
         let reasons: Vec<&str> = r.failure_log.iter().map(|f| f.reason.as_str()).collect();
-        assert!(reasons.contains(&"loop-bound"), "robot 2's sensing loop was cut: {reasons:?}");
-        assert!(r.failure_log.iter().any(|f| f.robot.0 == 1 && f.role == "attacker"));
+        assert!(
+            reasons.contains(&"loop-bound"),
+            "robot 2's sensing loop was cut: {reasons:?}"
+        );
+        assert!(r
+            .failure_log
+            .iter()
+            .any(|f| f.robot.0 == 1 && f.role == "attacker"));
     }
 }
 
@@ -60,11 +69,17 @@ fn removal_covers_the_goalkeeper_role_and_the_offender_rejoins() {
     for seed in SEEDS {
         let r = run("removal", seed);
         assert!(r.completed, "seed {seed}:\n{}", r.to_text());
-        assert_eq!(r.violations_with_sensing, 0, "only the no-sensing robot 2 violates");
+        assert_eq!(
+            r.violations_with_sensing, 0,
+            "only the no-sensing robot 2 violates"
+        );
         assert_eq!(r.violation_log.len(), 1);
         assert_eq!(r.violation_log[0].robot.0, 2);
         assert!(r.role_coverage["goalkeeper"] > 0.9, "{:?}", r.role_coverage);
-        assert!(r.role_timeline.iter().any(|c| c.robot.0 == 3 && c.to.as_deref() == Some("goalkeeper")));
+        assert!(r
+            .role_timeline
+            .iter()
+            .any(|c| c.robot.0 == 3 && c.to.as_deref() == Some("goalkeeper")));
     }
 }
 
@@ -86,7 +101,10 @@ fn runs_repeat_exactly_and_record_json_lines() {
     let recording = epicycle_sim::record::Recording::from_json_lines(&text).unwrap();
     assert_eq!(recording.header.scenario, "exchange");
     assert_eq!(recording.frames.len(), 300, "30 s at 10 frames per second");
-    assert!(recording.frames.iter().any(|f| f.events.iter().any(|e| e.kind == "role-change")));
+    assert!(recording
+        .frames
+        .iter()
+        .any(|f| f.events.iter().any(|e| e.kind == "role-change")));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

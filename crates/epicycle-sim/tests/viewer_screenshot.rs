@@ -41,9 +41,17 @@ fn decode_png(bytes: &[u8]) -> Vec<[u8; 3]> {
         let line = &raw[row * (stride + 1)..(row + 1) * (stride + 1)];
         let mut cur = line[1..].to_vec();
         for i in 0..stride {
-            let a = if i >= channels { cur[i - channels] as i32 } else { 0 };
+            let a = if i >= channels {
+                cur[i - channels] as i32
+            } else {
+                0
+            };
             let b = prev[i] as i32;
-            let c = if i >= channels { prev[i - channels] as i32 } else { 0 };
+            let c = if i >= channels {
+                prev[i - channels] as i32
+            } else {
+                0
+            };
             let predictor = match line[0] {
                 0 => 0,
                 1 => a,
@@ -52,7 +60,13 @@ fn decode_png(bytes: &[u8]) -> Vec<[u8; 3]> {
                 4 => {
                     let p = a + b - c;
                     let (pa, pb, pc) = ((p - a).abs(), (p - b).abs(), (p - c).abs());
-                    if pa <= pb && pa <= pc { a } else if pb <= pc { b } else { c }
+                    if pa <= pb && pa <= pc {
+                        a
+                    } else if pb <= pc {
+                        b
+                    } else {
+                        c
+                    }
                 }
                 f => panic!("filter {f}"),
             };
@@ -97,7 +111,11 @@ fn replay_page_renders_in_headless_chromium() {
         .arg(format!("file://{}#t=7", html.display()))
         .output()
         .unwrap();
-    assert!(png.exists(), "no screenshot: {}", String::from_utf8_lossy(&status.stderr));
+    assert!(
+        png.exists(),
+        "no screenshot: {}",
+        String::from_utf8_lossy(&status.stderr)
+    );
     let pixels = decode_png(&std::fs::read(&png).unwrap());
     assert_eq!(pixels.len(), 1000 * 700);
     let mut colours: Vec<[u8; 3]> = pixels.clone();
@@ -107,9 +125,14 @@ fn replay_page_renders_in_headless_chromium() {
     // The field is drawn: a good share of the pixels are the pitch green.
     let green = pixels
         .iter()
-        .filter(|p| i32::from(p[1]) > i32::from(p[0]) + 40 && i32::from(p[1]) > i32::from(p[2]) + 40)
+        .filter(|p| {
+            i32::from(p[1]) > i32::from(p[0]) + 40 && i32::from(p[1]) > i32::from(p[2]) + 40
+        })
         .count();
-    assert!(green > pixels.len() / 10, "field not drawn ({green} green pixels)");
+    assert!(
+        green > pixels.len() / 10,
+        "field not drawn ({green} green pixels)"
+    );
     if let Ok(target) = std::env::var("EPICYCLE_SCREENSHOT") {
         std::fs::copy(&png, target).unwrap();
     }
