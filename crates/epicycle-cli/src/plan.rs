@@ -156,6 +156,9 @@ pub fn solve(args: SolveArgs) -> Exit {
             "plan_nodes": nodes,
             "expanded": stats.expanded,
             "states": stats.states,
+            "evaluations": stats.evaluations,
+            "dead_ends": stats.dead_ends,
+            "restarts": stats.restarts,
             "seconds": stats.elapsed.as_secs_f64(),
             "peak_memory_bytes": peak,
         });

@@ -129,18 +129,20 @@ impl KnowledgeState {
             .any(|w| self.bits[w] & other.bits[h + w] != 0 || self.bits[h + w] & other.bits[w] != 0)
     }
 
-    /// Iterates over the known literals, by fluent id, positive before negative.
+    /// Iterates over the known literals, by fluent id.
     pub fn literals(&self) -> impl Iterator<Item = Literal> + '_ {
         let h = self.half();
-        (0..h * 64).filter_map(move |i| {
-            let (w, b) = (i / 64, i % 64);
-            if self.bits[w] >> b & 1 == 1 {
-                Some(Literal::pos(FluentId(i as u32)))
-            } else if self.bits[h + w] >> b & 1 == 1 {
-                Some(Literal::neg(FluentId(i as u32)))
-            } else {
-                None
-            }
+        (0..h).flat_map(move |w| {
+            let mut bits = self.bits[w] | self.bits[h + w];
+            let positive = self.bits[w];
+            std::iter::from_fn(move || {
+                if bits == 0 {
+                    return None;
+                }
+                let b = bits.trailing_zeros();
+                bits &= bits - 1;
+                Some(Literal { fluent: FluentId((w * 64) as u32 + b), positive: positive >> b & 1 == 1 })
+            })
         })
     }
 

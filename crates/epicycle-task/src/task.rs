@@ -193,6 +193,11 @@ pub struct Task {
     pub(crate) clauses_of: Vec<Vec<u32>>,
     /// For each fluent, the rules whose condition mentions it (derived).
     pub(crate) rules_of: Vec<Vec<u32>>,
+    /// For each literal fact (`2f` true, `2f+1` false), the actions watching it: an action is
+    /// only checked when its watched literal is known (derived).
+    pub(crate) watch: Vec<Vec<ActionId>>,
+    /// Actions with no single literal to watch (disjunctive or empty preconditions; derived).
+    pub(crate) unwatched: Vec<ActionId>,
 }
 
 /// Why [`Task::finalize`] rejected a task.
@@ -238,6 +243,8 @@ impl Task {
             non_inertial_mask: Vec::new(),
             clauses_of: Vec::new(),
             rules_of: Vec::new(),
+            watch: Vec::new(),
+            unwatched: Vec::new(),
         }
     }
 
@@ -339,6 +346,32 @@ impl Task {
             }
         }
 
+        // Applicability index: watch one literal of each action, positive where possible (far
+        // fewer fluents are known true than known false under the closed world).
+        self.watch = vec![Vec::new(); 2 * n];
+        self.unwatched.clear();
+        // Watch the rarest literal of each precondition, positive ones first.
+        let mut uses = vec![0u32; 2 * n];
+        for a in &self.actions {
+            for l in a.precondition.literals() {
+                uses[2 * l.fluent.index() + usize::from(!l.positive)] += 1;
+            }
+        }
+        for (i, a) in self.actions.iter().enumerate() {
+            let id = ActionId(i as u32);
+            match a.precondition.disjuncts.as_slice() {
+                [only] if !only.literals.is_empty() => {
+                    let l = only
+                        .literals
+                        .iter()
+                        .min_by_key(|l| (!l.positive, uses[2 * l.fluent.index() + usize::from(!l.positive)]))
+                        .expect("non-empty");
+                    self.watch[2 * l.fluent.index() + usize::from(!l.positive)].push(id);
+                }
+                _ => self.unwatched.push(id),
+            }
+        }
+
         // The initial state: closed under the constraints (including the ones that only hold
         // initially) and the rules.
         let mut init = self.initial.clone();
@@ -350,6 +383,27 @@ impl Task {
         }
         self.initial = init;
         Ok(())
+    }
+
+    /// Appends to `out` every action whose precondition is known in `state`, in id order.
+    pub fn applicable_actions(&self, state: &KnowledgeState, out: &mut Vec<ActionId>) {
+        let start = out.len();
+        for &a in &self.unwatched {
+            if self.actions[a.index()].precondition.known_in(state) {
+                out.push(a);
+            }
+        }
+        for l in state.literals() {
+            let f = 2 * l.fluent.index() + usize::from(!l.positive);
+            if let Some(list) = self.watch.get(f) {
+                for &a in list {
+                    if self.actions[a.index()].precondition.known_in(state) {
+                        out.push(a);
+                    }
+                }
+            }
+        }
+        out[start..].sort_unstable();
     }
 
     /// Returns the number of fluents.

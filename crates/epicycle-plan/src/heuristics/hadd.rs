@@ -15,11 +15,18 @@ struct Operator {
     cost: u32,
 }
 
-/// h-add bound to one task.
+/// h-add bound to one task. Operators are stored flat (compressed rows) for cache locality.
 pub struct AdditiveHeuristic {
-    ops: Vec<Operator>,
-    /// For each fact, the operators that have it as a precondition.
-    pre_of: Vec<Vec<u32>>,
+    /// Number of preconditions of each operator.
+    pre_count: Vec<u32>,
+    /// Cost of each operator.
+    base_cost: Vec<u32>,
+    /// Effects of operator `i`: `eff[eff_start[i]..eff_start[i + 1]]`.
+    eff_start: Vec<u32>,
+    eff: Vec<u32>,
+    /// Operators with fact `f` as a precondition: `pre_of[pre_of_start[f]..pre_of_start[f + 1]]`.
+    pre_of_start: Vec<u32>,
+    pre_of: Vec<u32>,
     /// Operators without preconditions.
     free_ops: Vec<u32>,
     goal: Vec<Vec<u32>>,
@@ -28,7 +35,8 @@ pub struct AdditiveHeuristic {
     cost: Vec<u32>,
     unsat: Vec<u32>,
     op_cost: Vec<u32>,
-    heap: BinaryHeap<Reverse<(u32, u32)>>,
+    goal_left: Vec<bool>,
+    heap: BinaryHeap<Reverse<u64>>,
 }
 
 /// Value of an unreachable fact.
@@ -45,30 +53,26 @@ impl AdditiveHeuristic {
         for a in &task.actions {
             for conj in &a.precondition.disjuncts {
                 let pre: Vec<u32> = conj.literals.iter().map(|&l| fact(l)).collect();
+                // One operator for everything the action may make known unconditionally (every
+                // outcome's plain effects, either value of a sensed fluent), one per conditional
+                // effect.
+                let mut plain: Vec<u32> = Vec::new();
                 for o in &a.outcomes {
                     for e in &o.effects {
-                        let mut p = pre.clone();
-                        p.extend(e.condition.iter().map(|&l| fact(l)));
-                        p.sort_unstable();
-                        p.dedup();
-                        ops.push(Operator {
-                            pre: p,
-                            eff: e.literals.iter().map(|&l| fact(l)).collect(),
-                            cost: 1,
-                        });
+                        if e.condition.is_empty() {
+                            plain.extend(e.literals.iter().map(|&l| fact(l)));
+                        } else {
+                            let mut p = pre.clone();
+                            p.extend(e.condition.iter().map(|&l| fact(l)));
+                            ops.push(Operator { pre: p, eff: e.literals.iter().map(|&l| fact(l)).collect(), cost: 1 });
+                        }
                     }
                 }
-                if !a.observes.is_empty() {
-                    let eff = a
-                        .observes
-                        .iter()
-                        .flat_map(|&f| [fact(Literal::pos(f)), fact(Literal::neg(f))])
-                        .collect();
-                    ops.push(Operator {
-                        pre: pre.clone(),
-                        eff,
-                        cost: 1,
-                    });
+                plain.extend(a.observes.iter().flat_map(|&f| [fact(Literal::pos(f)), fact(Literal::neg(f))]));
+                plain.sort_unstable();
+                plain.dedup();
+                if !plain.is_empty() {
+                    ops.push(Operator { pre: pre.clone(), eff: plain, cost: 1 });
                 }
             }
         }
@@ -118,14 +122,34 @@ impl AdditiveHeuristic {
             op.pre.dedup();
         }
         let facts = task.fluent_count() * 2;
-        let mut pre_of = vec![Vec::new(); facts];
+        let mut pre_count = Vec::with_capacity(ops.len());
+        let mut base_cost = Vec::with_capacity(ops.len());
+        let mut eff_start = vec![0u32];
+        let mut eff = Vec::new();
+        let mut counts = vec![0u32; facts + 1];
         let mut free_ops = Vec::new();
         for (i, op) in ops.iter().enumerate() {
+            pre_count.push(op.pre.len() as u32);
+            base_cost.push(op.cost);
+            eff.extend(&op.eff);
+            eff_start.push(eff.len() as u32);
             if op.pre.is_empty() {
                 free_ops.push(i as u32);
             }
             for &p in &op.pre {
-                pre_of[p as usize].push(i as u32);
+                counts[p as usize + 1] += 1;
+            }
+        }
+        for f in 0..facts {
+            counts[f + 1] += counts[f];
+        }
+        let pre_of_start = counts.clone();
+        let mut pre_of = vec![0u32; counts[facts] as usize];
+        let mut fill = counts;
+        for (i, op) in ops.iter().enumerate() {
+            for &p in &op.pre {
+                pre_of[fill[p as usize] as usize] = i as u32;
+                fill[p as usize] += 1;
             }
         }
         let goal = task
@@ -136,7 +160,11 @@ impl AdditiveHeuristic {
             .collect();
         let n_ops = ops.len();
         AdditiveHeuristic {
-            ops,
+            pre_count,
+            base_cost,
+            eff_start,
+            eff,
+            pre_of_start,
             pre_of,
             free_ops,
             goal,
@@ -144,7 +172,19 @@ impl AdditiveHeuristic {
             cost: vec![INFINITE; facts],
             unsat: vec![0; n_ops],
             op_cost: vec![0; n_ops],
+            goal_left: vec![false; facts],
             heap: BinaryHeap::new(),
+        }
+    }
+
+    fn fire(&mut self, op: usize, c: u32) {
+        let (a, b) = (self.eff_start[op] as usize, self.eff_start[op + 1] as usize);
+        for k in a..b {
+            let e = self.eff[k] as usize;
+            if c < self.cost[e] {
+                self.cost[e] = c;
+                self.heap.push(Reverse((u64::from(c) << 32) | e as u64));
+            }
         }
     }
 
@@ -152,44 +192,56 @@ impl AdditiveHeuristic {
     pub fn evaluate(&mut self, state: &KnowledgeState) -> u32 {
         self.cost.fill(INFINITE);
         self.heap.clear();
+        self.unsat.copy_from_slice(&self.pre_count);
+        self.op_cost.copy_from_slice(&self.base_cost);
         for l in state.literals() {
             let f = fact(l) as usize;
             if f < self.facts {
                 self.cost[f] = 0;
-                self.heap.push(Reverse((0, f as u32)));
+                self.heap.push(Reverse(f as u64));
             }
-        }
-        for (i, op) in self.ops.iter().enumerate() {
-            self.unsat[i] = op.pre.len() as u32;
-            self.op_cost[i] = op.cost;
         }
         for k in 0..self.free_ops.len() {
-            let i = self.free_ops[k] as usize;
-            let c = self.ops[i].cost;
-            for &e in &self.ops[i].eff {
-                if c < self.cost[e as usize] {
-                    self.cost[e as usize] = c;
-                    self.heap.push(Reverse((c, e)));
+            let op = self.free_ops[k] as usize;
+            self.fire(op, self.base_cost[op]);
+        }
+        // With one goal conjunction, stop once all its facts are settled.
+        let mut left = 0usize;
+        if self.goal.len() == 1 {
+            for &g in &self.goal[0] {
+                if !self.goal_left[g as usize] {
+                    self.goal_left[g as usize] = true;
+                    left += 1;
+                }
+            }
+        } else {
+            left = usize::MAX;
+        }
+        while let Some(Reverse(key)) = self.heap.pop() {
+            let (c, f) = ((key >> 32) as u32, (key & 0xffff_ffff) as usize);
+            if c > self.cost[f] {
+                continue;
+            }
+            if left != usize::MAX && self.goal_left[f] {
+                self.goal_left[f] = false;
+                left -= 1;
+                if left == 0 {
+                    break;
+                }
+            }
+            let (a, b) = (self.pre_of_start[f] as usize, self.pre_of_start[f + 1] as usize);
+            for k in a..b {
+                let op = self.pre_of[k] as usize;
+                self.op_cost[op] = self.op_cost[op].saturating_add(c);
+                self.unsat[op] -= 1;
+                if self.unsat[op] == 0 {
+                    self.fire(op, self.op_cost[op]);
                 }
             }
         }
-        while let Some(Reverse((c, f))) = self.heap.pop() {
-            if c > self.cost[f as usize] {
-                continue;
-            }
-            for &oi in &self.pre_of[f as usize] {
-                let oi = oi as usize;
-                self.op_cost[oi] = self.op_cost[oi].saturating_add(c);
-                self.unsat[oi] -= 1;
-                if self.unsat[oi] == 0 {
-                    let oc = self.op_cost[oi];
-                    for &e in &self.ops[oi].eff {
-                        if oc < self.cost[e as usize] {
-                            self.cost[e as usize] = oc;
-                            self.heap.push(Reverse((oc, e)));
-                        }
-                    }
-                }
+        if left != usize::MAX {
+            for &g in &self.goal[0] {
+                self.goal_left[g as usize] = false;
             }
         }
         self.goal

@@ -100,8 +100,12 @@ pub struct SearchStats {
     pub transitions: usize,
     /// Successor states computed (with duplicates).
     pub successors: usize,
-    /// Dead ends detected by the relaxation.
+    /// Dead ends detected (by the relaxation or by failed weak searches).
     pub dead_ends: usize,
+    /// Heuristic evaluations.
+    pub evaluations: usize,
+    /// Times the policy search started again after learning dead ends.
+    pub restarts: usize,
     /// Times the graph was labelled.
     pub labellings: usize,
     /// Estimated bytes held by the search graph at its largest.
@@ -138,6 +142,8 @@ struct Search<'a> {
     compatible: rustc_hash::FxHashMap<(u32, u32), bool>,
     /// Set when a time or memory limit stopped the search.
     limit: Option<Limit>,
+    /// Whether the explicit best-first search runs (it keeps the global open list).
+    explicit: bool,
     budget_checks: u32,
     last_progress: Instant,
 }
@@ -147,6 +153,9 @@ enum Limit {
     Time,
     Memory,
 }
+
+/// The heuristic value of a state not evaluated yet.
+const NOT_EVALUATED: u32 = u32::MAX - 1;
 
 /// At most this many steps are enumerated per state when actions run in parallel.
 const MAX_STEPS_PER_STATE: usize = 100_000;
@@ -164,16 +173,21 @@ impl<'a> Search<'a> {
             incomplete: false,
             compatible: Default::default(),
             limit: None,
+            explicit: false,
             budget_checks: 0,
             last_progress: Instant::now(),
         }
     }
 
     fn run(mut self) -> SolveResult {
-        let init = self.add_state(self.task.initial.clone(), 0);
-        let explicit = self.config.optimal
+        self.explicit = self.config.optimal
             || matches!(self.config.request, Request::Exactly(Guarantee::Strong) | Request::Exactly(Guarantee::Weak));
-        let outcome = if explicit { self.run_explicit(init) } else { self.run_policy_mode(init) };
+        let init = self.add_state(self.task.initial.clone(), 0, 0);
+        if self.evaluate(init) == crate::heuristics::INFINITE {
+            self.stats.states = self.graph.len();
+            return SolveResult { outcome: SolveOutcome::Unsolvable, stats: self.stats };
+        }
+        let outcome = if self.explicit { self.run_explicit(init) } else { self.run_policy_mode(init) };
         self.stats.states = self.graph.len();
         self.stats.elapsed = self.start.elapsed();
         self.stats.graph_bytes = self.stats.graph_bytes.max(self.graph.approximate_bytes());
@@ -313,46 +327,59 @@ impl<'a> Search<'a> {
             let Some(Reverse((_, _, s))) = self.open.pop() else {
                 continue;
             };
-            if self.graph.info[s as usize].expanded {
+            if self.graph.info[s as usize].expanded || self.evaluate(s) == crate::heuristics::INFINITE {
                 continue;
             }
             self.expand(s);
         }
     }
 
-    fn add_state(&mut self, state: KnowledgeState, g: u32) -> StateIndex {
+    /// Interns `state`. Its heuristic is computed lazily, when the state is first selected
+    /// (deferred evaluation): most generated states are never selected.
+    fn add_state(&mut self, state: KnowledgeState, g: u32, parent_h: u32) -> StateIndex {
         let (i, new) = self.graph.intern(state);
         if new {
             let goal = self.task.is_goal(&self.graph.states[i as usize]);
-            let h = if goal {
-                0
-            } else {
-                self.heuristic.evaluate(&self.graph.states[i as usize])
-            };
             let info = &mut self.graph.info[i as usize];
             info.goal = goal;
-            info.h = h;
+            info.h = if goal { 0 } else { NOT_EVALUATED };
             info.g = g;
-            if h == crate::heuristics::INFINITE {
-                info.dead = true;
-                self.stats.dead_ends += 1;
-            } else if !goal {
-                self.open.push(Reverse((h, g, i)));
+            if self.explicit && !goal {
+                self.open.push(Reverse((parent_h, g, i)));
             }
         }
         i
+    }
+
+    /// Returns the heuristic value of `s`, computing it on first use; marks dead ends.
+    fn evaluate(&mut self, s: StateIndex) -> u32 {
+        let h = self.graph.info[s as usize].h;
+        if h != NOT_EVALUATED {
+            return h;
+        }
+        let h = self.heuristic.evaluate(&self.graph.states[s as usize]);
+        self.stats.evaluations += 1;
+        let info = &mut self.graph.info[s as usize];
+        info.h = h;
+        if h == crate::heuristics::INFINITE {
+            info.dead = true;
+            self.stats.dead_ends += 1;
+        }
+        h
     }
 
     fn expand(&mut self, s: StateIndex) {
         self.stats.expanded += 1;
         let state = self.graph.states[s as usize].clone();
         let g = self.graph.info[s as usize].g;
+        let parent_h = self.graph.info[s as usize].h;
         let mut transitions = Vec::new();
         // The free forget transition: stale knowledge of non-inertial fluents may be dropped.
         let mut forgotten = state.clone();
         forgotten.forget_mask(self.task.non_inertial_mask());
         if forgotten != state {
-            let (f, _) = (self.add_state(forgotten, g), ());
+            let h = self.graph.info[s as usize].h;
+            let f = self.add_state(forgotten, g, h);
             transitions.push(Transition {
                 step: Box::new([]),
                 succ: Box::new([f]),
@@ -360,10 +387,8 @@ impl<'a> Search<'a> {
                 fair: true,
             });
         }
-        let applicable: Vec<ActionId> = (0..self.task.actions.len() as u32)
-            .map(ActionId)
-            .filter(|&a| self.task.applicable(&state, a))
-            .collect();
+        let mut applicable: Vec<ActionId> = Vec::new();
+        self.task.applicable_actions(&state, &mut applicable);
         for step in self.steps(&applicable) {
             let Ok(succ) = self.task.successors(&state, &step) else {
                 continue;
@@ -375,7 +400,7 @@ impl<'a> Search<'a> {
             let mut ids = Vec::with_capacity(succ.items.len());
             let mut outcomes = Vec::with_capacity(succ.items.len());
             for item in succ.items {
-                ids.push(self.add_state(item.state, g + 1));
+                ids.push(self.add_state(item.state, g + 1, parent_h));
                 outcomes.push(item.outcome);
             }
             transitions.push(Transition {

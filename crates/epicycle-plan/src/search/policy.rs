@@ -35,6 +35,8 @@ pub(super) struct PolicySearch {
     /// A step was forbidden by the fixpoint check, not by a dead end: dead ends found afterwards
     /// are not proofs.
     pub heuristic_forbids: bool,
+    /// A dead end was found since the last restart.
+    dirty: bool,
     // Scratch space for the weak searches.
     stamp: Vec<u32>,
     round: u32,
@@ -48,6 +50,7 @@ impl PolicySearch {
             parents: FxHashMap::default(),
             open: Vec::new(),
             heuristic_forbids: false,
+            dirty: false,
             stamp: Vec::new(),
             round: 0,
         }
@@ -107,6 +110,17 @@ impl Search<'_> {
             if rejected.is_empty() {
                 return Err(PolicyEnd::Dead);
             }
+            if ps.dirty {
+                // Dead ends found in this round removed steps the rest of the policy was built
+                // on: build it again from scratch, keeping what was learned (PRP's restart).
+                ps.dirty = false;
+                ps.policy.clear();
+                ps.parents.clear();
+                ps.open.clear();
+                ps.open.push(init);
+                self.stats.restarts += 1;
+                continue;
+            }
             ps.heuristic_forbids = true;
             for s in rejected {
                 if let Some(t) = ps.policy.remove(&s) {
@@ -119,6 +133,7 @@ impl Search<'_> {
 
     /// Marks `s` a dead end and forbids the policy steps that lead to it.
     fn mark_dead(&mut self, s: StateIndex, ps: &mut PolicySearch) {
+        ps.dirty = true;
         if !self.graph.info[s as usize].dead {
             self.graph.info[s as usize].dead = true;
             self.stats.dead_ends += 1;
@@ -146,11 +161,15 @@ impl Search<'_> {
         let mut parent: FxHashMap<StateIndex, (StateIndex, u32)> = FxHashMap::default();
         let mut heap = BinaryHeap::new();
         let mut counter = 0u32;
-        heap.push(Reverse((self.graph.info[s as usize].h, 0u32, s)));
+        heap.push(Reverse((0, 0u32, s)));
         self.visit(ps, s, round);
         while let Some(Reverse((_, _, x))) = heap.pop() {
             if self.out_of_budget() {
                 return None;
+            }
+            let hx = self.evaluate(x);
+            if hx == INFINITE {
+                continue;
             }
             if !self.graph.info[x as usize].expanded {
                 self.expand(x);
@@ -168,7 +187,7 @@ impl Search<'_> {
                 for k in 0..self.graph.info[x as usize].transitions[ti].succ.len() {
                     let c = self.graph.info[x as usize].transitions[ti].succ[k];
                     let ci = &self.graph.info[c as usize];
-                    if ci.dead || ci.h == INFINITE || self.visited(ps, c, round) {
+                    if ci.dead || self.visited(ps, c, round) {
                         continue;
                     }
                     self.visit(ps, c, round);
@@ -185,7 +204,7 @@ impl Search<'_> {
                         return Some(path);
                     }
                     counter += 1;
-                    heap.push(Reverse((ci.h, counter, c)));
+                    heap.push(Reverse((hx, counter, c)));
                 }
             }
         }
