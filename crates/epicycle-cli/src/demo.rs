@@ -56,6 +56,22 @@ pub fn demo() -> Exit {
             return exit::INTERNAL_ERROR;
         }
     }
-    println!("\nnext: `epicycle solve examples/goalkeeper/domain.pddl examples/goalkeeper/problem.pddl --format svg --out plan.svg`");
+    println!("\n== the exchange in the soccer simulator (robot 1 clears the ball, robot 2 takes the goal)\n");
+    let out = std::path::Path::new("demo.html");
+    match epicycle_sim::write_demo(out) {
+        Ok(report) => print!("{}", report.to_text()),
+        Err(e) => {
+            eprintln!("error: the simulation failed: {e}");
+            return exit::INTERNAL_ERROR;
+        }
+    }
+    let shown = std::fs::canonicalize(out).unwrap_or_else(|_| out.to_path_buf());
+    println!(
+        "\nreplay written to {} — open it in a browser (file://{})",
+        out.display(),
+        shown.display()
+    );
+    println!("live viewer: `epicycle sim --scenario exchange --serve` then http://127.0.0.1:8017/");
+    println!("the plan as a picture: `epicycle solve examples/goalkeeper/domain.pddl examples/goalkeeper/problem.pddl --format svg --out plan.svg`");
     exit::OK
 }

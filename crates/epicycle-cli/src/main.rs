@@ -10,6 +10,9 @@ mod lang;
 mod output;
 mod plan;
 mod run;
+mod sim;
+mod team;
+mod team_zenoh;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -34,12 +37,28 @@ enum Command {
     Verify(plan::VerifyArgs),
     /// Execute a plan many times in a symbolic world with injected faults.
     Run(run::RunArgs),
-    /// Run the main job on the built-in example.
+    /// Run a team of robots assigning roles by utility functions.
+    Team(team::TeamArgs),
+    /// Run a soccer scenario of the paper's experiment (or serve its viewer).
+    Sim(sim::SimArgs),
+    /// Run the main job: the goalkeeper exchange, planned, verified, simulated, replayable.
     Demo,
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // Usage errors are input errors (exit 30), like every other bad input.
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() {
+                exit::INPUT_ERROR
+            } else {
+                exit::OK
+            };
+            let _ = e.print();
+            return code.into();
+        }
+    };
     let args: Vec<String> = std::env::args().collect();
     // Bugs are panics: report them as internal errors with the version and arguments.
     std::panic::set_hook(Box::new(move |info| {
@@ -55,6 +74,8 @@ fn main() -> ExitCode {
         Command::Solve(a) => plan::solve(a),
         Command::Verify(a) => plan::verify(a),
         Command::Run(a) => run::run(a),
+        Command::Team(a) => team::team(a),
+        Command::Sim(a) => sim::sim(a),
         Command::Demo => demo::demo(),
     });
     match result {
