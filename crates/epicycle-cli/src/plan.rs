@@ -102,7 +102,7 @@ pub fn search_config(args: &SolveArgs) -> SearchConfig {
                 p.frontier,
                 p.elapsed.as_secs_f64()
             );
-        } else if p.elapsed.as_secs() % 10 == 0 {
+        } else if p.elapsed.as_secs().is_multiple_of(10) {
             eprintln!(
                 "searching: {} expanded, {} states, {} open, {:.0} s",
                 p.expanded,

@@ -206,7 +206,7 @@ impl<'a> Search<'a> {
             }
         }
         self.budget_checks = self.budget_checks.wrapping_add(1);
-        if self.budget_checks % 256 == 0 {
+        if self.budget_checks.is_multiple_of(256) {
             let bytes = self.graph.approximate_bytes();
             self.stats.graph_bytes = self.stats.graph_bytes.max(bytes);
             if self.config.memory_limit.is_some_and(|m| bytes > m) {
