@@ -3,7 +3,7 @@
 use crate::exit::{self, Exit};
 use crate::lang::TextOrJson;
 use clap::{Args, ValueEnum};
-use epicycle_coord::{run_team, RobotId, RoleSet, TeamConfig};
+use epicycle_coord::{run_team, RobotId, RoleSet, TeamConfig, TeamReport};
 
 /// How the robots talk.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
@@ -117,9 +117,17 @@ pub fn team(args: TeamArgs) -> Exit {
             return exit::INPUT_ERROR;
         }
     };
+    print_report(&report, "memory", args.format);
+    exit::OK
+}
+
+/// Prints a team's timeline and metrics, for people or as JSON lines (the last line one metrics object).
+///
+/// Shared by both transports, so `--transport memory` and `--transport zenoh` print the same shape.
+pub fn print_report(report: &TeamReport, transport: &str, format: TextOrJson) {
     let metrics = serde_json::json!({
-        "transport": "memory",
-        "robots": args.robots,
+        "transport": transport,
+        "robots": report.config.robots,
         "reassignment_latency_s": report.reassignment_latency_s,
         "unrecovered_kills": report.unrecovered_kills,
         "duplicate_role_s": report.duplicate_role_s,
@@ -131,7 +139,7 @@ pub fn team(args: TeamArgs) -> Exit {
         "messages_sent": report.messages_sent,
         "messages_lost": report.messages_lost,
     });
-    match args.format {
+    match format {
         TextOrJson::Json => {
             for c in &report.timeline {
                 println!("{}", serde_json::to_string(c).expect("json"));
@@ -141,7 +149,7 @@ pub fn team(args: TeamArgs) -> Exit {
         TextOrJson::Text => {
             println!(
                 "role timeline ({} robots, loss {}, {} s):",
-                args.robots, args.loss, args.duration
+                report.config.robots, report.config.loss, report.config.duration
             );
             for c in &report.timeline {
                 println!(
@@ -184,5 +192,4 @@ pub fn team(args: TeamArgs) -> Exit {
             );
         }
     }
-    exit::OK
 }
