@@ -28,24 +28,37 @@ fn main() {
             }
         }
     }
-    println!("parsed {} files, {} with errors", files.len(), parse_failures);
+    println!(
+        "parsed {} files, {} with errors",
+        files.len(),
+        parse_failures
+    );
     let mut pairs = bench::fond_pairs(&root);
     pairs.extend(bench::contingent_pairs(&root));
     pairs.retain(|p| p.problem.to_string_lossy().contains(&filter));
     let (mut ok, mut failed, mut total) = (0, 0, Duration::ZERO);
     let mut slowest = (Duration::ZERO, String::new());
-    let mut largest: BTreeMap<String, (usize, String, epicycle_lang::GroundStats)> = BTreeMap::new();
+    let mut largest: BTreeMap<String, (usize, String, epicycle_lang::GroundStats)> =
+        BTreeMap::new();
     for p in &pairs {
         match load(&p.domain, &p.problem) {
             Ok(l) => {
                 ok += 1;
                 total += l.stats.ground_time;
-                let name = p.problem.strip_prefix(&root).unwrap_or(&p.problem).display().to_string();
+                let name = p
+                    .problem
+                    .strip_prefix(&root)
+                    .unwrap_or(&p.problem)
+                    .display()
+                    .to_string();
                 if l.stats.ground_time > slowest.0 {
                     slowest = (l.stats.ground_time, name.clone());
                 }
                 let size = l.stats.fluents + l.stats.actions;
-                let e = largest.entry(p.family.clone()).or_insert((0, String::new(), l.stats.clone()));
+                let e =
+                    largest
+                        .entry(p.family.clone())
+                        .or_insert((0, String::new(), l.stats.clone()));
                 if size >= e.0 {
                     *e = (size, name, l.stats.clone());
                 }
@@ -53,13 +66,30 @@ fn main() {
             Err(e) => {
                 failed += 1;
                 println!("FAILED {} + {}", p.domain.display(), p.problem.display());
-                print!("{}", e.diagnostics.iter().filter(|d| d.is_error()).take(3).map(|d| epicycle_lang::render(d, &e.sources)).collect::<String>());
+                print!(
+                    "{}",
+                    e.diagnostics
+                        .iter()
+                        .filter(|d| d.is_error())
+                        .take(3)
+                        .map(|d| epicycle_lang::render(d, &e.sources))
+                        .collect::<String>()
+                );
             }
         }
     }
-    println!("grounded {ok} pairs, {failed} failed; total {:.2?}, slowest {:.2?} ({})", total, slowest.0, slowest.1);
-    println!("{:<44} {:>8} {:>8} {:>9} {:>7} {:>10}  largest instance", "family", "fluents", "actions", "outcomes", "sensing", "time");
+    println!(
+        "grounded {ok} pairs, {failed} failed; total {:.2?}, slowest {:.2?} ({})",
+        total, slowest.0, slowest.1
+    );
+    println!(
+        "{:<44} {:>8} {:>8} {:>9} {:>7} {:>10}  largest instance",
+        "family", "fluents", "actions", "outcomes", "sensing", "time"
+    );
     for (fam, (_, name, s)) in &largest {
-        println!("{:<44} {:>8} {:>8} {:>9} {:>7} {:>10.2?}  {}", fam, s.fluents, s.actions, s.outcomes, s.sensing_actions, s.ground_time, name);
+        println!(
+            "{:<44} {:>8} {:>8} {:>9} {:>7} {:>10.2?}  {}",
+            fam, s.fluents, s.actions, s.outcomes, s.sensing_actions, s.ground_time, name
+        );
     }
 }

@@ -211,11 +211,7 @@ pub fn render(diagnostic: &Diagnostic, sources: &SourceMap) -> String {
         Severity::Error => "error",
         Severity::Warning => "warning",
     };
-    let mut out = format!(
-        "{kind}[{}]: {}\n",
-        diagnostic.code.id(),
-        diagnostic.message
-    );
+    let mut out = format!("{kind}[{}]: {}\n", diagnostic.code.id(), diagnostic.message);
     let located = diagnostic
         .primary
         .as_ref()
@@ -246,7 +242,10 @@ pub fn render(diagnostic: &Diagnostic, sources: &SourceMap) -> String {
                 let lead = if start > 0 { "…" } else { "" };
                 let tail = if end < chars.len() { "…" } else { "" };
                 let window: String = chars[start..end].iter().collect();
-                (format!("{lead}{window}{tail}"), col - start + usize::from(start > 0))
+                (
+                    format!("{lead}{window}{tail}"),
+                    col - start + usize::from(start > 0),
+                )
             } else {
                 (chars.iter().collect(), col)
             };

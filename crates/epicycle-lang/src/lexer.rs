@@ -69,9 +69,7 @@ pub fn lex(file: FileId, text: &str, diagnostics: &mut Vec<Diagnostic>) -> Vec<T
                     i += 1;
                 }
                 let word = &text[start..i];
-                if let Some((off, ch)) = word
-                    .char_indices()
-                    .find(|&(_, c)| !(c.is_ascii_graphic()))
+                if let Some((off, ch)) = word.char_indices().find(|&(_, c)| !(c.is_ascii_graphic()))
                 {
                     if errors < MAX_CHAR_ERRORS {
                         let at = start + off;

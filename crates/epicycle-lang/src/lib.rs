@@ -54,8 +54,12 @@ pub fn add_source(
 ) -> Option<FileId> {
     if bytes.contains(&0) {
         diagnostics.push(
-            Diagnostic::file(Code::BinaryFile, name, "the file is binary (it contains NUL bytes)")
-                .help("pass a PDDL text file"),
+            Diagnostic::file(
+                Code::BinaryFile,
+                name,
+                "the file is binary (it contains NUL bytes)",
+            )
+            .help("pass a PDDL text file"),
         );
         return None;
     }
@@ -175,7 +179,12 @@ pub fn load_str(
     problem_src: &str,
     problem_name: &str,
 ) -> Result<Loaded, LoadError> {
-    load_bytes(domain_src.as_bytes(), domain_name, problem_src.as_bytes(), problem_name)
+    load_bytes(
+        domain_src.as_bytes(),
+        domain_name,
+        problem_src.as_bytes(),
+        problem_name,
+    )
 }
 
 /// Like [`load`], from bytes that may be anything (binary, not UTF-8): never panics.
@@ -205,7 +214,12 @@ fn finish(
     sources: SourceMap,
     mut diagnostics: Vec<Diagnostic>,
 ) -> Result<Loaded, LoadError> {
-    let fail = |diagnostics, sources| Err(LoadError { diagnostics, sources });
+    let fail = |diagnostics, sources| {
+        Err(LoadError {
+            diagnostics,
+            sources,
+        })
+    };
     let (Some(domain), Some(problem)) = (pick(domain, true), pick(problem, false)) else {
         return fail(diagnostics, sources);
     };

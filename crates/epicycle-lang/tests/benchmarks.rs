@@ -34,7 +34,10 @@ fn every_benchmark_file_parses() {
             failures.push(rel);
         }
     }
-    assert!(failures.is_empty(), "unexpected parse results: {failures:?}");
+    assert!(
+        failures.is_empty(),
+        "unexpected parse results: {failures:?}"
+    );
 }
 
 fn ground(pairs: &[&Pair]) {
@@ -43,16 +46,38 @@ fn ground(pairs: &[&Pair]) {
     for p in pairs {
         match load(&p.domain, &p.problem) {
             Ok(l) => {
-                assert!(!l.task.actions.is_empty(), "{}: no actions", p.problem.display());
+                assert!(
+                    !l.task.actions.is_empty(),
+                    "{}: no actions",
+                    p.problem.display()
+                );
                 if p.problem.starts_with(root.join("contingent/clog")) {
-                    assert!(l.diagnostics.iter().any(|d| d.code == Code::DomainNameMismatch));
+                    assert!(l
+                        .diagnostics
+                        .iter()
+                        .any(|d| d.code == Code::DomainNameMismatch));
                 }
             }
-            Err(e) => failures.push(format!("{} + {}:\n{}", p.domain.display(), p.problem.display(), e.render())),
+            Err(e) => failures.push(format!(
+                "{} + {}:\n{}",
+                p.domain.display(),
+                p.problem.display(),
+                e.render()
+            )),
         }
     }
-    assert!(failures.is_empty(), "{} failed:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
+
+/// Families whose largest instance is too big for a unit test: their median is used instead.
+/// rectangle-tireworld's `ghostTeleport` has four free parameters: p15 has 13 million ground
+/// actions (correct, but 80 s of grounding).
+const HUGE: &[&str] = &["fond/rectangle-tireworld"];
 
 /// Each family's smallest and largest problem file.
 fn extremes(pairs: &[Pair]) -> Vec<&Pair> {
@@ -62,11 +87,16 @@ fn extremes(pairs: &[Pair]) -> Vec<&Pair> {
     }
     let size = |p: &&Pair| std::fs::metadata(&p.problem).map(|m| m.len()).unwrap_or(0);
     let mut out = Vec::new();
-    for (_, mut ps) in by_family {
+    for (family, mut ps) in by_family {
         ps.sort_by_key(size);
         out.push(ps[0]);
         if ps.len() > 1 {
-            out.push(ps[ps.len() - 1]);
+            let last = if HUGE.contains(&family) {
+                ps.len() / 2
+            } else {
+                ps.len() - 1
+            };
+            out.push(ps[last]);
         }
     }
     out

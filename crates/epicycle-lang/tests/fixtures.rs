@@ -7,8 +7,13 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 fn fixtures(kind: &str) -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(kind);
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(kind);
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     files.sort();
     files
 }
@@ -63,9 +68,19 @@ fn unclosed_nesting_at_end_of_file_gives_an_error() {
 
 #[test]
 fn diagnostics_have_a_json_form() {
-    let bytes = std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/invalid/unknown-predicate.pddl")).unwrap();
-    let e = load_bytes(&bytes, "invalid/unknown-predicate.pddl", &bytes, "invalid/unknown-predicate.pddl").unwrap_err();
-    let json: serde_json::Value = serde_json::from_str(&render_json(&e.diagnostics[..1], &e.sources)).unwrap();
+    let bytes = std::fs::read(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/invalid/unknown-predicate.pddl"),
+    )
+    .unwrap();
+    let e = load_bytes(
+        &bytes,
+        "invalid/unknown-predicate.pddl",
+        &bytes,
+        "invalid/unknown-predicate.pddl",
+    )
+    .unwrap_err();
+    let json: serde_json::Value =
+        serde_json::from_str(&render_json(&e.diagnostics[..1], &e.sources)).unwrap();
     assert_eq!(json[0]["code"], "E0203");
     assert_eq!(json[0]["name"], "unknown-predicate");
     assert_eq!(json[0]["severity"], "error");
@@ -79,7 +94,11 @@ fn condition(task: &Task, c: &Condition) -> String {
         .disjuncts
         .iter()
         .map(|conj| {
-            let l: Vec<String> = conj.literals.iter().map(|&l| task.literal_name(l)).collect();
+            let l: Vec<String> = conj
+                .literals
+                .iter()
+                .map(|&l| task.literal_name(l))
+                .collect();
             format!("[{}]", l.join(" "))
         })
         .collect();
@@ -87,33 +106,91 @@ fn condition(task: &Task, c: &Condition) -> String {
 }
 
 fn literals(task: &Task, ls: &[Literal]) -> String {
-    ls.iter().map(|&l| task.literal_name(l)).collect::<Vec<_>>().join(" ")
+    ls.iter()
+        .map(|&l| task.literal_name(l))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 fn dump(l: &Loaded) -> String {
     let t = &l.task;
     let mut s = String::new();
-    writeln!(s, "task {} (partial observability: {})", t.name, t.partial_observability).unwrap();
+    writeln!(
+        s,
+        "task {} (partial observability: {})",
+        t.name, t.partial_observability
+    )
+    .unwrap();
     for f in &t.fluents {
         let id = t.fluent_by_name(&f.name).unwrap();
-        writeln!(s, "fluent {} = {}{}", f.name, t.initial.truth(id), if t.is_non_inertial(id) { " non-inertial" } else { "" }).unwrap();
+        writeln!(
+            s,
+            "fluent {} = {}{}",
+            f.name,
+            t.initial.truth(id),
+            if t.is_non_inertial(id) {
+                " non-inertial"
+            } else {
+                ""
+            }
+        )
+        .unwrap();
     }
     for a in &t.actions {
-        writeln!(s, "action {} pre {} observes [{}] resources {:?}", a.name, condition(t, &a.precondition), a.observes.iter().map(|&f| t.fluents[f.index()].name.clone()).collect::<Vec<_>>().join(" "), a.resources).unwrap();
+        writeln!(
+            s,
+            "action {} pre {} observes [{}] resources {:?}",
+            a.name,
+            condition(t, &a.precondition),
+            a.observes
+                .iter()
+                .map(|&f| t.fluents[f.index()].name.clone())
+                .collect::<Vec<_>>()
+                .join(" "),
+            a.resources
+        )
+        .unwrap();
         for (i, o) in a.outcomes.iter().enumerate() {
             for e in &o.effects {
-                writeln!(s, "  outcome {i}: when [{}] then {}", literals(t, &e.condition), literals(t, &e.literals)).unwrap();
+                writeln!(
+                    s,
+                    "  outcome {i}: when [{}] then {}",
+                    literals(t, &e.condition),
+                    literals(t, &e.literals)
+                )
+                .unwrap();
             }
         }
     }
     for r in &t.rules {
-        writeln!(s, "rule {} when [{}] then {}", r.name, literals(t, &r.condition), literals(t, &r.literals)).unwrap();
+        writeln!(
+            s,
+            "rule {} when [{}] then {}",
+            r.name,
+            literals(t, &r.condition),
+            literals(t, &r.literals)
+        )
+        .unwrap();
     }
     for e in &t.events {
-        writeln!(s, "event {} pre {} outcomes {}", e.name, condition(t, &e.precondition), e.outcomes.len()).unwrap();
+        writeln!(
+            s,
+            "event {} pre {} outcomes {}",
+            e.name,
+            condition(t, &e.precondition),
+            e.outcomes.len()
+        )
+        .unwrap();
     }
     for c in &t.clauses {
-        writeln!(s, "clause {:?} {} validity {:?}", c.kind, literals(t, &c.literals), c.validity.map(|v| t.fluents[v.index()].name.clone())).unwrap();
+        writeln!(
+            s,
+            "clause {:?} {} validity {:?}",
+            c.kind,
+            literals(t, &c.literals),
+            c.validity.map(|v| t.fluents[v.index()].name.clone())
+        )
+        .unwrap();
     }
     writeln!(s, "goal {}", condition(t, &t.goal)).unwrap();
     writeln!(s, "hidden {:?}", l.model.hidden).unwrap();
@@ -128,7 +205,8 @@ fn valid_fixtures_ground_to_their_tasks() {
     for path in fixtures("valid") {
         let name = format!("valid/{}", path.file_name().unwrap().to_string_lossy());
         let bytes = std::fs::read(&path).unwrap();
-        let loaded = load_bytes(&bytes, &name, &bytes, &name).unwrap_or_else(|e| panic!("{name}:\n{}", e.render()));
+        let loaded = load_bytes(&bytes, &name, &bytes, &name)
+            .unwrap_or_else(|e| panic!("{name}:\n{}", e.render()));
         insta::assert_snapshot!(format!("valid-{}", stem(&path)), dump(&loaded));
     }
 }

@@ -20,6 +20,9 @@ pub(crate) enum AtomValue {
     Fluent(FluentId),
 }
 
+/// Produces the DNF of part `i` of a conjunction or disjunction.
+type PartFn<'a> = dyn FnMut(&mut Grounder, usize, &mut Vec<u32>) -> Result<Dnf, TooLarge> + 'a;
+
 /// Too many alternatives: the grounding is abandoned.
 #[derive(Debug)]
 pub(crate) struct TooLarge;
@@ -94,7 +97,13 @@ pub(crate) fn for_each_assignment<E>(
 
 impl Grounder {
     /// Relaxed check: can the formula hold, when every reachable fluent may be true or false?
-    pub(crate) fn possible(&mut self, f: &MFormula, scope: &Scope, binding: &mut Vec<u32>, positive: bool) -> bool {
+    pub(crate) fn possible(
+        &mut self,
+        f: &MFormula,
+        scope: &Scope,
+        binding: &mut Vec<u32>,
+        positive: bool,
+    ) -> bool {
         match f {
             MFormula::True => positive,
             MFormula::Atom(a) => match self.value(a, binding) {
@@ -103,9 +112,15 @@ impl Grounder {
             },
             MFormula::Equal(a, b) => (term(*a, binding) == term(*b, binding)) == positive,
             MFormula::Not(g) => self.possible(g, scope, binding, !positive),
-            MFormula::And(gs) if positive => gs.iter().all(|g| self.possible(g, scope, binding, true)),
-            MFormula::Or(gs) if !positive => gs.iter().all(|g| self.possible(g, scope, binding, false)),
-            MFormula::And(gs) | MFormula::Or(gs) => gs.iter().any(|g| self.possible(g, scope, binding, positive)),
+            MFormula::And(gs) if positive => {
+                gs.iter().all(|g| self.possible(g, scope, binding, true))
+            }
+            MFormula::Or(gs) if !positive => {
+                gs.iter().all(|g| self.possible(g, scope, binding, false))
+            }
+            MFormula::And(gs) | MFormula::Or(gs) => gs
+                .iter()
+                .any(|g| self.possible(g, scope, binding, positive)),
             MFormula::Forall(vars, g) | MFormula::Exists(vars, g) => {
                 let all = matches!(f, MFormula::Forall(..)) == positive;
                 let mut result = all;
@@ -122,7 +137,13 @@ impl Grounder {
     }
 
     /// Grounds a condition to DNF over fluents (`positive` false grounds its negation).
-    pub(crate) fn dnf(&mut self, f: &MFormula, scope: &Scope, binding: &mut Vec<u32>, positive: bool) -> Result<Dnf, TooLarge> {
+    pub(crate) fn dnf(
+        &mut self,
+        f: &MFormula,
+        scope: &Scope,
+        binding: &mut Vec<u32>,
+        positive: bool,
+    ) -> Result<Dnf, TooLarge> {
         Ok(match f {
             MFormula::True => {
                 if positive {
@@ -139,7 +160,10 @@ impl Grounder {
                         Vec::new()
                     }
                 }
-                AtomValue::Fluent(id) => vec![vec![Literal { fluent: id, positive }]],
+                AtomValue::Fluent(id) => vec![vec![Literal {
+                    fluent: id,
+                    positive,
+                }]],
             },
             MFormula::Equal(a, b) => {
                 if (term(*a, binding) == term(*b, binding)) == positive {
@@ -151,7 +175,12 @@ impl Grounder {
             MFormula::Not(g) => self.dnf(g, scope, binding, !positive)?,
             MFormula::And(gs) | MFormula::Or(gs) => {
                 let conj = matches!(f, MFormula::And(_)) == positive;
-                self.combine(gs.len(), conj, &mut |s, i, b| s.dnf(&gs[i], scope, b, positive), binding)?
+                self.combine(
+                    gs.len(),
+                    conj,
+                    &mut |s, i, b| s.dnf(&gs[i], scope, b, positive),
+                    binding,
+                )?
             }
             MFormula::Forall(vars, g) | MFormula::Exists(vars, g) => {
                 let conj = matches!(f, MFormula::Forall(..)) == positive;
@@ -161,7 +190,12 @@ impl Grounder {
                     Ok(())
                 })?;
                 let n = parts.len();
-                self.combine(n, conj, &mut |_, i, _| Ok(std::mem::take(&mut parts[i])), binding)?
+                self.combine(
+                    n,
+                    conj,
+                    &mut |_, i, _| Ok(std::mem::take(&mut parts[i])),
+                    binding,
+                )?
             }
         })
     }
@@ -170,7 +204,7 @@ impl Grounder {
         &mut self,
         n: usize,
         conj: bool,
-        part: &mut dyn FnMut(&mut Self, usize, &mut Vec<u32>) -> Result<Dnf, TooLarge>,
+        part: &mut PartFn<'_>,
         binding: &mut Vec<u32>,
     ) -> Result<Dnf, TooLarge> {
         let mut acc: Dnf = if conj { vec![Vec::new()] } else { Vec::new() };
@@ -180,7 +214,11 @@ impl Grounder {
                 if d.is_empty() {
                     return Ok(Vec::new());
                 }
-                acc = if d.len() == 1 && d[0].is_empty() { acc } else { and_dnf(&acc, &d)? };
+                acc = if d.len() == 1 && d[0].is_empty() {
+                    acc
+                } else {
+                    and_dnf(&acc, &d)?
+                };
             } else {
                 acc.extend(d);
                 if acc.len() > MAX_ALTERNATIVES {
@@ -192,7 +230,12 @@ impl Grounder {
     }
 
     /// Grounds an effect to its alternative outcomes (one for a deterministic effect).
-    pub(crate) fn outcomes(&mut self, e: &MEffect, scope: &Scope, binding: &mut Vec<u32>) -> Result<Vec<Vec<ConditionalEffect>>, TooLarge> {
+    pub(crate) fn outcomes(
+        &mut self,
+        e: &MEffect,
+        scope: &Scope,
+        binding: &mut Vec<u32>,
+    ) -> Result<Vec<Vec<ConditionalEffect>>, TooLarge> {
         Ok(match e {
             MEffect::Literal(a, positive) => {
                 let id = match self.value(a, binding) {
@@ -204,7 +247,10 @@ impl Grounder {
                 match id {
                     Some(id) => vec![vec![ConditionalEffect {
                         condition: Vec::new(),
-                        literals: vec![Literal { fluent: id, positive: *positive }],
+                        literals: vec![Literal {
+                            fluent: id,
+                            positive: *positive,
+                        }],
                     }]],
                     None => vec![Vec::new()],
                 }
@@ -255,7 +301,10 @@ impl Grounder {
                                     }
                                     condition.push(l);
                                 }
-                                out.push(ConditionalEffect { condition, literals: ce.literals.clone() });
+                                out.push(ConditionalEffect {
+                                    condition,
+                                    literals: ce.literals.clone(),
+                                });
                             }
                         }
                         out
@@ -266,7 +315,10 @@ impl Grounder {
     }
 }
 
-fn cross(acc: Vec<Vec<ConditionalEffect>>, part: Vec<Vec<ConditionalEffect>>) -> Result<Vec<Vec<ConditionalEffect>>, TooLarge> {
+fn cross(
+    acc: Vec<Vec<ConditionalEffect>>,
+    part: Vec<Vec<ConditionalEffect>>,
+) -> Result<Vec<Vec<ConditionalEffect>>, TooLarge> {
     if part.len() == 1 {
         let p = &part[0];
         return Ok(acc

@@ -13,7 +13,10 @@ mod reach;
 
 use crate::diagnostic::{Code, Diagnostic};
 use crate::model::{GroundAtom, MEffect, MFormula, MInit, Model, ResourceTerm, Scope};
-use epicycle_task::{Action, Clause, ClauseKind, Condition, Conjunction, Event, FluentId, Literal, Outcome, Rule, Task};
+use epicycle_task::{
+    Action, Clause, ClauseKind, Condition, Conjunction, Event, FluentId, Literal, Outcome, Rule,
+    Task,
+};
 use expand::{bound_args, for_each_assignment, tidy, AtomValue, Dnf};
 use reach::{Reachable, UNBOUND};
 use rustc_hash::{FxHashMap, FxHashSet};
@@ -87,7 +90,10 @@ impl Grounder {
         let j = facts.len() as u32;
         facts.push(atom.1.clone());
         for (i, &o) in atom.1.iter().enumerate() {
-            self.fact_index.entry((atom.0, i as u32, o)).or_default().push(j);
+            self.fact_index
+                .entry((atom.0, i as u32, o))
+                .or_default()
+                .push(j);
         }
     }
 
@@ -97,14 +103,22 @@ impl Grounder {
         self.intern((a.predicate, args))
     }
 
-    fn atoms_of(&mut self, e: &MEffect, scope: &Scope, binding: &mut Vec<u32>, out: &mut Vec<GroundAtom>) {
+    fn atoms_of(
+        &mut self,
+        e: &MEffect,
+        scope: &Scope,
+        binding: &mut Vec<u32>,
+        out: &mut Vec<GroundAtom>,
+    ) {
         match e {
             MEffect::Literal(a, _) => {
                 let mut args = Vec::new();
                 bound_args(a, binding, &mut args);
                 out.push((a.predicate, args));
             }
-            MEffect::And(es) | MEffect::OneOf(es) => es.iter().for_each(|e| self.atoms_of(e, scope, binding, out)),
+            MEffect::And(es) | MEffect::OneOf(es) => es
+                .iter()
+                .for_each(|e| self.atoms_of(e, scope, binding, out)),
             MEffect::When(c, body) => {
                 if self.possible(c, scope, binding, true) {
                     self.atoms_of(body, scope, binding, out);
@@ -119,7 +133,13 @@ impl Grounder {
         }
     }
 
-    fn observed(&mut self, f: &MFormula, scope: &Scope, binding: &mut Vec<u32>, out: &mut Vec<FluentId>) {
+    fn observed(
+        &mut self,
+        f: &MFormula,
+        scope: &Scope,
+        binding: &mut Vec<u32>,
+        out: &mut Vec<FluentId>,
+    ) {
         match f {
             MFormula::Atom(a) => {
                 if let AtomValue::Fluent(id) = self.value(a, binding) {
@@ -127,7 +147,9 @@ impl Grounder {
                 }
             }
             MFormula::Not(g) => self.observed(g, scope, binding, out),
-            MFormula::And(gs) | MFormula::Or(gs) => gs.iter().for_each(|g| self.observed(g, scope, binding, out)),
+            MFormula::And(gs) | MFormula::Or(gs) => gs
+                .iter()
+                .for_each(|g| self.observed(g, scope, binding, out)),
             MFormula::Forall(vars, g) | MFormula::Exists(vars, g) => {
                 let _ = for_each_assignment::<()>(vars, scope, binding, &mut |b| {
                     self.observed(g, scope, b, out);
@@ -140,7 +162,14 @@ impl Grounder {
 
     /// Sensing-model approximation: an observation atom stands for its condition's fluents; a
     /// state atom is observed itself.
-    fn sensing(&mut self, e: &MEffect, scope: &Scope, binding: &mut Vec<u32>, cond: Option<&MFormula>, out: &mut Vec<FluentId>) {
+    fn sensing(
+        &mut self,
+        e: &MEffect,
+        scope: &Scope,
+        binding: &mut Vec<u32>,
+        cond: Option<&MFormula>,
+        out: &mut Vec<FluentId>,
+    ) {
         match e {
             MEffect::Literal(a, _) => {
                 if self.is_static[a.predicate as usize] {
@@ -151,7 +180,9 @@ impl Grounder {
                     out.push(id);
                 }
             }
-            MEffect::And(es) | MEffect::OneOf(es) => es.iter().for_each(|e| self.sensing(e, scope, binding, cond, out)),
+            MEffect::And(es) | MEffect::OneOf(es) => es
+                .iter()
+                .for_each(|e| self.sensing(e, scope, binding, cond, out)),
             MEffect::When(c, body) => {
                 if self.possible(c, scope, binding, true) {
                     self.sensing(body, scope, binding, Some(c), out);
@@ -167,7 +198,12 @@ impl Grounder {
     }
 
     fn condition(dnf: Dnf) -> Condition {
-        Condition { disjuncts: dnf.into_iter().map(|literals| Conjunction { literals }).collect() }
+        Condition {
+            disjuncts: dnf
+                .into_iter()
+                .map(|literals| Conjunction { literals })
+                .collect(),
+        }
     }
 }
 
@@ -190,8 +226,15 @@ fn mark_effect(e: &MEffect, non_static: &mut [bool]) {
 }
 
 fn too_large(model: &Model, what: &str) -> Diagnostic {
-    Diagnostic::file(Code::GroundingTooLarge, model.problem_name.clone(), format!("grounding {what} gives too many alternatives"))
-        .help(format!("more than {} disjuncts or outcomes; simplify the formula", expand::MAX_ALTERNATIVES))
+    Diagnostic::file(
+        Code::GroundingTooLarge,
+        model.problem_name.clone(),
+        format!("grounding {what} gives too many alternatives"),
+    )
+    .help(format!(
+        "more than {} disjuncts or outcomes; simplify the formula",
+        expand::MAX_ALTERNATIVES
+    ))
 }
 
 /// Grounds `model` into a finalized [`Task`]. Returns `None` (with an error in `diagnostics`)
@@ -204,7 +247,9 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
         mark_effect(&s.effect, &mut non_static);
     }
     for r in &model.rules {
-        r.literals.iter().for_each(|(a, _)| non_static[a.predicate as usize] = true);
+        r.literals
+            .iter()
+            .for_each(|(a, _)| non_static[a.predicate as usize] = true);
     }
     for (_, a) in &model.non_inertial {
         non_static[a.predicate as usize] = true;
@@ -215,7 +260,10 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
     for i in &model.init {
         match i {
             MInit::Unknown(a) => non_static[a.0 as usize] = true,
-            MInit::OneOf(alts) | MInit::Or(alts) => alts.iter().flatten().for_each(|(a, _)| non_static[a.0 as usize] = true),
+            MInit::OneOf(alts) | MInit::Or(alts) => alts
+                .iter()
+                .flatten()
+                .for_each(|(a, _)| non_static[a.0 as usize] = true),
             MInit::Known(..) => {}
         }
     }
@@ -259,12 +307,23 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
                     for (a, positive) in alt {
                         let id = g.intern(a.clone());
                         uncertain.insert(id);
-                        literals.push(Literal { fluent: id, positive: *positive });
+                        literals.push(Literal {
+                            fluent: id,
+                            positive: *positive,
+                        });
                     }
                 }
                 if alts.iter().all(|a| a.len() == 1) {
-                    let kind = if matches!(i, MInit::OneOf(_)) { ClauseKind::ExactlyOne } else { ClauseKind::AtLeastOne };
-                    clauses.push(Clause { literals, kind, validity: None });
+                    let kind = if matches!(i, MInit::OneOf(_)) {
+                        ClauseKind::ExactlyOne
+                    } else {
+                        ClauseKind::AtLeastOne
+                    };
+                    clauses.push(Clause {
+                        literals,
+                        kind,
+                        validity: None,
+                    });
                 }
             }
         }
@@ -282,10 +341,18 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
         });
         for atoms in groups {
             let ids: Vec<FluentId> = atoms.into_iter().map(|a| g.intern(a)).collect();
-            let unknown: Vec<FluentId> = ids.iter().copied().filter(|id| !init_true.contains(id)).collect();
+            let unknown: Vec<FluentId> = ids
+                .iter()
+                .copied()
+                .filter(|id| !init_true.contains(id))
+                .collect();
             uncertain.extend(unknown);
             if ids.len() > 1 {
-                clauses.push(Clause { literals: ids.into_iter().map(Literal::pos).collect(), kind: ClauseKind::ExactlyOne, validity: None });
+                clauses.push(Clause {
+                    literals: ids.into_iter().map(Literal::pos).collect(),
+                    kind: ClauseKind::ExactlyOne,
+                    validity: None,
+                });
             }
         }
     }
@@ -307,10 +374,20 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
     // Relaxed reachability over actions, events and rules.
     let mut schemas: Vec<Reachable<'_>> = Vec::new();
     for s in model.actions.iter().chain(&model.events) {
-        schemas.push(Reachable { scope: &s.scope, condition: &s.precondition, effect: Some(&s.effect), rule_adds: None });
+        schemas.push(Reachable {
+            scope: &s.scope,
+            condition: &s.precondition,
+            effect: Some(&s.effect),
+            rule_adds: None,
+        });
     }
     for r in &model.rules {
-        schemas.push(Reachable { scope: &r.scope, condition: &r.condition, effect: None, rule_adds: Some(&r.literals) });
+        schemas.push(Reachable {
+            scope: &r.scope,
+            condition: &r.condition,
+            effect: None,
+            rule_adds: Some(&r.literals),
+        });
     }
     let accepted = g.reach(&schemas);
 
@@ -325,14 +402,20 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
             let mut binding = params.clone();
             binding.resize(schema.scope.vars.len(), UNBOUND);
             let Ok(pre) = g.dnf(&schema.precondition, &schema.scope, &mut binding, true) else {
-                diagnostics.push(too_large(model, &format!("the precondition of `{}`", schema.name)));
+                diagnostics.push(too_large(
+                    model,
+                    &format!("the precondition of `{}`", schema.name),
+                ));
                 return None;
             };
             if pre.is_empty() {
                 continue;
             }
             let Ok(outs) = g.outcomes(&schema.effect, &schema.scope, &mut binding) else {
-                diagnostics.push(too_large(model, &format!("the effect of `{}`", schema.name)));
+                diagnostics.push(too_large(
+                    model,
+                    &format!("the effect of `{}`", schema.name),
+                ));
                 return None;
             };
             let mut outcomes: Vec<Outcome> = Vec::new();
@@ -348,14 +431,22 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
             let name = ground_name(model, &schema.name, params);
             let precondition = Grounder::condition(pre);
             if si >= n_actions {
-                events.push(Event { name, precondition, outcomes });
+                events.push(Event {
+                    name,
+                    precondition,
+                    outcomes,
+                });
                 continue;
             }
             let mut observes = Vec::new();
             for f in &schema.observe {
                 g.observed(f, &schema.scope, &mut binding, &mut observes);
             }
-            let model_sensing = schema.sensing_model.as_ref().map(|e| (&schema.scope, e)).or(model.default_sensing_model.as_ref().map(|(s, e)| (s, e)));
+            let model_sensing = schema
+                .sensing_model
+                .as_ref()
+                .map(|e| (&schema.scope, e))
+                .or(model.default_sensing_model.as_ref().map(|(s, e)| (s, e)));
             if let Some((scope, e)) = model_sensing {
                 let mut b = binding.clone();
                 b.resize(b.len().max(scope.vars.len()), UNBOUND);
@@ -377,7 +468,13 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
                 .collect();
             resources.sort_unstable();
             resources.dedup();
-            actions.push(Action { name, precondition, outcomes, observes, resources });
+            actions.push(Action {
+                name,
+                precondition,
+                outcomes,
+                observes,
+                resources,
+            });
         }
     }
     for (ri, r) in model.rules.iter().enumerate() {
@@ -385,20 +482,32 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
             let mut binding = params.clone();
             binding.resize(r.scope.vars.len(), UNBOUND);
             let Ok(cond) = g.dnf(&r.condition, &r.scope, &mut binding, true) else {
-                diagnostics.push(too_large(model, &format!("the condition of rule `{}`", r.name)));
+                diagnostics.push(too_large(
+                    model,
+                    &format!("the condition of rule `{}`", r.name),
+                ));
                 return None;
             };
             let mut literals = Vec::new();
             for (a, positive) in &r.literals {
                 match g.value(a, &binding) {
-                    AtomValue::Fluent(id) => literals.push(Literal { fluent: id, positive: *positive }),
-                    AtomValue::Const(_) if *positive => literals.push(Literal::pos(g.intern_bound(a, &binding))),
+                    AtomValue::Fluent(id) => literals.push(Literal {
+                        fluent: id,
+                        positive: *positive,
+                    }),
+                    AtomValue::Const(_) if *positive => {
+                        literals.push(Literal::pos(g.intern_bound(a, &binding)))
+                    }
                     AtomValue::Const(_) => {}
                 }
             }
             let name = ground_name(model, &r.name, params);
             for condition in cond {
-                rules.push(Rule { name: name.clone(), condition, literals: literals.clone() });
+                rules.push(Rule {
+                    name: name.clone(),
+                    condition,
+                    literals: literals.clone(),
+                });
             }
         }
     }
@@ -410,11 +519,19 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
     };
     scope.vars.clear();
     if goal.is_empty() {
-        diagnostics.push(Diagnostic::file(Code::UnreachableGoal, model.problem_name.clone(), "the goal can never hold: it needs atoms no action can make true"));
+        diagnostics.push(Diagnostic::file(
+            Code::UnreachableGoal,
+            model.problem_name.clone(),
+            "the goal can never hold: it needs atoms no action can make true",
+        ));
     }
 
     // Assemble the task.
-    let names: Vec<String> = g.fluent_atoms.iter().map(|(p, a)| model.atom_name(*p, a)).collect();
+    let names: Vec<String> = g
+        .fluent_atoms
+        .iter()
+        .map(|(p, a)| model.atom_name(*p, a))
+        .collect();
     let n = names.len();
     let mut task = Task::new(model.problem_name.clone(), names);
     let ni: FxHashSet<FluentId> = non_inertial.iter().copied().collect();
@@ -422,7 +539,9 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
         let id = FluentId(i as u32);
         if init_true.contains(&id) {
             task.initial.set(Literal::pos(id));
-        } else if init_false.contains(&g.fluent_atoms[i]) || !(uncertain.contains(&id) || ni.contains(&id)) {
+        } else if init_false.contains(&g.fluent_atoms[i])
+            || !(uncertain.contains(&id) || ni.contains(&id))
+        {
             task.initial.set(Literal::neg(id));
         }
     }
@@ -441,7 +560,14 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
     task.partial_observability = model.partial_observability;
     task.goal = Grounder::condition(goal);
     if let Err(e) = task.finalize() {
-        diagnostics.push(Diagnostic::file(Code::InconsistentInitialState, model.problem_name.clone(), e.to_string()).help("check the `oneof`/`or` constraints and the rules against the known facts"));
+        diagnostics.push(
+            Diagnostic::file(
+                Code::InconsistentInitialState,
+                model.problem_name.clone(),
+                e.to_string(),
+            )
+            .help("check the `oneof`/`or` constraints and the rules against the known facts"),
+        );
         return None;
     }
     let stats = GroundStats {

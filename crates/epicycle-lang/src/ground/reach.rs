@@ -21,7 +21,11 @@ pub(crate) struct Reachable<'m> {
 fn matchers<'f>(f: &'f MFormula, params: usize, out: &mut Vec<&'f MAtom>) {
     match f {
         MFormula::And(gs) => gs.iter().for_each(|g| matchers(g, params, out)),
-        MFormula::Atom(a) if a.args.iter().all(|t| matches!(t, MTerm::Obj(_)) || matches!(t, MTerm::Var(v) if (*v as usize) < params)) => {
+        MFormula::Atom(a)
+            if a.args.iter().all(|t| {
+                matches!(t, MTerm::Obj(_)) || matches!(t, MTerm::Var(v) if (*v as usize) < params)
+            }) =>
+        {
             out.push(a);
         }
         _ => {}
@@ -40,8 +44,18 @@ impl Grounder {
             let best = (0..pending.len())
                 .min_by_key(|&i| {
                     let a = pending[i];
-                    let shared = a.args.iter().filter(|t| matches!(t, MTerm::Obj(_)) || matches!(t, MTerm::Var(v) if bound[*v as usize])).count();
-                    (usize::MAX - shared, self.by_pred[a.predicate as usize].len())
+                    let shared = a
+                        .args
+                        .iter()
+                        .filter(|t| {
+                            matches!(t, MTerm::Obj(_))
+                                || matches!(t, MTerm::Var(v) if bound[*v as usize])
+                        })
+                        .count();
+                    (
+                        usize::MAX - shared,
+                        self.by_pred[a.predicate as usize].len(),
+                    )
                 })
                 .unwrap_or(0);
             let a = pending.swap_remove(best);
@@ -58,9 +72,18 @@ impl Grounder {
         out
     }
 
-    fn search(&self, k: usize, ms: &[&MAtom], scope: &Scope, binding: &mut Vec<u32>, out: &mut Vec<Vec<u32>>) {
+    fn search(
+        &self,
+        k: usize,
+        ms: &[&MAtom],
+        scope: &Scope,
+        binding: &mut Vec<u32>,
+        out: &mut Vec<Vec<u32>>,
+    ) {
         let Some(m) = ms.get(k) else {
-            let free: Vec<u32> = (0..scope.params as u32).filter(|&v| binding[v as usize] == UNBOUND).collect();
+            let free: Vec<u32> = (0..scope.params as u32)
+                .filter(|&v| binding[v as usize] == UNBOUND)
+                .collect();
             let _ = for_each_assignment::<()>(&free, scope, binding, &mut |b| {
                 out.push(b[..scope.params].to_vec());
                 Ok(())
@@ -77,7 +100,11 @@ impl Grounder {
             MTerm::Var(v) if binding[v as usize] != UNBOUND => Some((i, binding[v as usize])),
             MTerm::Var(_) => None,
         });
-        let indexed: Option<&Vec<u32>> = key.map(|(i, o)| self.fact_index.get(&(m.predicate, i as u32, o)).unwrap_or(&self.no_facts));
+        let indexed: Option<&Vec<u32>> = key.map(|(i, o)| {
+            self.fact_index
+                .get(&(m.predicate, i as u32, o))
+                .unwrap_or(&self.no_facts)
+        });
         let count = indexed.map_or(facts.len(), Vec::len);
         let mut newly: Vec<u32> = Vec::with_capacity(m.args.len());
         'facts: for j in 0..count {
@@ -122,7 +149,9 @@ impl Grounder {
                 }
                 changed
             }
-            MEffect::When(c, body) => self.possible(c, scope, binding, true) && self.add_effects(body, scope, binding),
+            MEffect::When(c, body) => {
+                self.possible(c, scope, binding, true) && self.add_effects(body, scope, binding)
+            }
             MEffect::Forall(vars, body) => {
                 let mut changed = false;
                 let _ = for_each_assignment::<()>(vars, scope, binding, &mut |b| {

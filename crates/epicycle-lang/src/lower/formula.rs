@@ -22,9 +22,13 @@ impl Lowerer<'_> {
     pub(crate) fn predicate(&mut self, a: &ast::Atom) -> Option<u32> {
         let Some(&id) = self.predicate_ids.get(&a.predicate.text) else {
             let help = suggest(&a.predicate.text, self.predicate_ids.keys());
-            self.error(Code::UnknownPredicate, a.predicate.span, format!("unknown predicate `{}`", a.predicate.text))
-                .label("not declared in :predicates")
-                .help(help);
+            self.error(
+                Code::UnknownPredicate,
+                a.predicate.span,
+                format!("unknown predicate `{}`", a.predicate.text),
+            )
+            .label("not declared in :predicates")
+            .help(help);
             return None;
         };
         let arity = self.model.predicates[id as usize].params.len();
@@ -32,7 +36,11 @@ impl Lowerer<'_> {
             self.error(
                 Code::WrongArity,
                 a.span,
-                format!("`{}` takes {arity} argument(s), {} given", a.predicate.text, a.args.len()),
+                format!(
+                    "`{}` takes {arity} argument(s), {} given",
+                    a.predicate.text,
+                    a.args.len()
+                ),
             )
             .label("wrong number of arguments");
             return None;
@@ -46,21 +54,33 @@ impl Lowerer<'_> {
             return Some(id);
         }
         let help = suggest(&n.text, self.object_ids.keys());
-        self.error(Code::UnknownObject, n.span, format!("unknown object `{}`", n.text))
-            .label("not declared in :constants or :objects")
-            .help(help);
+        self.error(
+            Code::UnknownObject,
+            n.span,
+            format!("unknown object `{}`", n.text),
+        )
+        .label("not declared in :constants or :objects")
+        .help(help);
         None
     }
 
     fn term(&mut self, t: &ast::Term, scope: &Scope, bound: &[u32]) -> Option<MTerm> {
         match t {
             ast::Term::Const(n) => self.object(n).map(MTerm::Obj),
-            ast::Term::Var(n) => match bound.iter().rev().find(|&&v| scope.vars[v as usize].name == n.text) {
+            ast::Term::Var(n) => match bound
+                .iter()
+                .rev()
+                .find(|&&v| scope.vars[v as usize].name == n.text)
+            {
                 Some(&v) => Some(MTerm::Var(v)),
                 None => {
-                    self.error(Code::UnboundVariable, n.span, format!("unbound variable `{}`", n.text))
-                        .label("not a parameter or a quantified variable here")
-                        .help("add it to `:parameters` or bind it with `forall`/`exists`");
+                    self.error(
+                        Code::UnboundVariable,
+                        n.span,
+                        format!("unbound variable `{}`", n.text),
+                    )
+                    .label("not a parameter or a quantified variable here")
+                    .help("add it to `:parameters` or bind it with `forall`/`exists`");
                     None
                 }
             },
@@ -89,13 +109,20 @@ impl Lowerer<'_> {
                 self.error(
                     Code::TypeMismatch,
                     span,
-                    format!("`{name}` does not fit parameter {} of `{}`", i + 1, a.predicate.text),
+                    format!(
+                        "`{name}` does not fit parameter {} of `{}`",
+                        i + 1,
+                        a.predicate.text
+                    ),
                 )
                 .label("wrong type")
                 .help("check the types in :predicates and :parameters");
             }
         }
-        Some(MAtom { predicate: pred, args })
+        Some(MAtom {
+            predicate: pred,
+            args,
+        })
     }
 
     fn bind(&mut self, vars: &[ast::Typed], scope: &mut Scope, bound: &mut Vec<u32>) -> Vec<u32> {
@@ -103,7 +130,10 @@ impl Lowerer<'_> {
         for t in vars {
             let domain = self.domain_of(&t.types);
             let id = scope.vars.len() as u32;
-            scope.vars.push(VarInfo { name: t.name.text.clone(), domain });
+            scope.vars.push(VarInfo {
+                name: t.name.text.clone(),
+                domain,
+            });
             bound.push(id);
             ids.push(id);
         }
@@ -111,16 +141,34 @@ impl Lowerer<'_> {
     }
 
     /// Lowers a condition; `context` names where it is, for the `oneof` error.
-    pub(crate) fn formula(&mut self, f: &Formula, scope: &mut Scope, bound: &mut Vec<u32>, context: &str) -> MFormula {
+    pub(crate) fn formula(
+        &mut self,
+        f: &Formula,
+        scope: &mut Scope,
+        bound: &mut Vec<u32>,
+        context: &str,
+    ) -> MFormula {
         match f {
-            Formula::Atom(a) => self.atom(a, scope, bound).map_or(MFormula::True, MFormula::Atom),
-            Formula::Equal(a, b, _) => match (self.term(a, scope, bound), self.term(b, scope, bound)) {
-                (Some(a), Some(b)) => MFormula::Equal(a, b),
-                _ => MFormula::True,
-            },
+            Formula::Atom(a) => self
+                .atom(a, scope, bound)
+                .map_or(MFormula::True, MFormula::Atom),
+            Formula::Equal(a, b, _) => {
+                match (self.term(a, scope, bound), self.term(b, scope, bound)) {
+                    (Some(a), Some(b)) => MFormula::Equal(a, b),
+                    _ => MFormula::True,
+                }
+            }
             Formula::Not(g, _) => MFormula::Not(Box::new(self.formula(g, scope, bound, context))),
-            Formula::And(gs, _) => MFormula::And(gs.iter().map(|g| self.formula(g, scope, bound, context)).collect()),
-            Formula::Or(gs, _) => MFormula::Or(gs.iter().map(|g| self.formula(g, scope, bound, context)).collect()),
+            Formula::And(gs, _) => MFormula::And(
+                gs.iter()
+                    .map(|g| self.formula(g, scope, bound, context))
+                    .collect(),
+            ),
+            Formula::Or(gs, _) => MFormula::Or(
+                gs.iter()
+                    .map(|g| self.formula(g, scope, bound, context))
+                    .collect(),
+            ),
             Formula::Imply(a, b, _) => {
                 let a = self.formula(a, scope, bound, context);
                 let b = self.formula(b, scope, bound, context);
@@ -138,14 +186,22 @@ impl Lowerer<'_> {
                 }
             }
             Formula::OneOf(_, span) => {
-                self.error(Code::OneofInCondition, *span, format!("`oneof` in {context}"))
-                    .label("only effects and `:init` can hold `oneof`")
-                    .help("use `(or …)` for a disjunctive condition");
+                self.error(
+                    Code::OneofInCondition,
+                    *span,
+                    format!("`oneof` in {context}"),
+                )
+                .label("only effects and `:init` can hold `oneof`")
+                .help("use `(or …)` for a disjunctive condition");
                 MFormula::True
             }
             Formula::Unknown(_, span) => {
-                self.error(Code::MisplacedConstruct, *span, format!("`unknown` in {context}"))
-                    .label("only `:init` can say what is unknown");
+                self.error(
+                    Code::MisplacedConstruct,
+                    *span,
+                    format!("`unknown` in {context}"),
+                )
+                .label("only `:init` can say what is unknown");
                 MFormula::True
             }
             Formula::Ignored(_) => MFormula::True,
@@ -153,9 +209,16 @@ impl Lowerer<'_> {
     }
 
     /// Lowers an effect.
-    pub(crate) fn effect(&mut self, e: &Effect, scope: &mut Scope, bound: &mut Vec<u32>) -> MEffect {
+    pub(crate) fn effect(
+        &mut self,
+        e: &Effect,
+        scope: &mut Scope,
+        bound: &mut Vec<u32>,
+    ) -> MEffect {
         match e {
-            Effect::And(es, _) => MEffect::And(es.iter().map(|e| self.effect(e, scope, bound)).collect()),
+            Effect::And(es, _) => {
+                MEffect::And(es.iter().map(|e| self.effect(e, scope, bound)).collect())
+            }
             Effect::Literal(a, positive) => match self.atom(a, scope, bound) {
                 Some(a) => MEffect::Literal(a, *positive),
                 None => MEffect::And(Vec::new()),
@@ -171,13 +234,22 @@ impl Lowerer<'_> {
                 bound.truncate(depth);
                 MEffect::Forall(ids, body)
             }
-            Effect::OneOf(es, _) => MEffect::OneOf(es.iter().map(|e| self.effect(e, scope, bound)).collect()),
+            Effect::OneOf(es, _) => {
+                MEffect::OneOf(es.iter().map(|e| self.effect(e, scope, bound)).collect())
+            }
             Effect::Probabilistic(branches, span) => {
                 self.diagnostics.push(
-                    Diagnostic::new(Code::Approximated, *span, "probabilistic effect read as `oneof`")
-                        .label("probabilities are dropped"),
+                    Diagnostic::new(
+                        Code::Approximated,
+                        *span,
+                        "probabilistic effect read as `oneof`",
+                    )
+                    .label("probabilities are dropped"),
                 );
-                let mut alts: Vec<MEffect> = branches.iter().map(|(_, e)| self.effect(e, scope, bound)).collect();
+                let mut alts: Vec<MEffect> = branches
+                    .iter()
+                    .map(|(_, e)| self.effect(e, scope, bound))
+                    .collect();
                 let total: f64 = branches.iter().map(|(p, _)| p).sum();
                 if total < 1.0 - 1e-9 {
                     alts.push(MEffect::And(Vec::new()));
@@ -188,7 +260,13 @@ impl Lowerer<'_> {
         }
     }
 
-    fn rule_literals(&mut self, e: &Effect, scope: &Scope, bound: &[u32], out: &mut Vec<(MAtom, bool)>) {
+    fn rule_literals(
+        &mut self,
+        e: &Effect,
+        scope: &Scope,
+        bound: &[u32],
+        out: &mut Vec<(MAtom, bool)>,
+    ) {
         match e {
             Effect::And(es, _) => {
                 for e in es {
@@ -201,9 +279,13 @@ impl Lowerer<'_> {
                 }
             }
             other => {
-                self.error(Code::InvalidRuleEffect, other.span(), "a rule's `:then` must be a conjunction of literals")
-                    .label("not a literal")
-                    .help("split conditional or nondeterministic consequences into several rules");
+                self.error(
+                    Code::InvalidRuleEffect,
+                    other.span(),
+                    "a rule's `:then` must be a conjunction of literals",
+                )
+                .label("not a literal")
+                .help("split conditional or nondeterministic consequences into several rules");
             }
         }
     }
@@ -212,8 +294,12 @@ impl Lowerer<'_> {
         let mut names: Vec<&str> = Vec::new();
         for r in &d.rules {
             if names.contains(&r.name.text.as_str()) {
-                self.error(Code::DuplicateAction, r.name.span, format!("rule `{}` is defined twice", r.name.text))
-                    .label("defined again here");
+                self.error(
+                    Code::DuplicateAction,
+                    r.name.span,
+                    format!("rule `{}` is defined twice", r.name.text),
+                )
+                .label("defined again here");
                 continue;
             }
             names.push(&r.name.text);
@@ -227,7 +313,12 @@ impl Lowerer<'_> {
             if let Some(e) = &r.effect {
                 self.rule_literals(e, &scope, &bound, &mut literals);
             }
-            self.model.rules.push(RuleSchema { name: r.name.text.clone(), scope, condition, literals });
+            self.model.rules.push(RuleSchema {
+                name: r.name.text.clone(),
+                scope,
+                condition,
+                literals,
+            });
         }
     }
 
@@ -243,7 +334,10 @@ impl Lowerer<'_> {
                         if !scope.vars.iter().any(|v| v.name == n.text) {
                             let domain = self.model.predicates[pred as usize].params[i].clone();
                             bound.push(scope.vars.len() as u32);
-                            scope.vars.push(VarInfo { name: n.text.clone(), domain });
+                            scope.vars.push(VarInfo {
+                                name: n.text.clone(),
+                                domain,
+                            });
                         }
                     }
                 }
@@ -256,8 +350,18 @@ impl Lowerer<'_> {
         for v in &d.variables {
             let mut scope = self.scope(&v.params);
             let mut bound: Vec<u32> = (0..scope.params as u32).collect();
-            let values = MEffect::And(v.values.iter().map(|e| self.effect(e, &mut scope, &mut bound)).collect());
-            self.model.variables.push(MVariable { name: v.name.text.clone(), observation: v.observation, scope, values });
+            let values = MEffect::And(
+                v.values
+                    .iter()
+                    .map(|e| self.effect(e, &mut scope, &mut bound))
+                    .collect(),
+            );
+            self.model.variables.push(MVariable {
+                name: v.name.text.clone(),
+                observation: v.observation,
+                scope,
+                values,
+            });
         }
         if let Some(e) = &d.default_sensing_model {
             let mut scope = Scope::default();

@@ -8,17 +8,36 @@ mod formula;
 
 use crate::ast::{self, Ast, Domain, InitItem, Name, OperatorKind, Problem, Typed};
 use crate::diagnostic::{Code, Diagnostic};
-use crate::model::{GroundAtom, MEffect, MInit, Model, PredicateInfo, Schema, Scope, TypeInfo, VarInfo};
+use crate::model::{
+    GroundAtom, MEffect, MInit, Model, PredicateInfo, Schema, Scope, TypeInfo, VarInfo,
+};
 use rustc_hash::FxHashMap;
 
 /// Requirement flags this front end knows.
 const KNOWN_REQUIREMENTS: &[&str] = &[
-    ":strips", ":typing", ":negative-preconditions", ":disjunctive-preconditions", ":equality",
-    ":existential-preconditions", ":universal-preconditions", ":quantified-preconditions",
-    ":conditional-effects", ":adl", ":non-deterministic", ":probabilistic-effects",
-    ":action-costs", ":numeric-fluents", ":fluents", ":sensing", ":concurrency",
-    ":ramifications", ":exogenous-events", ":partial-observability", ":translation",
-    ":derived-predicates", ":domain-axioms",
+    ":strips",
+    ":typing",
+    ":negative-preconditions",
+    ":disjunctive-preconditions",
+    ":equality",
+    ":existential-preconditions",
+    ":universal-preconditions",
+    ":quantified-preconditions",
+    ":conditional-effects",
+    ":adl",
+    ":non-deterministic",
+    ":probabilistic-effects",
+    ":action-costs",
+    ":numeric-fluents",
+    ":fluents",
+    ":sensing",
+    ":concurrency",
+    ":ramifications",
+    ":exogenous-events",
+    ":partial-observability",
+    ":translation",
+    ":derived-predicates",
+    ":domain-axioms",
 ];
 
 /// Lowers a domain and a problem. Returns `None` when the files are not a domain and a
@@ -30,7 +49,10 @@ pub fn lower(domain: &Ast, problem: &Ast, diagnostics: &mut Vec<Diagnostic>) -> 
             (_, Ast::Domain(d)) => (d.span, "expected a problem file, found a domain"),
             _ => unreachable!("the other cases matched above"),
         };
-        diagnostics.push(Diagnostic::new(Code::WrongFileKind, span, msg).help("pass the domain file first, then the problem"));
+        diagnostics.push(
+            Diagnostic::new(Code::WrongFileKind, span, msg)
+                .help("pass the domain file first, then the problem"),
+        );
         return None;
     };
     let mut l = Lowerer {
@@ -67,7 +89,12 @@ pub(crate) struct Lowerer<'d> {
 }
 
 impl Lowerer<'_> {
-    pub(crate) fn error(&mut self, code: Code, span: crate::Span, msg: impl Into<String>) -> crate::diagnostic::Recorded<'_> {
+    pub(crate) fn error(
+        &mut self,
+        code: Code,
+        span: crate::Span,
+        msg: impl Into<String>,
+    ) -> crate::diagnostic::Recorded<'_> {
         self.diagnostics.push(Diagnostic::new(code, span, msg));
         crate::diagnostic::Recorded(self.diagnostics.last_mut().expect("just pushed"))
     }
@@ -81,7 +108,10 @@ impl Lowerer<'_> {
                     Diagnostic::new(
                         Code::DomainNameMismatch,
                         pn.span,
-                        format!("the problem names domain `{}`, but the domain file defines `{}`", pn.text, dn.text),
+                        format!(
+                            "the problem names domain `{}`, but the domain file defines `{}`",
+                            pn.text, dn.text
+                        ),
                     )
                     .label("this name")
                     .help("the given domain file is used; fix `(:domain …)` if that is wrong"),
@@ -91,9 +121,13 @@ impl Lowerer<'_> {
         for r in d.requirements.iter().chain(&p.requirements) {
             if !KNOWN_REQUIREMENTS.contains(&r.text.as_str()) {
                 self.diagnostics.push(
-                    Diagnostic::new(Code::UnknownRequirement, r.span, format!("unknown requirement `{}`", r.text))
-                        .label("not known to epicycle")
-                        .help("it is ignored; see docs/language.md for the supported requirements"),
+                    Diagnostic::new(
+                        Code::UnknownRequirement,
+                        r.span,
+                        format!("unknown requirement `{}`", r.text),
+                    )
+                    .label("not known to epicycle")
+                    .help("it is ignored; see docs/language.md for the supported requirements"),
                 );
             }
             if r.text == ":partial-observability" {
@@ -110,7 +144,10 @@ impl Lowerer<'_> {
             return id;
         }
         let id = self.model.types.len() as u32;
-        self.model.types.push(TypeInfo { name: name.to_string(), parents: Vec::new() });
+        self.model.types.push(TypeInfo {
+            name: name.to_string(),
+            parents: Vec::new(),
+        });
         self.type_ids.insert(name.to_string(), id);
         id
     }
@@ -136,16 +173,24 @@ impl Lowerer<'_> {
                 Some(&id) => out.push(id),
                 None if implicit => {
                     self.diagnostics.push(
-                        Diagnostic::new(Code::ImplicitType, t.span, format!("type `{}` is not declared in the domain", t.text))
-                            .label("added as a subtype of `object`"),
+                        Diagnostic::new(
+                            Code::ImplicitType,
+                            t.span,
+                            format!("type `{}` is not declared in the domain", t.text),
+                        )
+                        .label("added as a subtype of `object`"),
                     );
                     out.push(self.type_id(&t.text));
                 }
                 None => {
                     let help = suggest(&t.text, self.type_ids.keys());
-                    self.error(Code::UndefinedType, t.span, format!("undefined type `{}`", t.text))
-                        .label("not declared in :types")
-                        .help(help);
+                    self.error(
+                        Code::UndefinedType,
+                        t.span,
+                        format!("undefined type `{}`", t.text),
+                    )
+                    .label("not declared in :types")
+                    .help(help);
                 }
             }
         }
@@ -197,7 +242,10 @@ impl Lowerer<'_> {
     /// Returns the objects a declared type list admits (the union for `either`).
     pub(crate) fn domain_of(&mut self, types: &[Name]) -> Vec<u32> {
         let ids = self.resolve_types(types, false);
-        let mut out: Vec<u32> = ids.iter().flat_map(|&t| self.objects_of_type[t as usize].iter().copied()).collect();
+        let mut out: Vec<u32> = ids
+            .iter()
+            .flat_map(|&t| self.objects_of_type[t as usize].iter().copied())
+            .collect();
         out.sort_unstable();
         out.dedup();
         out
@@ -211,13 +259,20 @@ impl Lowerer<'_> {
     fn declare_predicates(&mut self, d: &Domain) {
         for p in &d.predicates {
             if self.predicate_ids.contains_key(&p.name.text) {
-                self.error(Code::DuplicateDeclaration, p.name.span, format!("predicate `{}` is declared twice", p.name.text))
-                    .label("declared again here");
+                self.error(
+                    Code::DuplicateDeclaration,
+                    p.name.span,
+                    format!("predicate `{}` is declared twice", p.name.text),
+                )
+                .label("declared again here");
                 continue;
             }
             let params = p.params.iter().map(|t| self.domain_of(&t.types)).collect();
             let id = self.model.predicates.len() as u32;
-            self.model.predicates.push(PredicateInfo { name: p.name.text.clone(), params });
+            self.model.predicates.push(PredicateInfo {
+                name: p.name.text.clone(),
+                params,
+            });
             self.predicate_ids.insert(p.name.text.clone(), id);
         }
     }
@@ -227,7 +282,10 @@ impl Lowerer<'_> {
         let mut scope = Scope::default();
         for t in params {
             let domain = self.domain_of(&t.types);
-            scope.vars.push(VarInfo { name: t.name.text.clone(), domain });
+            scope.vars.push(VarInfo {
+                name: t.name.text.clone(),
+                domain,
+            });
         }
         scope.params = scope.vars.len();
         scope
@@ -237,9 +295,13 @@ impl Lowerer<'_> {
         let mut seen: FxHashMap<String, crate::Span> = FxHashMap::default();
         for op in &d.operators {
             if let Some(_first) = seen.insert(op.name.text.clone(), op.name.span) {
-                self.error(Code::DuplicateAction, op.name.span, format!("`{}` is defined twice", op.name.text))
-                    .label("defined again here")
-                    .help("rename one of them");
+                self.error(
+                    Code::DuplicateAction,
+                    op.name.span,
+                    format!("`{}` is defined twice", op.name.text),
+                )
+                .label("defined again here")
+                .help("rename one of them");
                 continue;
             }
             let mut scope = self.scope(&op.params);
@@ -257,16 +319,28 @@ impl Lowerer<'_> {
                 .iter()
                 .map(|f| self.formula(f, &mut scope, &mut bound, "`:observe`"))
                 .collect();
-            let sensing_model = op.sensing_model.as_ref().map(|e| self.effect(e, &mut scope, &mut bound));
+            let sensing_model = op
+                .sensing_model
+                .as_ref()
+                .map(|e| self.effect(e, &mut scope, &mut bound));
             let mut resources = Vec::new();
             for r in &op.resources {
                 match r {
-                    ast::Term::Const(n) => resources.push(crate::model::ResourceTerm::Name(n.text.clone())),
-                    ast::Term::Var(n) => match scope.vars[..scope.params].iter().position(|v| v.name == n.text) {
+                    ast::Term::Const(n) => {
+                        resources.push(crate::model::ResourceTerm::Name(n.text.clone()))
+                    }
+                    ast::Term::Var(n) => match scope.vars[..scope.params]
+                        .iter()
+                        .position(|v| v.name == n.text)
+                    {
                         Some(i) => resources.push(crate::model::ResourceTerm::Var(i as u32)),
                         None => {
-                            self.error(Code::UnboundVariable, n.span, format!("unbound variable `{}`", n.text))
-                                .label("not a parameter of this action");
+                            self.error(
+                                Code::UnboundVariable,
+                                n.span,
+                                format!("unbound variable `{}`", n.text),
+                            )
+                            .label("not a parameter of this action");
                         }
                     },
                 }
@@ -326,8 +400,12 @@ impl Lowerer<'_> {
             match t {
                 ast::Term::Const(n) => args.push(self.object(n)?),
                 ast::Term::Var(n) => {
-                    self.error(Code::UnboundVariable, n.span, format!("variable `{}` in `:init`", n.text))
-                        .label("`:init` holds ground atoms");
+                    self.error(
+                        Code::UnboundVariable,
+                        n.span,
+                        format!("variable `{}` in `:init`", n.text),
+                    )
+                    .label("`:init` holds ground atoms");
                     return None;
                 }
             }
@@ -337,7 +415,9 @@ impl Lowerer<'_> {
 
     fn init_item(&mut self, item: &InitItem, out: &mut Vec<MInit>) {
         match item {
-            InitItem::Literal(a, positive) => out.extend(self.ground_atom(a).map(|a| MInit::Known(a, *positive))),
+            InitItem::Literal(a, positive) => {
+                out.extend(self.ground_atom(a).map(|a| MInit::Known(a, *positive)))
+            }
             InitItem::Unknown(a) => out.extend(self.ground_atom(a).map(MInit::Unknown)),
             InitItem::OneOf(fs, _) => {
                 let mut alternatives = Vec::new();
@@ -363,7 +443,11 @@ impl Lowerer<'_> {
         }
     }
 
-    fn init_cnf(&mut self, f: &ast::Formula, positive: bool) -> Option<Vec<Vec<(GroundAtom, bool)>>> {
+    fn init_cnf(
+        &mut self,
+        f: &ast::Formula,
+        positive: bool,
+    ) -> Option<Vec<Vec<(GroundAtom, bool)>>> {
         use ast::Formula as F;
         Some(match f {
             F::Atom(a) => vec![vec![(self.ground_atom(a)?, positive)]],
@@ -388,8 +472,12 @@ impl Lowerer<'_> {
                         }
                     }
                     if next.len() > 10_000 {
-                        self.error(Code::GroundingTooLarge, *span, "this `:init` formula has too many clauses")
-                            .help("write the constraint as several `(or …)` clauses");
+                        self.error(
+                            Code::GroundingTooLarge,
+                            *span,
+                            "this `:init` formula has too many clauses",
+                        )
+                        .help("write the constraint as several `(or …)` clauses");
                         return None;
                     }
                     acc = next;
@@ -397,14 +485,23 @@ impl Lowerer<'_> {
                 acc
             }
             other => {
-                self.error(Code::MisplacedConstruct, other.span(), "expected literals, `and`, `or` and `not` here")
-                    .help("`(or …)` in `:init` takes a propositional formula over ground atoms");
+                self.error(
+                    Code::MisplacedConstruct,
+                    other.span(),
+                    "expected literals, `and`, `or` and `not` here",
+                )
+                .help("`(or …)` in `:init` takes a propositional formula over ground atoms");
                 return None;
             }
         })
     }
 
-    fn init_conjunction(&mut self, f: &ast::Formula, positive: bool, out: &mut Vec<(GroundAtom, bool)>) -> Option<()> {
+    fn init_conjunction(
+        &mut self,
+        f: &ast::Formula,
+        positive: bool,
+        out: &mut Vec<(GroundAtom, bool)>,
+    ) -> Option<()> {
         match f {
             ast::Formula::Atom(a) => out.push((self.ground_atom(a)?, positive)),
             ast::Formula::Not(g, _) => self.init_conjunction(g, !positive, out)?,
@@ -414,8 +511,12 @@ impl Lowerer<'_> {
                 }
             }
             other => {
-                self.error(Code::MisplacedConstruct, other.span(), "expected a literal or a conjunction of literals")
-                    .help("`oneof` and `or` in `:init` take literals or `(and …)` of literals");
+                self.error(
+                    Code::MisplacedConstruct,
+                    other.span(),
+                    "expected a literal or a conjunction of literals",
+                )
+                .help("`oneof` and `or` in `:init` take literals or `(and …)` of literals");
                 return None;
             }
         }

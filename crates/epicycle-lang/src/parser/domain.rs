@@ -12,12 +12,20 @@ impl Parser<'_> {
         match values {
             [v] => Some(v),
             [] => {
-                self.error(Code::MissingElement, key.span, format!("`{}` without a value", key.text));
+                self.error(
+                    Code::MissingElement,
+                    key.span,
+                    format!("`{}` without a value", key.text),
+                );
                 None
             }
             [v, extra, ..] => {
-                self.error(Code::UnexpectedToken, extra.span(), format!("`{}` takes one value", key.text))
-                    .label("unexpected");
+                self.error(
+                    Code::UnexpectedToken,
+                    extra.span(),
+                    format!("`{}` takes one value", key.text),
+                )
+                .label("unexpected");
                 Some(v)
             }
         }
@@ -31,14 +39,21 @@ impl Parser<'_> {
         };
         for item in items {
             let Some(list) = item.list() else {
-                self.error(Code::UnexpectedToken, item.span(), "expected a `(:section …)`");
+                self.error(
+                    Code::UnexpectedToken,
+                    item.span(),
+                    "expected a `(:section …)`",
+                );
                 continue;
             };
             let rest = list.get(1..).unwrap_or(&[]);
             match item.head() {
                 Some(":requirements") => {
                     d.requirements.extend(rest.iter().filter_map(|r| match r {
-                        Sexpr::Word(w, s) => Some(Name { text: w.clone(), span: *s }),
+                        Sexpr::Word(w, s) => Some(Name {
+                            text: w.clone(),
+                            span: *s,
+                        }),
                         Sexpr::List(..) => None,
                     }));
                 }
@@ -47,10 +62,16 @@ impl Parser<'_> {
                 Some(":predicates") => {
                     for p in rest {
                         let Some(pl) = p.list() else {
-                            self.error(Code::UnexpectedToken, p.span(), "expected `(predicate ?x …)`");
+                            self.error(
+                                Code::UnexpectedToken,
+                                p.span(),
+                                "expected `(predicate ?x …)`",
+                            );
                             continue;
                         };
-                        let Some(name) = pl.first().and_then(|n| self.name(n)) else { continue };
+                        let Some(name) = pl.first().and_then(|n| self.name(n)) else {
+                            continue;
+                        };
                         let params = self.typed_list(&pl[1..], true);
                         d.predicates.push(Predicate { name, params });
                     }
@@ -72,7 +93,8 @@ impl Parser<'_> {
                     }
                 }
                 Some(":non-inertial") => {
-                    d.non_inertial.extend(rest.iter().filter_map(|a| self.atom(a)));
+                    d.non_inertial
+                        .extend(rest.iter().filter_map(|a| self.atom(a)));
                 }
                 Some(k @ (":variable" | ":obs-variable")) => {
                     if let Some(v) = self.variable(k == ":obs-variable", rest, item.span()) {
@@ -127,9 +149,13 @@ impl Parser<'_> {
                 ":observe" | ":sense" => {
                     for v in values {
                         // `:observe (p a)`, `:observe (and (p a) (q b))` or `:observe ((p a) (q b))`.
-                        if v.list().and_then(|l| l.first()).is_some_and(|h| h.list().is_some()) {
+                        if v.list()
+                            .and_then(|l| l.first())
+                            .is_some_and(|h| h.list().is_some())
+                        {
                             let inner = v.list().unwrap_or(&[]);
-                            op.observe.extend(inner.iter().filter_map(|f| self.formula(f)));
+                            op.observe
+                                .extend(inner.iter().filter_map(|f| self.formula(f)));
                         } else if let Some(f) = self.formula(v) {
                             op.observe.push(f);
                         }
@@ -181,13 +207,21 @@ impl Parser<'_> {
                 ":when" => r.condition = self.single(&key, values).and_then(|f| self.formula(f)),
                 ":then" => r.effect = self.single(&key, values).and_then(|e| self.effect(e)),
                 _ => {
-                    self.error(Code::UnexpectedToken, key.span, format!("unknown rule keyword `{}`", key.text))
-                        .help("rule keywords are `:parameters`, `:when` and `:then`");
+                    self.error(
+                        Code::UnexpectedToken,
+                        key.span,
+                        format!("unknown rule keyword `{}`", key.text),
+                    )
+                    .help("rule keywords are `:parameters`, `:when` and `:then`");
                 }
             }
         }
         if r.condition.is_none() || r.effect.is_none() {
-            self.error(Code::MissingElement, span, "a rule needs `:when` and `:then`");
+            self.error(
+                Code::MissingElement,
+                span,
+                "a rule needs `:when` and `:then`",
+            );
         }
         Some(r)
     }

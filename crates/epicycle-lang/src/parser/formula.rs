@@ -9,8 +9,12 @@ impl Parser<'_> {
     /// Reads an atom `(p t…)`.
     pub(crate) fn atom(&mut self, s: &Sexpr) -> Option<Atom> {
         let Sexpr::List(items, span) = s else {
-            self.error(Code::UnexpectedToken, s.span(), "expected an atom `(predicate …)`")
-                .help("write atoms in parentheses, e.g. `(at ?r ?l)`");
+            self.error(
+                Code::UnexpectedToken,
+                s.span(),
+                "expected an atom `(predicate …)`",
+            )
+            .help("write atoms in parentheses, e.g. `(at ?r ?l)`");
             return None;
         };
         let Some(head) = items.first() else {
@@ -34,19 +38,27 @@ impl Parser<'_> {
     }
 
     fn arity_error(&mut self, s: &Sexpr, what: &str) {
-        self.error(Code::MissingElement, s.span(), format!("malformed `{what}`"))
-            .help(match what {
-                "not" => "write `(not φ)`",
-                "imply" => "write `(imply φ ψ)`",
-                "when" => "write `(when condition effect)`",
-                _ => "write `(forall (?x - type) φ)`",
-            });
+        self.error(
+            Code::MissingElement,
+            s.span(),
+            format!("malformed `{what}`"),
+        )
+        .help(match what {
+            "not" => "write `(not φ)`",
+            "imply" => "write `(imply φ ψ)`",
+            "when" => "write `(when condition effect)`",
+            _ => "write `(forall (?x - type) φ)`",
+        });
     }
 
     /// Reads a condition.
     pub(crate) fn formula(&mut self, s: &Sexpr) -> Option<Formula> {
         let Sexpr::List(items, span) = s else {
-            self.error(Code::UnexpectedToken, s.span(), "expected a formula in parentheses");
+            self.error(
+                Code::UnexpectedToken,
+                s.span(),
+                "expected a formula in parentheses",
+            );
             return None;
         };
         let span = *span;
@@ -82,7 +94,9 @@ impl Parser<'_> {
                 Some(Formula::Imply(Box::new(a), Box::new(b), span))
             }
             Some(q @ ("forall" | "exists")) => {
-                let (Some(vars), Some(body), 2) = (rest.first().and_then(Sexpr::list), rest.get(1), rest.len()) else {
+                let (Some(vars), Some(body), 2) =
+                    (rest.first().and_then(Sexpr::list), rest.get(1), rest.len())
+                else {
                     self.arity_error(s, q);
                     return None;
                 };
@@ -119,7 +133,11 @@ impl Parser<'_> {
     /// Reads an effect.
     pub(crate) fn effect(&mut self, s: &Sexpr) -> Option<Effect> {
         let Sexpr::List(items, span) = s else {
-            self.error(Code::UnexpectedToken, s.span(), "expected an effect in parentheses");
+            self.error(
+                Code::UnexpectedToken,
+                s.span(),
+                "expected an effect in parentheses",
+            );
             return None;
         };
         let span = *span;
@@ -136,7 +154,11 @@ impl Parser<'_> {
                     return None;
                 }
                 if rest[0].head() == Some("=") {
-                    self.error(Code::MisplacedConstruct, rest[0].span(), "equality cannot be an effect");
+                    self.error(
+                        Code::MisplacedConstruct,
+                        rest[0].span(),
+                        "equality cannot be an effect",
+                    );
                     return None;
                 }
                 Some(Effect::Literal(self.atom(&rest[0])?, false))
@@ -151,7 +173,9 @@ impl Parser<'_> {
                 Some(Effect::When(c, Box::new(e), span))
             }
             Some("forall") => {
-                let (Some(vars), Some(body), 2) = (rest.first().and_then(Sexpr::list), rest.get(1), rest.len()) else {
+                let (Some(vars), Some(body), 2) =
+                    (rest.first().and_then(Sexpr::list), rest.get(1), rest.len())
+                else {
                     self.arity_error(s, "forall");
                     return None;
                 };
@@ -169,7 +193,11 @@ impl Parser<'_> {
                             }
                         }
                         _ => {
-                            self.error(Code::UnexpectedToken, pair[0].span(), "expected `probability effect` pairs");
+                            self.error(
+                                Code::UnexpectedToken,
+                                pair[0].span(),
+                                "expected `probability effect` pairs",
+                            );
                         }
                     }
                 }
@@ -179,14 +207,21 @@ impl Parser<'_> {
                 Some(Effect::Ignored(span))
             }
             Some("=") => {
-                self.error(Code::MisplacedConstruct, span, "equality cannot be an effect");
+                self.error(
+                    Code::MisplacedConstruct,
+                    span,
+                    "equality cannot be an effect",
+                );
                 None
             }
             Some("or" | "exists" | "imply" | "unknown") => {
                 self.error(
                     Code::MisplacedConstruct,
                     head.span(),
-                    format!("`{}` is not allowed in an effect", head.word().unwrap_or("")),
+                    format!(
+                        "`{}` is not allowed in an effect",
+                        head.word().unwrap_or("")
+                    ),
                 )
                 .help("effects are literals, `and`, `when`, `forall` and `oneof`");
                 None
@@ -199,7 +234,11 @@ impl Parser<'_> {
     pub(crate) fn init_items(&mut self, items: &[Sexpr], out: &mut Vec<InitItem>) {
         for s in items {
             let Sexpr::List(list, span) = s else {
-                self.error(Code::UnexpectedToken, s.span(), "expected an atom in `:init`");
+                self.error(
+                    Code::UnexpectedToken,
+                    s.span(),
+                    "expected an atom in `:init`",
+                );
                 continue;
             };
             let rest = list.get(1..).unwrap_or(&[]);
@@ -215,7 +254,9 @@ impl Parser<'_> {
                         out.push(InitItem::Unknown(a));
                     }
                 }
-                Some("oneof" | "invariant") => out.push(InitItem::OneOf(self.formulas(rest), *span)),
+                Some("oneof" | "invariant") => {
+                    out.push(InitItem::OneOf(self.formulas(rest), *span))
+                }
                 Some("or") => out.push(InitItem::Or(self.formulas(rest), *span)),
                 Some("=") => out.push(InitItem::Ignored(*span)),
                 Some("forall" | "exists" | "imply" | "when") => {

@@ -42,8 +42,12 @@ pub fn parse_source(
         match item.head() {
             Some("define") => asts.extend(p.define(item)),
             _ if !asts.is_empty() => {
-                p.error(Code::TrailingContent, item.span(), "content after the definition")
-                    .label("not part of any `(define …)`");
+                p.error(
+                    Code::TrailingContent,
+                    item.span(),
+                    "content after the definition",
+                )
+                .label("not part of any `(define …)`");
             }
             _ => {
                 p.error(
@@ -64,7 +68,12 @@ pub(crate) struct Parser<'d> {
 
 impl Parser<'_> {
     /// Records an error and returns it for adding a label or help.
-    pub(crate) fn error(&mut self, code: Code, span: Span, msg: impl Into<String>) -> crate::diagnostic::Recorded<'_> {
+    pub(crate) fn error(
+        &mut self,
+        code: Code,
+        span: Span,
+        msg: impl Into<String>,
+    ) -> crate::diagnostic::Recorded<'_> {
         self.diagnostics.push(Diagnostic::new(code, span, msg));
         crate::diagnostic::Recorded(self.diagnostics.last_mut().expect("just pushed"))
     }
@@ -141,7 +150,11 @@ impl Parser<'_> {
             let s = &items[i];
             if s.word() == Some("-") {
                 let Some(t) = items.get(i + 1) else {
-                    self.error(Code::MissingElement, s.span(), "`-` without a type after it");
+                    self.error(
+                        Code::MissingElement,
+                        s.span(),
+                        "`-` without a type after it",
+                    );
                     break;
                 };
                 let types = self.type_spec(t);
@@ -154,7 +167,9 @@ impl Parser<'_> {
                 continue;
             }
             match s {
-                Sexpr::Word(w, span) if (w.starts_with('?') == variables) && !w.starts_with(':') => {
+                Sexpr::Word(w, span)
+                    if (w.starts_with('?') == variables) && !w.starts_with(':') =>
+                {
                     out.push(Typed {
                         name: Name {
                             text: w.clone(),
@@ -165,7 +180,11 @@ impl Parser<'_> {
                     pending += 1;
                 }
                 _ => {
-                    let what = if variables { "a variable `?x`" } else { "a name" };
+                    let what = if variables {
+                        "a variable `?x`"
+                    } else {
+                        "a name"
+                    };
                     self.error(Code::UnexpectedToken, s.span(), format!("expected {what}"));
                 }
             }
@@ -179,7 +198,11 @@ impl Parser<'_> {
             Sexpr::Word(..) => self.name(s).into_iter().collect(),
             Sexpr::List(items, span) => {
                 if items.first().and_then(Sexpr::word) != Some("either") {
-                    self.error(Code::UnexpectedToken, *span, "expected a type or `(either …)`");
+                    self.error(
+                        Code::UnexpectedToken,
+                        *span,
+                        "expected a type or `(either …)`",
+                    );
                     return Vec::new();
                 }
                 items[1..].iter().filter_map(|t| self.name(t)).collect()

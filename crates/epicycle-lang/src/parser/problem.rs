@@ -15,7 +15,11 @@ impl Parser<'_> {
         };
         for item in items {
             let Some(list) = item.list() else {
-                self.error(Code::UnexpectedToken, item.span(), "expected a `(:section …)`");
+                self.error(
+                    Code::UnexpectedToken,
+                    item.span(),
+                    "expected a `(:section …)`",
+                );
                 continue;
             };
             let rest = list.get(1..).unwrap_or(&[]);
@@ -23,7 +27,10 @@ impl Parser<'_> {
                 Some(":domain") => p.domain = rest.first().and_then(|n| self.name(n)),
                 Some(":requirements") => {
                     p.requirements.extend(rest.iter().filter_map(|r| match r {
-                        Sexpr::Word(w, s) => Some(Name { text: w.clone(), span: *s }),
+                        Sexpr::Word(w, s) => Some(Name {
+                            text: w.clone(),
+                            span: *s,
+                        }),
                         Sexpr::List(..) => None,
                     }));
                 }
@@ -35,8 +42,12 @@ impl Parser<'_> {
                 }
                 Some(":goal") => {
                     if rest.len() > 1 {
-                        self.error(Code::UnexpectedToken, rest[1].span(), "`:goal` takes one formula")
-                            .help("combine goals with `(and …)`");
+                        self.error(
+                            Code::UnexpectedToken,
+                            rest[1].span(),
+                            "`:goal` takes one formula",
+                        )
+                        .help("combine goals with `(and …)`");
                     }
                     match rest.first() {
                         Some(g) => p.goal = self.formula(g),
@@ -56,8 +67,14 @@ impl Parser<'_> {
                     self.ignored(item.span(), &what);
                 }
                 _ => {
-                    self.error(Code::UnexpectedToken, item.span(), "expected a `(:section …)`")
-                        .help("problem sections are `:domain`, `:objects`, `:init`, `:goal`, `:hidden`");
+                    self.error(
+                        Code::UnexpectedToken,
+                        item.span(),
+                        "expected a `(:section …)`",
+                    )
+                    .help(
+                        "problem sections are `:domain`, `:objects`, `:init`, `:goal`, `:hidden`",
+                    );
                 }
             }
         }

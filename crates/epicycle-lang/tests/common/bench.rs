@@ -22,7 +22,9 @@ pub fn benchmarks_dir() -> Option<PathBuf> {
 }
 
 fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
     let mut entries: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
     entries.sort();
     for p in entries {
@@ -30,7 +32,8 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
             walk(&p, out);
         } else {
             let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            let ext_ok = [".pddl", ".ppddl"].iter().any(|e| name.ends_with(e)) || name.starts_with("pfile");
+            let ext_ok =
+                [".pddl", ".ppddl"].iter().any(|e| name.ends_with(e)) || name.starts_with("pfile");
             if ext_ok {
                 out.push(p);
             }
@@ -85,7 +88,10 @@ pub fn contingent_pairs(root: &Path) -> Vec<Pair> {
     let mut problems = Vec::new();
     for f in files {
         match kind(&f) {
-            Kind::Domain(name) => domains.entry(f.parent().unwrap().to_path_buf()).or_default().push((f, name)),
+            Kind::Domain(name) => domains
+                .entry(f.parent().unwrap().to_path_buf())
+                .or_default()
+                .push((f, name)),
             Kind::Problem(dom) => problems.push((f, dom)),
             Kind::Other => {}
         }
@@ -95,17 +101,35 @@ pub fn contingent_pairs(root: &Path) -> Vec<Pair> {
         let mut dir = p.parent().map(Path::to_path_buf);
         while let Some(d) = dir {
             if let Some(cands) = domains.get(&d) {
-                let matching: Vec<&(PathBuf, String)> = cands.iter().filter(|(_, n)| Some(n) == dom.as_ref()).collect();
-                let mut chosen: Vec<&(PathBuf, String)> = if matching.is_empty() { cands.iter().collect() } else { matching };
+                let matching: Vec<&(PathBuf, String)> = cands
+                    .iter()
+                    .filter(|(_, n)| Some(n) == dom.as_ref())
+                    .collect();
+                let mut chosen: Vec<&(PathBuf, String)> = if matching.is_empty() {
+                    cands.iter().collect()
+                } else {
+                    matching
+                };
                 // `new-p5.pddl` goes with `new-d.pddl`, `p5.pddl` with `d.pddl`.
-                let is_new = |f: &Path| f.file_name().is_some_and(|n| n.to_string_lossy().starts_with("new-"));
+                let is_new = |f: &Path| {
+                    f.file_name()
+                        .is_some_and(|n| n.to_string_lossy().starts_with("new-"))
+                };
                 if chosen.iter().any(|(d, _)| is_new(d) == is_new(&p)) {
                     chosen.retain(|(d, _)| is_new(d) == is_new(&p));
                 }
                 let rel = p.strip_prefix(&base).unwrap_or(&p);
-                let family: Vec<String> = rel.iter().take(2).map(|s| s.to_string_lossy().into_owned()).collect();
+                let family: Vec<String> = rel
+                    .iter()
+                    .take(2)
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .collect();
                 for (df, _) in chosen {
-                    out.push(Pair { family: format!("contingent/{}", family.join("/")), domain: df.clone(), problem: p.clone() });
+                    out.push(Pair {
+                        family: format!("contingent/{}", family.join("/")),
+                        domain: df.clone(),
+                        problem: p.clone(),
+                    });
                 }
                 break;
             }

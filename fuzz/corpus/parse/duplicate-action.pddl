@@ -1,0 +1,5 @@
+(define (domain d)
+  (:predicates (p))
+  (:action flip :effect (p))
+  (:action flip :effect (not (p))))
+(define (problem pr) (:domain d) (:init) (:goal (p)))

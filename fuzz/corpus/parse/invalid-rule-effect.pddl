@@ -1,0 +1,6 @@
+(define (domain d)
+  (:requirements :ramifications :non-deterministic)
+  (:predicates (p) (q) (r))
+  (:rule r1 :parameters () :when (p) :then (oneof (q) (r)))
+  (:action a :effect (p)))
+(define (problem pr) (:domain d) (:init) (:goal (q)))

@@ -1,0 +1,6 @@
+(define (domain d)
+  (:requirements :typing)
+  (:types robot ball)
+  (:predicates (holding ?r - robot ?b - ball))
+  (:action grab :parameters (?r - robot ?b - ball) :effect (holding ?b ?r)))
+(define (problem p) (:domain d) (:objects r - robot b - ball) (:init) (:goal (holding r b)))

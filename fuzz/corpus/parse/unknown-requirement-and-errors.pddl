@@ -1,0 +1,5 @@
+(define (domain d)
+  (:requirements :strips :teleportation)
+  (:predicates (p ?x))
+  (:action a :parameters (?x) :precondition (p ?x ?x) :effect (q ?x)))
+(define (problem pr) (:domain other) (:objects o) (:init (p o)) (:goal (p o)))
