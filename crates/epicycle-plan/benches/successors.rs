@@ -83,7 +83,9 @@ fn successors(c: &mut Criterion) {
     });
     let mut h = epicycle_plan::heuristics::AdditiveHeuristic::new(&task);
     group.throughput(Throughput::Elements(states.len() as u64));
-    group.bench_function("h-add", |b| b.iter(|| states.iter().map(|s| h.evaluate(s) as u64).sum::<u64>()));
+    group.bench_function("h-add", |b| {
+        b.iter(|| states.iter().map(|s| h.evaluate(s) as u64).sum::<u64>())
+    });
     group.finish();
 }
 

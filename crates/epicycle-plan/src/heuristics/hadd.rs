@@ -64,15 +64,27 @@ impl AdditiveHeuristic {
                         } else {
                             let mut p = pre.clone();
                             p.extend(e.condition.iter().map(|&l| fact(l)));
-                            ops.push(Operator { pre: p, eff: e.literals.iter().map(|&l| fact(l)).collect(), cost: 1 });
+                            ops.push(Operator {
+                                pre: p,
+                                eff: e.literals.iter().map(|&l| fact(l)).collect(),
+                                cost: 1,
+                            });
                         }
                     }
                 }
-                plain.extend(a.observes.iter().flat_map(|&f| [fact(Literal::pos(f)), fact(Literal::neg(f))]));
+                plain.extend(
+                    a.observes
+                        .iter()
+                        .flat_map(|&f| [fact(Literal::pos(f)), fact(Literal::neg(f))]),
+                );
                 plain.sort_unstable();
                 plain.dedup();
                 if !plain.is_empty() {
-                    ops.push(Operator { pre: pre.clone(), eff: plain, cost: 1 });
+                    ops.push(Operator {
+                        pre: pre.clone(),
+                        eff: plain,
+                        cost: 1,
+                    });
                 }
             }
         }
@@ -229,7 +241,10 @@ impl AdditiveHeuristic {
                     break;
                 }
             }
-            let (a, b) = (self.pre_of_start[f] as usize, self.pre_of_start[f + 1] as usize);
+            let (a, b) = (
+                self.pre_of_start[f] as usize,
+                self.pre_of_start[f + 1] as usize,
+            );
             for k in a..b {
                 let op = self.pre_of[k] as usize;
                 self.op_cost[op] = self.op_cost[op].saturating_add(c);

@@ -181,17 +181,30 @@ impl<'a> Search<'a> {
 
     fn run(mut self) -> SolveResult {
         self.explicit = self.config.optimal
-            || matches!(self.config.request, Request::Exactly(Guarantee::Strong) | Request::Exactly(Guarantee::Weak));
+            || matches!(
+                self.config.request,
+                Request::Exactly(Guarantee::Strong) | Request::Exactly(Guarantee::Weak)
+            );
         let init = self.add_state(self.task.initial.clone(), 0, 0);
         if self.evaluate(init) == crate::heuristics::INFINITE {
             self.stats.states = self.graph.len();
-            return SolveResult { outcome: SolveOutcome::Unsolvable, stats: self.stats };
+            return SolveResult {
+                outcome: SolveOutcome::Unsolvable,
+                stats: self.stats,
+            };
         }
-        let outcome = if self.explicit { self.run_explicit(init) } else { self.run_policy_mode(init) };
+        let outcome = if self.explicit {
+            self.run_explicit(init)
+        } else {
+            self.run_policy_mode(init)
+        };
         self.stats.states = self.graph.len();
         self.stats.elapsed = self.start.elapsed();
         self.stats.graph_bytes = self.stats.graph_bytes.max(self.graph.approximate_bytes());
-        SolveResult { outcome, stats: self.stats }
+        SolveResult {
+            outcome,
+            stats: self.stats,
+        }
     }
 
     /// Returns true when a time or memory limit is reached; reports progress.
@@ -248,10 +261,18 @@ impl<'a> Search<'a> {
                 if plan.is_acyclic() {
                     plan.guarantee = Guarantee::Strong;
                 } else if self.config.request == Request::Auto {
+                    // A strong plan is preferred: look for one in the whole reachable graph, if
+                    // it can be built in about the time the policy took (20 000 expansions at
+                    // most), so that small problems get a proof and large ones stay fast.
+                    let deadline =
+                        Instant::now() + self.start.elapsed().max(Duration::from_millis(50));
+                    let complete = self.expand_reachable(init, 20_000, deadline);
                     self.stats.labellings += 1;
                     let strong = label::strong(&self.graph);
                     if strong.solved[init as usize] {
                         plan = self.extract(init, Guarantee::Strong, &strong);
+                    } else if complete {
+                        self.stats.strong_impossible = true;
                     }
                 }
                 SolveOutcome::Solved(plan)
@@ -267,6 +288,38 @@ impl<'a> Search<'a> {
         }
     }
 
+    /// Expands every state reachable from `init` (dead ends excepted), at most `budget` more
+    /// expansions, until `deadline`. Returns whether the reachable graph is now complete.
+    fn expand_reachable(&mut self, init: StateIndex, budget: usize, deadline: Instant) -> bool {
+        let limit = self.stats.expanded + budget;
+        let mut seen = vec![false; self.graph.len()];
+        let mut stack = vec![init];
+        while let Some(s) = stack.pop() {
+            if seen.len() <= s as usize {
+                seen.resize(self.graph.len().max(s as usize + 1), false);
+            }
+            if std::mem::replace(&mut seen[s as usize], true) {
+                continue;
+            }
+            if self.graph.info[s as usize].goal || self.evaluate(s) == crate::heuristics::INFINITE {
+                continue;
+            }
+            if !self.graph.info[s as usize].expanded {
+                if self.stats.expanded >= limit
+                    || Instant::now() >= deadline
+                    || self.out_of_budget()
+                {
+                    return false;
+                }
+                self.expand(s);
+            }
+            for t in &self.graph.info[s as usize].transitions {
+                stack.extend(t.succ.iter().copied());
+            }
+        }
+        true
+    }
+
     /// Explores the graph best-first and labels it with fixpoints: complete, and optimal with
     /// `optimal`; used for strong and weak requests.
     fn run_explicit(&mut self, init: StateIndex) -> SolveOutcome {
@@ -276,7 +329,9 @@ impl<'a> Search<'a> {
         loop {
             if self.out_of_budget() {
                 let limited = self.limit_outcome();
-                break found.map_or(limited, |(g, l)| SolveOutcome::Solved(self.extract(init, g, &l)));
+                break found.map_or(limited, |(g, l)| {
+                    SolveOutcome::Solved(self.extract(init, g, &l))
+                });
             }
             let exhausted = self.open.is_empty();
             if exhausted || (!self.config.optimal && self.stats.expanded >= next_label) {
@@ -327,7 +382,9 @@ impl<'a> Search<'a> {
             let Some(Reverse((_, _, s))) = self.open.pop() else {
                 continue;
             };
-            if self.graph.info[s as usize].expanded || self.evaluate(s) == crate::heuristics::INFINITE {
+            if self.graph.info[s as usize].expanded
+                || self.evaluate(s) == crate::heuristics::INFINITE
+            {
                 continue;
             }
             self.expand(s);

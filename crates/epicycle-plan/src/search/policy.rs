@@ -59,7 +59,11 @@ impl PolicySearch {
 
 impl Search<'_> {
     /// Runs the policy search; on success returns labels describing the policy.
-    pub(super) fn run_policy(&mut self, init: StateIndex, ps: &mut PolicySearch) -> Result<Labels, PolicyEnd> {
+    pub(super) fn run_policy(
+        &mut self,
+        init: StateIndex,
+        ps: &mut PolicySearch,
+    ) -> Result<Labels, PolicyEnd> {
         ps.open.push(init);
         loop {
             while let Some(s) = ps.open.pop() {
@@ -78,7 +82,9 @@ impl Search<'_> {
                     Some(path) => {
                         for (state, t) in path {
                             ps.policy.insert(state, t);
-                            let succ = self.graph.info[state as usize].transitions[t as usize].succ.clone();
+                            let succ = self.graph.info[state as usize].transitions[t as usize]
+                                .succ
+                                .clone();
                             for &c in succ.iter() {
                                 ps.parents.entry(c).or_default().push(state);
                                 let ci = &self.graph.info[c as usize];
@@ -140,7 +146,10 @@ impl Search<'_> {
         }
         for p in ps.parents.remove(&s).unwrap_or_default() {
             if let Some(&t) = ps.policy.get(&p) {
-                if self.graph.info[p as usize].transitions[t as usize].succ.contains(&s) {
+                if self.graph.info[p as usize].transitions[t as usize]
+                    .succ
+                    .contains(&s)
+                {
                     ps.policy.remove(&p);
                     ps.forbidden.insert((p, t));
                     ps.open.push(p);
@@ -151,7 +160,11 @@ impl Search<'_> {
 
     /// Greedy best-first search on the all-outcomes determinisation from `s` to a goal state or
     /// a state the policy handles. Returns the (state, transition) pairs along the way.
-    fn weak_plan(&mut self, s: StateIndex, ps: &mut PolicySearch) -> Option<Vec<(StateIndex, u32)>> {
+    fn weak_plan(
+        &mut self,
+        s: StateIndex,
+        ps: &mut PolicySearch,
+    ) -> Option<Vec<(StateIndex, u32)>> {
         ps.round = ps.round.wrapping_add(1);
         if ps.round == 0 {
             ps.stamp.fill(0);
@@ -232,7 +245,12 @@ impl Search<'_> {
             }
             out.push(s);
             if let Some(&t) = ps.policy.get(&s) {
-                stack.extend(self.graph.info[s as usize].transitions[t as usize].succ.iter().copied());
+                stack.extend(
+                    self.graph.info[s as usize].transitions[t as usize]
+                        .succ
+                        .iter()
+                        .copied(),
+                );
             }
         }
         out
@@ -245,12 +263,19 @@ impl Search<'_> {
         let mut preds: FxHashMap<StateIndex, Vec<StateIndex>> = FxHashMap::default();
         for &s in &nodes {
             if let Some(&t) = ps.policy.get(&s) {
-                for &c in self.graph.info[s as usize].transitions[t as usize].succ.iter() {
+                for &c in self.graph.info[s as usize].transitions[t as usize]
+                    .succ
+                    .iter()
+                {
                     preds.entry(c).or_default().push(s);
                 }
             }
         }
-        let tr = |s: StateIndex| ps.policy.get(&s).map(|&t| &self.graph.info[s as usize].transitions[t as usize]);
+        let tr = |s: StateIndex| {
+            ps.policy
+                .get(&s)
+                .map(|&t| &self.graph.info[s as usize].transitions[t as usize])
+        };
         let mut y: FxHashSet<StateIndex> = nodes
             .iter()
             .copied()
@@ -298,7 +323,11 @@ impl Search<'_> {
                     solved[s as usize] = true;
                     policy[s as usize] = ps.policy.get(&s).copied();
                 }
-                return Labels { solved, policy, rank };
+                return Labels {
+                    solved,
+                    policy,
+                    rank,
+                };
             }
             y = x;
         }
