@@ -252,11 +252,14 @@ impl Task {
     pub fn add_fluent(&mut self, name: String, hidden: bool) -> FluentId {
         let id = FluentId(self.fluents.len() as u32);
         self.fluents.push(Fluent { name, hidden });
-        let mut grown = KnowledgeState::unknown(self.fluents.len());
-        for l in self.initial.literals() {
-            grown.set(l);
+        // The bitsets grow a word at a time: copy only when a new word is needed.
+        if words_for(self.fluents.len()) != self.initial.words().len() / 2 {
+            let mut grown = KnowledgeState::unknown(self.fluents.len());
+            for l in self.initial.literals() {
+                grown.set(l);
+            }
+            self.initial = grown;
         }
-        self.initial = grown;
         id
     }
 
