@@ -43,6 +43,10 @@ enum Command {
     Sim(sim::SimArgs),
     /// Run the main job: the goalkeeper exchange, planned, verified, simulated, replayable.
     Demo,
+    /// One robot process of `epicycle team --transport zenoh` (started by it, not by hand).
+    #[cfg(feature = "zenoh")]
+    #[command(hide = true)]
+    TeamRobot(team_zenoh::RobotArgs),
 }
 
 fn main() -> ExitCode {
@@ -77,6 +81,8 @@ fn main() -> ExitCode {
         Command::Team(a) => team::team(a),
         Command::Sim(a) => sim::sim(a),
         Command::Demo => demo::demo(),
+        #[cfg(feature = "zenoh")]
+        Command::TeamRobot(a) => team_zenoh::robot(a),
     });
     match result {
         Ok(code) => code.into(),
