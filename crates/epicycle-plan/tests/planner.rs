@@ -216,3 +216,42 @@ fn show_goalkeeper() {
         serde_json::to_string_pretty(&plan.to_json(&task)).unwrap()
     );
 }
+
+#[test]
+fn parallel_steps_shorten_the_plan_and_respect_resources() {
+    use epicycle_plan::examples::TaskBuilder;
+    // Two robots each walk to their spot: with two actions per step the plan takes one step.
+    let build = |shared_resource: bool| {
+        let mut task = TaskBuilder::new("two-walkers", &["a-there", "b-there"])
+            .init(&["-a-there", "-b-there"])
+            .action("walk-a", &["-a-there"], &[&["a-there"]], &[])
+            .action("walk-b", &["-b-there"], &[&["b-there"]], &[])
+            .goal(&["a-there", "b-there"])
+            .build();
+        if shared_resource {
+            for a in &mut task.actions {
+                a.resources = vec![0];
+            }
+        }
+        task
+    };
+    let config = SearchConfig {
+        max_parallel: 2,
+        request: Request::Exactly(Guarantee::Strong),
+        ..Default::default()
+    };
+    let task = build(false);
+    let SolveOutcome::Solved(plan) = solve(&task, &config).outcome else {
+        panic!("no plan")
+    };
+    assert_eq!(plan.step_count(), 1);
+    assert_eq!(plan.node(plan.initial).step.len(), 2);
+    assert!(verify(&task, &plan).is_ok());
+    // Sharing a resource, they cannot run together.
+    let task = build(true);
+    let SolveOutcome::Solved(plan) = solve(&task, &config).outcome else {
+        panic!("no plan")
+    };
+    assert_eq!(plan.step_count(), 2);
+    assert!(verify(&task, &plan).is_ok());
+}
