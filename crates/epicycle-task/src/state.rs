@@ -141,7 +141,10 @@ impl KnowledgeState {
                 }
                 let b = bits.trailing_zeros();
                 bits &= bits - 1;
-                Some(Literal { fluent: FluentId((w * 64) as u32 + b), positive: positive >> b & 1 == 1 })
+                Some(Literal {
+                    fluent: FluentId((w * 64) as u32 + b),
+                    positive: positive >> b & 1 == 1,
+                })
             })
         })
     }

@@ -367,7 +367,12 @@ impl Task {
                     let l = only
                         .literals
                         .iter()
-                        .min_by_key(|l| (!l.positive, uses[2 * l.fluent.index() + usize::from(!l.positive)]))
+                        .min_by_key(|l| {
+                            (
+                                !l.positive,
+                                uses[2 * l.fluent.index() + usize::from(!l.positive)],
+                            )
+                        })
                         .expect("non-empty");
                     self.watch[2 * l.fluent.index() + usize::from(!l.positive)].push(id);
                 }
