@@ -106,12 +106,19 @@ pub fn run(args: RunArgs) -> Exit {
     match args.format {
         TextOrJson::Text => {
             for e in &report.episodes {
+                let outcome = match e.outcome {
+                    epicycle_exec::EpisodeOutcome::Goal => "goal reached".to_string(),
+                    epicycle_exec::EpisodeOutcome::Failed(reason) => {
+                        format!("failure report: {reason:?}")
+                    }
+                    epicycle_exec::EpisodeOutcome::Unfinished => "unfinished".to_string(),
+                };
                 println!(
-                    "episode {:>4}: {}",
+                    "episode {:>4}: {outcome}, {} steps, {} recoveries, {} loop iterations",
                     e.episode,
-                    serde_json::to_value(&e.outcome)
-                        .map(|v| v.to_string())
-                        .unwrap_or_default()
+                    e.counters.steps_started,
+                    e.counters.recoveries,
+                    e.counters.loop_iterations
                 );
             }
             println!();

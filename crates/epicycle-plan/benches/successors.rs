@@ -1,6 +1,8 @@
 //! Engine throughput: knowledge-state successor generations per second, and bytes per stored
 //! state, on a mid-size benchmark task (`cargo bench -p epicycle-plan --bench successors`).
 
+// criterion_group! and criterion_main! generate undocumented functions.
+#![allow(missing_docs)]
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use epicycle_task::{ActionId, KnowledgeState, Task};
 use std::collections::{HashSet, VecDeque};
