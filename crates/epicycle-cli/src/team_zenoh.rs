@@ -740,13 +740,8 @@ mod with_zenoh {
         }
         close_interval(&state, end, &mut previous);
 
-        let expected: Vec<&KillReport> = kills.iter().filter(|k| k.expected_takeover).collect();
-        let unrecovered_kills = expected.iter().filter(|k| k.latency_s.is_none()).count();
-        let reassignment_latency_s = if expected.is_empty() || unrecovered_kills > 0 {
-            None
-        } else {
-            expected.iter().filter_map(|k| k.latency_s).reduce(f64::max)
-        };
+        let (reassignment_latency_s, unrecovered_kills) =
+            epicycle_coord::reassignment_summary(&kills);
         let role_changes = timeline.iter().filter(|c| c.from.is_some()).count();
         let minutes = config.duration / 60.0;
         let (live_s, sent, bytes, dropped) = last_stats.values().fold((0.0, 0, 0, 0), |a, s| {

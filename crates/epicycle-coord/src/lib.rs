@@ -97,5 +97,7 @@ pub use coordinator::{CoordConfig, Coordinator, ReceiveError};
 pub use message::{dequantise, quantise, DecodeError, Message, Quantised, PENALISED, STEPS};
 pub use rng::SplitMix64;
 pub use role::{RobotId, RoleId, RoleSet, RoleSpec, Utility, UtilityTable, MAX_ROLES};
-pub use team::{run_team, KillReport, RoleChange, TeamConfig, TeamConfigError, TeamReport};
+pub use team::{
+    reassignment_summary, run_team, KillReport, RoleChange, TeamConfig, TeamConfigError, TeamReport,
+};
 pub use transport::{MemoryBus, MemoryBusConfig, MemoryEndpoint, Transport, TransportError};

@@ -414,13 +414,7 @@ pub fn run_team(config: &TeamConfig) -> Result<TeamReport, TeamConfigError> {
         }
     }
 
-    let expected: Vec<&KillReport> = kills.iter().filter(|k| k.expected_takeover).collect();
-    let unrecovered_kills = expected.iter().filter(|k| k.latency_s.is_none()).count();
-    let reassignment_latency_s = if expected.is_empty() || unrecovered_kills > 0 {
-        None
-    } else {
-        expected.iter().filter_map(|k| k.latency_s).reduce(f64::max)
-    };
+    let (reassignment_latency_s, unrecovered_kills) = reassignment_summary(&kills);
     let role_changes = timeline.iter().filter(|c| c.from.is_some()).count();
     let minutes = config.duration / 60.0;
     Ok(TeamReport {
@@ -454,4 +448,17 @@ pub fn run_team(config: &TeamConfig) -> Result<TeamReport, TeamConfigError> {
             .collect(),
         timeline,
     })
+}
+
+/// Returns the largest reassignment latency over the kills whose role someone should take over
+/// (`None` if there is none, or if one was never taken over) and how many were never taken over.
+pub fn reassignment_summary(kills: &[KillReport]) -> (Option<f64>, usize) {
+    let expected: Vec<&KillReport> = kills.iter().filter(|k| k.expected_takeover).collect();
+    let unrecovered = expected.iter().filter(|k| k.latency_s.is_none()).count();
+    let latency = if expected.is_empty() || unrecovered > 0 {
+        None
+    } else {
+        expected.iter().filter_map(|k| k.latency_s).reduce(f64::max)
+    };
+    (latency, unrecovered)
 }
