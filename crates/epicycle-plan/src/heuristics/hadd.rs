@@ -101,14 +101,17 @@ impl AdditiveHeuristic {
                 .map(|v| fact(Literal::pos(v)))
                 .into_iter()
                 .collect();
-            for (i, &li) in c.literals.iter().enumerate() {
-                let mut pre: Vec<u32> = c
-                    .literals
+            // The complements of every literal of the clause but the `i`th.
+            let others_false = |i: usize| -> Vec<u32> {
+                c.literals
                     .iter()
                     .enumerate()
                     .filter(|&(j, _)| j != i)
                     .map(|(_, &l)| fact(l.negated()))
-                    .collect();
+                    .collect()
+            };
+            for (i, &li) in c.literals.iter().enumerate() {
+                let mut pre = others_false(i);
                 pre.extend(&validity);
                 ops.push(Operator {
                     pre,
@@ -118,14 +121,11 @@ impl AdditiveHeuristic {
                 if c.kind == ClauseKind::ExactlyOne {
                     let mut pre = vec![fact(li)];
                     pre.extend(&validity);
-                    let eff = c
-                        .literals
-                        .iter()
-                        .enumerate()
-                        .filter(|&(j, _)| j != i)
-                        .map(|(_, &l)| fact(l.negated()))
-                        .collect();
-                    ops.push(Operator { pre, eff, cost: 0 });
+                    ops.push(Operator {
+                        pre,
+                        eff: others_false(i),
+                        cost: 0,
+                    });
                 }
             }
         }
