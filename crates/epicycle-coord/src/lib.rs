@@ -98,6 +98,7 @@ pub use message::{dequantise, quantise, DecodeError, Message, Quantised, PENALIS
 pub use rng::SplitMix64;
 pub use role::{RobotId, RoleId, RoleSet, RoleSpec, Utility, UtilityTable, MAX_ROLES};
 pub use team::{
-    reassignment_summary, run_team, KillReport, RoleChange, TeamConfig, TeamConfigError, TeamReport,
+    reassignment_summary, run_team, run_team_with, KillReport, RoleChange, TeamConfig,
+    TeamConfigError, TeamReport,
 };
 pub use transport::{MemoryBus, MemoryBusConfig, MemoryEndpoint, Transport, TransportError};

@@ -209,7 +209,6 @@ struct Member {
     id: RobotId,
     coordinator: Coordinator,
     endpoint: Option<MemoryEndpoint>,
-    drift: Vec<Drift>,
     kill_at: Option<f64>,
 }
 
@@ -276,6 +275,40 @@ fn validate(config: &TeamConfig) -> Result<(), TeamConfigError> {
 /// ```
 pub fn run_team(config: &TeamConfig) -> Result<TeamReport, TeamConfigError> {
     validate(config)?;
+    // Drawn robot by robot, role by role, as before the utility hook existed.
+    let mut drift_rng = SplitMix64::new(config.seed);
+    let drift: Vec<Vec<Drift>> = (0..config.robots)
+        .map(|_| {
+            (0..config.roles.len())
+                .map(|_| Drift::new(&mut drift_rng, config.drift_speed))
+                .collect()
+        })
+        .collect();
+    let mut noise_rng = SplitMix64::new(config.seed.wrapping_add(1));
+    run_team_with(config, |robot, now, utilities| {
+        for (u, d) in utilities.iter_mut().zip(&drift[usize::from(robot.0) - 1]) {
+            let noise = f64::from(config.utility_noise) * noise_rng.range(-1.0, 1.0);
+            *u = (d.at(now) + noise) as f32;
+        }
+    })
+}
+
+/// Like [`run_team`], with the utilities computed by `utility(robot, now, utilities)`, which
+/// fills one value per role (priority order) for a live robot at time `now` (instead of the
+/// drifting sinusoids; `drift_speed` and `utility_noise` are unused).
+///
+/// ```
+/// use epicycle_coord::{run_team_with, TeamConfig};
+/// // Robot 1 is the best at every role: it takes the first one, attacker.
+/// let config = TeamConfig { duration: 5.0, ..TeamConfig::default() };
+/// let report = run_team_with(&config, |robot, _, u| u.fill(if robot.0 == 1 { 0.9 } else { 0.3 })).unwrap();
+/// assert_eq!(report.final_roles[0].1.as_deref(), Some("attacker"));
+/// ```
+pub fn run_team_with(
+    config: &TeamConfig,
+    mut utility: impl FnMut(RobotId, f64, &mut [f32]),
+) -> Result<TeamReport, TeamConfigError> {
+    validate(config)?;
     let coord = if config.hysteresis {
         config.coord
     } else {
@@ -289,8 +322,6 @@ pub fn run_team(config: &TeamConfig) -> Result<TeamReport, TeamConfigError> {
         jitter: config.jitter,
         seed: config.seed ^ 0x5eed_b005,
     });
-    let mut drift_rng = SplitMix64::new(config.seed);
-    let mut noise_rng = SplitMix64::new(config.seed.wrapping_add(1));
     let mut members: Vec<Member> = (1..=config.robots)
         .map(|i| {
             let id = RobotId(i);
@@ -298,9 +329,6 @@ pub fn run_team(config: &TeamConfig) -> Result<TeamReport, TeamConfigError> {
                 id,
                 coordinator: Coordinator::new(id, roles.clone(), coord),
                 endpoint: Some(bus.endpoint(id)),
-                drift: (0..roles.len())
-                    .map(|_| Drift::new(&mut drift_rng, config.drift_speed))
-                    .collect(),
                 kill_at: config
                     .kills
                     .iter()
@@ -362,10 +390,7 @@ pub fn run_team(config: &TeamConfig) -> Result<TeamReport, TeamConfigError> {
             let Some(endpoint) = m.endpoint.as_mut() else {
                 continue;
             };
-            for (u, d) in utilities.iter_mut().zip(&m.drift) {
-                let noise = f64::from(config.utility_noise) * noise_rng.range(-1.0, 1.0);
-                *u = (d.at(now) + noise) as f32;
-            }
+            utility(m.id, now, &mut utilities);
             let before = m.coordinator.my_role();
             if let Some(message) = m.coordinator.tick(now, &utilities) {
                 let encoded = Message::encode(&message);
