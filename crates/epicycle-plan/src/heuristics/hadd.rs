@@ -4,8 +4,13 @@
 //! action is a relaxed operator; a sensing action may make either value of its fluent known;
 //! causal rules and `:init` constraints are free operators. A state whose goal is unreachable in
 //! this relaxation is a dead end: no plan of any guarantee passes through it.
+//!
+//! [`AdditiveHeuristic::evaluate_helpful`] also extracts a relaxed plan from the best supporters
+//! (as h-FF does) and returns its *helpful actions*: the actions of the relaxed plan applicable
+//! in the state, which the weak searches try first (FF's helpful actions, Fast Downward's
+//! preferred operators).
 
-use epicycle_task::{ClauseKind, KnowledgeState, Literal, Task};
+use epicycle_task::{ActionId, ClauseKind, KnowledgeState, Literal, Task};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -13,7 +18,13 @@ struct Operator {
     pre: Vec<u32>,
     eff: Vec<u32>,
     cost: u32,
+    /// The action it relaxes, or [`NO_ACTION`] for rules and clauses.
+    action: u32,
 }
+
+const NO_ACTION: u32 = u32::MAX;
+/// The supporter of a fact true in the evaluated state.
+const IN_STATE: u32 = u32::MAX;
 
 /// h-add bound to one task. Operators are stored flat (compressed rows) for cache locality.
 pub struct AdditiveHeuristic {
@@ -27,6 +38,11 @@ pub struct AdditiveHeuristic {
     /// Operators with fact `f` as a precondition: `pre_of[pre_of_start[f]..pre_of_start[f + 1]]`.
     pre_of_start: Vec<u32>,
     pre_of: Vec<u32>,
+    /// Preconditions of operator `i`: `pre[pre_start[i]..pre_start[i + 1]]`.
+    pre_start: Vec<u32>,
+    pre: Vec<u32>,
+    /// The action of each operator ([`NO_ACTION`] for rules and clauses).
+    op_action: Vec<u32>,
     /// Operators without preconditions.
     free_ops: Vec<u32>,
     goal: Vec<Vec<u32>>,
@@ -37,6 +53,22 @@ pub struct AdditiveHeuristic {
     op_cost: Vec<u32>,
     goal_left: Vec<bool>,
     heap: BinaryHeap<Reverse<u64>>,
+    /// The operator that gave each fact its cost ([`IN_STATE`] for the state's facts).
+    supporter: Vec<u32>,
+    /// Relaxed-plan extraction marks (equal to `mark_round` when marked).
+    fact_mark: Vec<u32>,
+    op_mark: Vec<u32>,
+    mark_round: u32,
+    stack: Vec<u32>,
+}
+
+/// The values of one evaluation with [`AdditiveHeuristic::evaluate_helpful`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Estimate {
+    /// h-add, or [`INFINITE`] for a dead end.
+    pub add: u32,
+    /// The cost of the extracted relaxed plan (h-FF), or [`INFINITE`] for a dead end.
+    pub ff: u32,
 }
 
 /// Value of an unreachable fact.
@@ -50,7 +82,8 @@ impl AdditiveHeuristic {
     /// Builds the relaxed operators of `task`.
     pub fn new(task: &Task) -> Self {
         let mut ops = Vec::new();
-        for a in &task.actions {
+        for (ai, a) in task.actions.iter().enumerate() {
+            let action = ai as u32;
             for conj in &a.precondition.disjuncts {
                 let pre: Vec<u32> = conj.literals.iter().map(|&l| fact(l)).collect();
                 // One operator for everything the action may make known unconditionally (every
@@ -68,6 +101,7 @@ impl AdditiveHeuristic {
                                 pre: p,
                                 eff: e.literals.iter().map(|&l| fact(l)).collect(),
                                 cost: 1,
+                                action,
                             });
                         }
                     }
@@ -84,6 +118,7 @@ impl AdditiveHeuristic {
                         pre: pre.clone(),
                         eff: plain,
                         cost: 1,
+                        action,
                     });
                 }
             }
@@ -93,6 +128,7 @@ impl AdditiveHeuristic {
                 pre: r.condition.iter().map(|&l| fact(l)).collect(),
                 eff: r.literals.iter().map(|&l| fact(l)).collect(),
                 cost: 0,
+                action: NO_ACTION,
             });
         }
         for c in &task.clauses {
@@ -117,6 +153,7 @@ impl AdditiveHeuristic {
                     pre,
                     eff: vec![fact(li)],
                     cost: 0,
+                    action: NO_ACTION,
                 });
                 if c.kind == ClauseKind::ExactlyOne {
                     let mut pre = vec![fact(li)];
@@ -125,6 +162,7 @@ impl AdditiveHeuristic {
                         pre,
                         eff: others_false(i),
                         cost: 0,
+                        action: NO_ACTION,
                     });
                 }
             }
@@ -138,6 +176,9 @@ impl AdditiveHeuristic {
         let mut base_cost = Vec::with_capacity(ops.len());
         let mut eff_start = vec![0u32];
         let mut eff = Vec::new();
+        let mut pre_start = vec![0u32];
+        let mut pre = Vec::new();
+        let mut op_action = Vec::with_capacity(ops.len());
         let mut counts = vec![0u32; facts + 1];
         let mut free_ops = Vec::new();
         for (i, op) in ops.iter().enumerate() {
@@ -145,6 +186,9 @@ impl AdditiveHeuristic {
             base_cost.push(op.cost);
             eff.extend(&op.eff);
             eff_start.push(eff.len() as u32);
+            pre.extend(&op.pre);
+            pre_start.push(pre.len() as u32);
+            op_action.push(op.action);
             if op.pre.is_empty() {
                 free_ops.push(i as u32);
             }
@@ -178,6 +222,9 @@ impl AdditiveHeuristic {
             eff,
             pre_of_start,
             pre_of,
+            pre_start,
+            pre,
+            op_action,
             free_ops,
             goal,
             facts,
@@ -186,6 +233,11 @@ impl AdditiveHeuristic {
             op_cost: vec![0; n_ops],
             goal_left: vec![false; facts],
             heap: BinaryHeap::new(),
+            supporter: vec![IN_STATE; facts],
+            fact_mark: vec![0; facts],
+            op_mark: vec![0; n_ops],
+            mark_round: 0,
+            stack: Vec::new(),
         }
     }
 
@@ -195,6 +247,7 @@ impl AdditiveHeuristic {
             let e = self.eff[k] as usize;
             if c < self.cost[e] {
                 self.cost[e] = c;
+                self.supporter[e] = op as u32;
                 self.heap.push(Reverse((u64::from(c) << 32) | e as u64));
             }
         }
@@ -202,6 +255,86 @@ impl AdditiveHeuristic {
 
     /// Returns the h-add estimate of `state`, or [`INFINITE`] for a dead end.
     pub fn evaluate(&mut self, state: &KnowledgeState) -> u32 {
+        self.explore(state);
+        self.best_goal().map_or(INFINITE, |(_, c)| c)
+    }
+
+    /// Returns h-add and h-FF of `state`, and puts the helpful actions (the relaxed plan's
+    /// actions applicable in `state`) in `helpful`, sorted.
+    pub fn evaluate_helpful(
+        &mut self,
+        state: &KnowledgeState,
+        helpful: &mut Vec<ActionId>,
+    ) -> Estimate {
+        helpful.clear();
+        self.explore(state);
+        let Some((g, add)) = self.best_goal() else {
+            return Estimate {
+                add: INFINITE,
+                ff: INFINITE,
+            };
+        };
+        self.mark_round = self.mark_round.wrapping_add(1);
+        if self.mark_round == 0 {
+            self.fact_mark.fill(0);
+            self.op_mark.fill(0);
+            self.mark_round = 1;
+        }
+        let round = self.mark_round;
+        let mut ff = 0u32;
+        self.stack.clear();
+        self.stack.extend(self.goal[g].iter().copied());
+        while let Some(f) = self.stack.pop() {
+            let f = f as usize;
+            if self.fact_mark[f] == round {
+                continue;
+            }
+            self.fact_mark[f] = round;
+            let op = self.supporter[f];
+            if self.cost[f] == 0 && op == IN_STATE {
+                continue;
+            }
+            let op = op as usize;
+            if self.op_mark[op] == round {
+                continue;
+            }
+            self.op_mark[op] = round;
+            ff = ff.saturating_add(self.base_cost[op]);
+            let (a, b) = (self.pre_start[op] as usize, self.pre_start[op + 1] as usize);
+            let mut applicable = true;
+            for k in a..b {
+                let p = self.pre[k];
+                applicable &= self.cost[p as usize] == 0;
+                self.stack.push(p);
+            }
+            if applicable && self.op_action[op] != NO_ACTION {
+                helpful.push(ActionId(self.op_action[op]));
+            }
+        }
+        helpful.sort_unstable();
+        helpful.dedup();
+        Estimate { add, ff }
+    }
+
+    /// The cheapest goal conjunction and its h-add cost, if any is reachable.
+    fn best_goal(&self) -> Option<(usize, u32)> {
+        self.goal
+            .iter()
+            .enumerate()
+            .filter_map(|(i, conj)| {
+                conj.iter()
+                    .try_fold(0u32, |acc, &g| {
+                        let c = self.cost[g as usize];
+                        (c != INFINITE).then(|| acc.saturating_add(c))
+                    })
+                    .map(|c| (i, c))
+            })
+            .min_by_key(|&(_, c)| c)
+    }
+
+    /// Relaxed exploration from `state`: sets `cost` and `supporter` (stopping early once a
+    /// single goal conjunction is settled).
+    fn explore(&mut self, state: &KnowledgeState) {
         self.cost.fill(INFINITE);
         self.heap.clear();
         self.unsat.copy_from_slice(&self.pre_count);
@@ -210,6 +343,7 @@ impl AdditiveHeuristic {
             let f = fact(l) as usize;
             if f < self.facts {
                 self.cost[f] = 0;
+                self.supporter[f] = IN_STATE;
                 self.heap.push(Reverse(f as u64));
             }
         }
@@ -259,15 +393,65 @@ impl AdditiveHeuristic {
                 self.goal_left[g as usize] = false;
             }
         }
-        self.goal
-            .iter()
-            .filter_map(|conj: &Vec<u32>| {
-                conj.iter().try_fold(0u32, |acc, &g| {
-                    let c = self.cost[g as usize];
-                    (c != INFINITE).then(|| acc.saturating_add(c))
-                })
-            })
-            .min()
-            .unwrap_or(INFINITE)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::examples::{goalkeeper, TaskBuilder};
+
+    fn action(task: &Task, name: &str) -> ActionId {
+        ActionId(
+            task.actions
+                .iter()
+                .position(|a| a.name == format!("({name})"))
+                .expect("action exists") as u32,
+        )
+    }
+
+    #[test]
+    fn helpful_actions_are_the_relaxed_plans_applicable_actions() {
+        let task = goalkeeper();
+        let mut h = AdditiveHeuristic::new(&task);
+        let mut helpful = Vec::new();
+        let e = h.evaluate_helpful(&task.initial, &mut helpful);
+        // The relaxed plan: go-near-area, sense-free-area, enter-area, go-to-goal-pos; h-add
+        // counts go-near-area twice (for near-area and for area-free, sensed near the area).
+        assert_eq!(e.ff, 4);
+        assert_eq!(e.add, 5);
+        assert_eq!(helpful, vec![action(&task, "go-near-area")]);
+    }
+
+    #[test]
+    fn relaxed_plans_count_shared_actions_once() {
+        // Both goals need `a`: h-add counts it twice, h-FF once.
+        let task = TaskBuilder::new("shared", &["p", "q", "r"])
+            .init(&["-p", "-q", "-r"])
+            .action("a", &[], &[&["p"]], &[])
+            .action("b", &["p"], &[&["q"]], &[])
+            .action("c", &["p"], &[&["r"]], &[])
+            .goal(&["q", "r"])
+            .build();
+        let mut h = AdditiveHeuristic::new(&task);
+        let mut helpful = Vec::new();
+        let e = h.evaluate_helpful(&task.initial, &mut helpful);
+        assert_eq!((e.add, e.ff), (4, 3));
+        assert_eq!(helpful, vec![action(&task, "a")]);
+        assert_eq!(h.evaluate(&task.initial), 4);
+    }
+
+    #[test]
+    fn dead_ends_have_no_relaxed_plan() {
+        let task = TaskBuilder::new("dead", &["p", "q"])
+            .init(&["-p", "-q"])
+            .action("a", &["q"], &[&["p"]], &[])
+            .goal(&["p"])
+            .build();
+        let mut h = AdditiveHeuristic::new(&task);
+        let mut helpful = vec![ActionId(0)];
+        let e = h.evaluate_helpful(&task.initial, &mut helpful);
+        assert_eq!((e.add, e.ff), (INFINITE, INFINITE));
+        assert!(helpful.is_empty());
     }
 }

@@ -2,4 +2,4 @@
 
 mod hadd;
 
-pub use hadd::{AdditiveHeuristic, INFINITE};
+pub use hadd::{AdditiveHeuristic, Estimate, INFINITE};

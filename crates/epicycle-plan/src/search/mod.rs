@@ -146,6 +146,9 @@ struct Search<'a> {
     explicit: bool,
     budget_checks: u32,
     last_progress: Instant,
+    /// Helpful actions of the states evaluated by the policy search, sorted.
+    helpful: rustc_hash::FxHashMap<StateIndex, Box<[ActionId]>>,
+    helpful_scratch: Vec<ActionId>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -176,6 +179,8 @@ impl<'a> Search<'a> {
             explicit: false,
             budget_checks: 0,
             last_progress: Instant::now(),
+            helpful: Default::default(),
+            helpful_scratch: Vec::new(),
         }
     }
 
@@ -414,7 +419,20 @@ impl<'a> Search<'a> {
         if h != NOT_EVALUATED {
             return h;
         }
-        let h = self.heuristic.evaluate(&self.graph.states[s as usize]);
+        let h = if self.explicit {
+            self.heuristic.evaluate(&self.graph.states[s as usize])
+        } else {
+            // The policy search orders by h-FF and tries helpful actions first.
+            let mut helpful = std::mem::take(&mut self.helpful_scratch);
+            let e = self
+                .heuristic
+                .evaluate_helpful(&self.graph.states[s as usize], &mut helpful);
+            if !helpful.is_empty() {
+                self.helpful.insert(s, helpful.as_slice().into());
+            }
+            self.helpful_scratch = helpful;
+            e.ff
+        };
         self.stats.evaluations += 1;
         let info = &mut self.graph.info[s as usize];
         info.h = h;

@@ -26,6 +26,13 @@ pub(super) enum PolicyEnd {
     Limit,
 }
 
+/// The open list of states reached by helpful actions.
+const PREFERRED: usize = 0;
+/// The open list of all states.
+const ALL: usize = 1;
+/// How many pops the preferred list gets ahead after progress (Fast Downward's default).
+const BOOST: i64 = 1000;
+
 pub(super) struct PolicySearch {
     policy: FxHashMap<StateIndex, u32>,
     forbidden: FxHashSet<(StateIndex, u32)>,
@@ -172,11 +179,31 @@ impl Search<'_> {
         }
         let round = ps.round;
         let mut parent: FxHashMap<StateIndex, (StateIndex, u32)> = FxHashMap::default();
-        let mut heap = BinaryHeap::new();
+        let mut closed: FxHashSet<StateIndex> = FxHashSet::default();
+        // Two open lists, as in Fast Downward's lazy search with preferred operators: states
+        // reached by a helpful action also enter the preferred list, which is served more often
+        // (and for a while exclusively after progress to a lower heuristic value).
+        let mut heaps = [BinaryHeap::new(), BinaryHeap::new()];
+        let mut priority = [0i64; 2];
+        let mut best = INFINITE;
         let mut counter = 0u32;
-        heap.push(Reverse((0, 0u32, s)));
+        heaps[ALL].push(Reverse((0, 0u32, s)));
         self.visit(ps, s, round);
-        while let Some(Reverse((_, _, x))) = heap.pop() {
+        loop {
+            let q = match (heaps[PREFERRED].is_empty(), heaps[ALL].is_empty()) {
+                (true, true) => return None,
+                (false, true) => PREFERRED,
+                (true, false) => ALL,
+                (false, false) if priority[PREFERRED] <= priority[ALL] => PREFERRED,
+                (false, false) => ALL,
+            };
+            priority[q] += 1;
+            let Some(Reverse((_, _, x))) = heaps[q].pop() else {
+                continue;
+            };
+            if !closed.insert(x) {
+                continue;
+            }
             if self.out_of_budget() {
                 return None;
             }
@@ -184,9 +211,14 @@ impl Search<'_> {
             if hx == INFINITE {
                 continue;
             }
+            if hx < best {
+                best = hx;
+                priority[PREFERRED] -= BOOST;
+            }
             if !self.graph.info[x as usize].expanded {
                 self.expand(x);
             }
+            let helpful = self.helpful.get(&x).cloned().unwrap_or_default();
             for ti in 0..self.graph.info[x as usize].transitions.len() {
                 if ps.forbidden.contains(&(x, ti as u32)) {
                     continue;
@@ -197,6 +229,7 @@ impl Search<'_> {
                     ps.forbidden.insert((x, ti as u32));
                     continue;
                 }
+                let preferred = tr.step.iter().any(|a| helpful.binary_search(a).is_ok());
                 for k in 0..self.graph.info[x as usize].transitions[ti].succ.len() {
                     let c = self.graph.info[x as usize].transitions[ti].succ[k];
                     let ci = &self.graph.info[c as usize];
@@ -217,11 +250,13 @@ impl Search<'_> {
                         return Some(path);
                     }
                     counter += 1;
-                    heap.push(Reverse((hx, counter, c)));
+                    heaps[ALL].push(Reverse((hx, counter, c)));
+                    if preferred {
+                        heaps[PREFERRED].push(Reverse((hx, counter, c)));
+                    }
                 }
             }
         }
-        None
     }
 
     fn visit(&self, ps: &mut PolicySearch, s: StateIndex, round: u32) {
