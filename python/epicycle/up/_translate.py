@@ -1,0 +1,278 @@
+"""Translation of a UP problem into the PDDL text epicycle reads, and of names back.
+
+UP's `PDDLWriter` writes the classical part (types, constants, predicates, actions with
+their preconditions and effects, objects, the known initial facts, the goal). On top of
+its output this module adds what PDDLWriter does not write for a `ContingentProblem`:
+
+* `:observe (and …)` in every sensing action (`SensingAction.observed_fluents`);
+* in `:init`, `(oneof …)` and `(or …)` for the problem's initial constraints, and
+  `(unknown f)` for `add_unknown_initial_constraint(f)` and for every Boolean fluent that
+  has no initial value at all (UP's `UNDEFINED_INITIAL_SYMBOLIC`).
+
+Atoms named in an initial constraint are unknown, whatever initial value they were given
+(PDDLReader gives them the default `false`): their known facts are removed from `:init`.
+
+The writer's renaming tables map every PDDL name in an epicycle plan back to the UP
+action, object or fluent it came from (`Translation.action_instance`, `.literal`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Dict, Iterable, List, Optional, Set, Tuple
+
+import unified_planning as up
+from unified_planning.exceptions import UPException, UPUnsupportedProblemTypeError
+from unified_planning.io import PDDLWriter
+from unified_planning.model import FNode
+from unified_planning.model.fluent import get_all_fluent_exp
+from unified_planning.plans import ActionInstance
+
+from . import _sexpr
+
+
+@dataclass
+class Translation:
+    """The PDDL text of one UP problem and the names to read a plan back with."""
+
+    problem: "up.model.Problem"
+    domain_text: str
+    problem_text: str
+    writer: PDDLWriter
+    #: True when the initial state is not fully known (constraints or undefined values).
+    uncertain: bool
+    #: Ground atoms (as PDDL text) that start unknown.
+    unknown_atoms: Set[str] = field(default_factory=set)
+
+    def action_instance(self, text: str) -> ActionInstance:
+        """Returns the UP action instance of a ground action printed like `(move r1 l1 l2)`."""
+        toks = [t for t in _sexpr.tokens(text) if t not in ("(", ")")]
+        if not toks:
+            raise UPException(f"epicycle printed an empty action name: {text!r}")
+        action = self.writer.get_item_named(toks[0])
+        if not isinstance(action, up.model.Action):
+            raise UPException(f"{toks[0]!r} in the plan is not an action of the problem")
+        objects = [self._object(name) for name in toks[1:]]
+        return ActionInstance(action, tuple(objects))
+
+    def literal(self, text: str) -> Optional[Tuple[FNode, bool]]:
+        """Returns (ground fluent, value) for a literal printed like `(not (at p1))`.
+
+        Returns None for epicycle's bookkeeping fluents, such as `(clause-holds 0)`, which
+        have no UP counterpart.
+        """
+        toks = [t for t in _sexpr.tokens(text) if t not in ("(", ")")]
+        value = True
+        if toks and toks[0] == "not":
+            value = False
+            toks = toks[1:]
+        if not toks:
+            return None
+        try:
+            fluent = self.writer.get_item_named(toks[0])
+            if not isinstance(fluent, up.model.Fluent):
+                return None
+            objects = [self._object(name) for name in toks[1:]]
+        except UPException:
+            return None
+        em = self.problem.environment.expression_manager
+        return em.FluentExp(fluent, [em.ObjectExp(o) for o in objects]), value
+
+    def atom_text(self, atom: FNode) -> str:
+        """Returns the PDDL text of a ground (or lifted) fluent expression, as written."""
+        return _formula(atom, self.writer)
+
+    def _object(self, name: str) -> "up.model.Object":
+        item = self.writer.get_item_named(name)
+        if not isinstance(item, up.model.Object):
+            raise UPException(f"{name!r} in the plan is not an object of the problem")
+        return item
+
+
+def translate(problem: "up.model.Problem") -> Translation:
+    """Returns the epicycle PDDL domain and problem text of `problem`.
+
+    Raises `UPUnsupportedProblemTypeError` for constructs the translation does not handle.
+    """
+    writer = PDDLWriter(problem, needs_requirements=True)
+    domain_text = writer.get_domain()
+    problem_text = writer.get_problem()
+
+    hidden: Set[FNode] = set()
+    constraints: List[str] = []
+    unknown: Set[str] = set()
+    if isinstance(problem, up.model.ContingentProblem):
+        for clause in problem.oneof_constraints:
+            for item in clause:
+                _check_oneof_alternative(item)
+                hidden.update(_atoms(item))
+            constraints.append(
+                "(oneof " + " ".join(_formula(i, writer) for i in clause) + ")"
+            )
+        for clause in problem.or_constraints:
+            hidden.update(a for i in clause for a in _atoms(i))
+            tautology = _unknown_pattern(clause)
+            if tautology is not None:
+                unknown.add(_formula(tautology, writer))
+            else:
+                constraints.append(
+                    "(or " + " ".join(_formula(i, writer) for i in clause) + ")"
+                )
+    for atom in _undefined_atoms(problem):
+        if atom not in hidden:
+            unknown.add(_formula(atom, writer))
+
+    hidden_texts = {_formula(a, writer) for a in hidden}
+    problem_text = _edit_init(
+        problem_text,
+        drop=hidden_texts | unknown,
+        add=[f"(unknown {u})" for u in sorted(unknown)] + constraints,
+    )
+    domain_text = _add_observations(domain_text, problem, writer)
+    return Translation(
+        problem=problem,
+        domain_text=domain_text,
+        problem_text=problem_text,
+        writer=writer,
+        uncertain=bool(hidden or unknown),
+        unknown_atoms=hidden_texts | unknown,
+    )
+
+
+def _undefined_atoms(problem: "up.model.Problem") -> Iterable[FNode]:
+    """Yields the ground Boolean fluents that have no initial value."""
+    for fluent in problem.fluents:
+        if not fluent.type.is_bool_type():
+            continue
+        if fluent in problem.fluents_defaults:
+            continue
+        for atom in get_all_fluent_exp(problem, fluent):
+            if problem.initial_value(atom) is None:
+                yield atom
+
+
+def _unknown_pattern(clause: List[FNode]) -> Optional[FNode]:
+    """Returns f when `clause` is `[not f, f]` (UP's `add_unknown_initial_constraint`)."""
+    if len(clause) != 2:
+        return None
+    a, b = clause
+    if a.is_not() and a.arg(0) == b and b.is_fluent_exp():
+        return b
+    if b.is_not() and b.arg(0) == a and a.is_fluent_exp():
+        return a
+    return None
+
+
+def _check_oneof_alternative(item: FNode) -> None:
+    """epicycle's `oneof` alternatives are literals or conjunctions of literals."""
+    parts = item.args if item.is_and() else [item]
+    for part in parts:
+        literal = part.arg(0) if part.is_not() else part
+        if not literal.is_fluent_exp():
+            raise UPUnsupportedProblemTypeError(
+                f"oneof alternative {item} is not a literal or a conjunction of literals"
+            )
+
+
+def _atoms(expr: FNode) -> Set[FNode]:
+    """Returns the fluent expressions occurring in `expr`."""
+    found: Set[FNode] = set()
+    stack = [expr]
+    while stack:
+        node = stack.pop()
+        if node.is_fluent_exp():
+            found.add(node)
+        else:
+            stack.extend(node.args)
+    return found
+
+
+def _formula(expr: FNode, writer: PDDLWriter) -> str:
+    """Returns PDDL text for a propositional formula over fluents, as PDDLWriter names them."""
+    if expr.is_fluent_exp():
+        fluent = expr.fluent()
+        if not fluent.type.is_bool_type():
+            raise UPUnsupportedProblemTypeError(f"non-Boolean fluent {fluent.name}")
+        args = [_argument(a, writer) for a in expr.args]
+        return "(" + " ".join([_name(fluent, writer)] + args) + ")"
+    if expr.is_not():
+        return f"(not {_formula(expr.arg(0), writer)})"
+    if expr.is_and() or expr.is_or():
+        op = "and" if expr.is_and() else "or"
+        return f"({op} " + " ".join(_formula(a, writer) for a in expr.args) + ")"
+    if expr.is_implies():
+        return f"(imply {_formula(expr.arg(0), writer)} {_formula(expr.arg(1), writer)})"
+    if expr.is_bool_constant():
+        return "(and)" if expr.is_true() else "(or)"
+    raise UPUnsupportedProblemTypeError(f"cannot translate {expr} in an initial constraint or observation")
+
+
+def _argument(expr: FNode, writer: PDDLWriter) -> str:
+    if expr.is_object_exp():
+        return _name(expr.object(), writer)
+    if expr.is_parameter_exp():
+        return _name(expr.parameter(), writer)
+    raise UPUnsupportedProblemTypeError(f"fluent argument {expr} is not an object or a parameter")
+
+
+def _name(item, writer: PDDLWriter) -> str:
+    try:
+        return writer.get_pddl_name(item)
+    except UPException:
+        # Not written by PDDLWriter (for instance an object only named in an observation):
+        # ask for its mangled name now so the map back knows it too.
+        return writer._get_mangled_name(item)  # noqa: SLF001 - the writer's own renaming
+
+
+def _edit_init(text: str, drop: Set[str], add: List[str]) -> str:
+    """Removes the atoms in `drop` from the problem's `:init` and appends `add`."""
+    drop_tokens = {tuple(_sexpr.tokens(d)) for d in drop}
+    init = _find(text, lambda node: node.head() == ":init")
+    if init is None:
+        raise UPException("PDDLWriter wrote no (:init …) section")
+    pieces = []
+    cursor = init.start
+    for item in init.items[1:]:
+        if isinstance(item, _sexpr.SList) and tuple(_sexpr.tokens(_sexpr.to_text(item, text))) in drop_tokens:
+            pieces.append(text[cursor : item.start])
+            cursor = item.end
+    pieces.append(text[cursor : init.end - 1])
+    extra = "".join(f"\n              {a}" for a in add)
+    return text[: init.start] + "".join(pieces) + extra + text[init.end - 1 :]
+
+
+def _add_observations(text: str, problem: "up.model.Problem", writer: PDDLWriter) -> str:
+    """Adds `:observe (and …)` to every sensing action of the domain text."""
+    inserts: List[Tuple[int, str]] = []
+    for action in problem.actions:
+        if not isinstance(action, up.model.SensingAction) or not action.observed_fluents:
+            continue
+        try:
+            name = writer.get_pddl_name(action)
+        except UPException:
+            continue  # PDDLWriter drops actions whose precondition is false
+        node = _find(text, lambda n, name=name: n.head() == ":action" and n.atom(1) == name)
+        if node is None:
+            continue
+        for fluent in action.observed_fluents:
+            if not fluent.is_fluent_exp():
+                raise UPUnsupportedProblemTypeError(
+                    f"sensing action {action.name} observes {fluent}, not a fluent"
+                )
+        observed = " ".join(_formula(f, writer) for f in action.observed_fluents)
+        inserts.append((node.end - 1, f"\n  :observe (and {observed})"))
+    for offset, insert in sorted(inserts, reverse=True):
+        text = text[:offset] + insert + text[offset:]
+    return text
+
+
+def _find(text: str, wanted) -> Optional[_sexpr.SList]:
+    """Returns the first list (depth-first) for which `wanted(list)` holds."""
+    stack = list(reversed(_sexpr.parse(text)))
+    while stack:
+        node = stack.pop()
+        if isinstance(node, _sexpr.SList):
+            if wanted(node):
+                return node
+            stack.extend(reversed(node.items))
+    return None

@@ -1,0 +1,249 @@
+"""`EpicycleEngine`: epicycle as a Unified Planning one-shot planner.
+
+The engine translates the UP problem to PDDL (`_translate`), grounds and solves it with the
+native `epicycle.ground_str` / `epicycle.solve` (the search runs in Rust), and reads the plan
+graph back (`_plans`):
+
+* `Problem` (classical) → `SequentialPlan`;
+* `ContingentProblem` with an acyclic plan (strong, or weak) → `ContingentPlan`;
+* a plan with a loop (strong cyclic) → status `SOLVED_SATISFICING`, `plan` None, a WARNING
+  log message saying so, and the plan in `result.policy` (a `PlanPolicy`),
+  `result.native_plan` and `result.metrics["epicycle_plan_json"]`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import IO, Any, Callable, List, Optional
+
+import unified_planning as up
+from unified_planning.engines import Credits, Engine, LogLevel, LogMessage
+from unified_planning.engines import PlanGenerationResult, PlanGenerationResultStatus
+from unified_planning.engines.mixins import OneshotPlannerMixin
+from unified_planning.engines.mixins.oneshot_planner import OptimalityGuarantee
+from unified_planning.exceptions import UPException, UPUnsupportedProblemTypeError
+from unified_planning.model import ProblemKind
+from unified_planning.model.problem_kind_versioning import LATEST_PROBLEM_KIND_VERSION
+
+from . import _plans, _translate
+
+Status = PlanGenerationResultStatus
+
+GUARANTEES = ("auto", "strong", "strong-cyclic", "weak")
+
+_CREDITS = Credits(
+    name="epicycle",
+    author="the epicycle developers",
+    contact="https://github.com/epicycle-robotics/epicycle/issues",
+    website="https://github.com/epicycle-robotics/epicycle",
+    license="MIT OR Apache-2.0",
+    short_description="Planning with sensing: strong and strong cyclic plans over knowledge states.",
+    long_description=(
+        "epicycle plans over what the robot knows (known true / known false / unknown), "
+        "with sensing actions and initial uncertainty, finding strong, strong cyclic and "
+        "weak plans; the search is in Rust."
+    ),
+)
+
+
+@dataclass
+class EpicyclePlanGenerationResult(PlanGenerationResult):
+    """A `PlanGenerationResult` that also carries epicycle's own plan.
+
+    `native_plan` is the `epicycle.Plan` graph (None without a plan); `policy` walks it one
+    step at a time and works for every plan, loops included.
+    """
+
+    native_plan: Any = field(default=None)
+    policy: Optional[_plans.PlanPolicy] = field(default=None)
+
+
+class EpicycleEngine(Engine, OneshotPlannerMixin):
+    """The epicycle planner behind UP's `OneshotPlanner`.
+
+    Parameters (`OneshotPlanner(name="epicycle", params={...})`):
+
+    * `guarantee`: `"auto"` (strong if one exists, else strong cyclic; the default),
+      `"strong"`, `"strong-cyclic"` or `"weak"`;
+    * `memory_limit_mb`: give up when the search holds this many MiB;
+    * `optimal`: look for the plan with the fewest worst-case steps (explores the whole
+      reachable graph).
+    """
+
+    def __init__(
+        self,
+        guarantee: str = "auto",
+        memory_limit_mb: Optional[int] = None,
+        optimal: Any = False,
+        **kwargs: Any,
+    ):
+        Engine.__init__(self)
+        OneshotPlannerMixin.__init__(self)
+        if guarantee not in GUARANTEES:
+            raise up.exceptions.UPValueError(
+                f"guarantee must be one of {', '.join(GUARANTEES)}, not {guarantee!r}"
+            )
+        if kwargs:
+            raise up.exceptions.UPValueError(
+                f"unknown epicycle parameters: {', '.join(sorted(kwargs))}"
+            )
+        self._guarantee = guarantee
+        self._memory_limit_mb = None if memory_limit_mb is None else int(memory_limit_mb)
+        self._optimal = optimal in (True, "true", "True", "1", 1)
+
+    @property
+    def name(self) -> str:
+        return "epicycle"
+
+    @staticmethod
+    def supported_kind() -> ProblemKind:
+        """Returns the problem kind the translation handles (each feature is tested)."""
+        kind = ProblemKind(version=LATEST_PROBLEM_KIND_VERSION)
+        kind.set_problem_class("ACTION_BASED")
+        kind.set_problem_class("CONTINGENT")
+        kind.set_typing("FLAT_TYPING")
+        kind.set_typing("HIERARCHICAL_TYPING")
+        kind.set_conditions_kind("NEGATIVE_CONDITIONS")
+        kind.set_conditions_kind("DISJUNCTIVE_CONDITIONS")
+        kind.set_conditions_kind("EQUALITIES")
+        kind.set_conditions_kind("EXISTENTIAL_CONDITIONS")
+        kind.set_conditions_kind("UNIVERSAL_CONDITIONS")
+        kind.set_effects_kind("CONDITIONAL_EFFECTS")
+        kind.set_effects_kind("FORALL_EFFECTS")
+        kind.set_initial_state("UNDEFINED_INITIAL_SYMBOLIC")
+        return kind
+
+    @staticmethod
+    def supports(problem_kind: ProblemKind) -> bool:
+        return problem_kind <= EpicycleEngine.supported_kind()
+
+    @staticmethod
+    def satisfies(optimality_guarantee: OptimalityGuarantee) -> bool:
+        return optimality_guarantee == OptimalityGuarantee.SATISFICING
+
+    @staticmethod
+    def get_credits(**kwargs: Any) -> Optional[Credits]:
+        return _CREDITS
+
+    def _solve(
+        self,
+        problem: "up.model.AbstractProblem",
+        heuristic: Optional[Callable[["up.model.state.State"], Optional[float]]] = None,
+        timeout: Optional[float] = None,
+        output_stream: Optional[IO[str]] = None,
+    ) -> PlanGenerationResult:
+        log: List[LogMessage] = []
+        if heuristic is not None:
+            log.append(LogMessage(LogLevel.WARNING, "epicycle ignores the given heuristic"))
+        if not isinstance(problem, up.model.Problem):
+            return self._result(Status.UNSUPPORTED_PROBLEM, log, "epicycle solves Problem and ContingentProblem only")
+        started = time.perf_counter()
+        try:
+            translation = _translate.translate(problem)
+        except (UPUnsupportedProblemTypeError, up.exceptions.UPTypeError) as error:
+            return self._result(Status.UNSUPPORTED_PROBLEM, log, f"cannot translate the problem: {error}")
+        import epicycle
+
+        try:
+            task = epicycle.ground_str(
+                translation.domain_text,
+                translation.problem_text,
+                domain_name="domain.pddl",
+                problem_name="problem.pddl",
+            )
+        except epicycle.EpicycleError as error:
+            codes = {_code(d) for d in getattr(error, "diagnostics", []) or []}
+            if "E0302" in codes:
+                return self._result(Status.UNSOLVABLE_PROVEN, log, "no initial state satisfies the initial constraints")
+            return self._result(Status.INTERNAL_ERROR, log, f"epicycle rejected the translated PDDL: {error}")
+        native = epicycle.solve(
+            task,
+            guarantee=self._guarantee,
+            time_limit=timeout,
+            memory_limit_mb=self._memory_limit_mb,
+            optimal=self._optimal,
+        )
+        seconds = time.perf_counter() - started
+        metrics = {"engine_internal_time": f"{seconds:.6f}"}
+        status = str(native.status)
+        if output_stream is not None:
+            output_stream.write(f"epicycle: {status} in {seconds:.3f} s\n")
+        if status != "solved" or native.plan is None:
+            return self._no_plan(status, translation, log, metrics)
+        return self._with_plan(problem, native.plan, translation, log, metrics)
+
+    def _with_plan(self, problem, native_plan, translation, log, metrics) -> PlanGenerationResult:
+        graph = _plans.PlanGraph(native_plan.to_json(), translation)
+        policy = _plans.PlanPolicy(graph)
+        metrics["guarantee"] = graph.guarantee
+        metrics["plan_nodes"] = str(len(graph.nodes))
+        metrics["epicycle_plan_json"] = graph.json
+        # `optimal` minimises worst-case steps, not a UP quality metric: still satisficing.
+        status = Status.SOLVED_SATISFICING
+        if self._optimal:
+            metrics["fewest_worst_case_steps"] = "true"
+        if graph.has_cycle():
+            log.append(
+                LogMessage(
+                    LogLevel.WARNING,
+                    "epicycle found a strong cyclic plan: it loops, and unified-planning 1.3.0 "
+                    "has no plan class that can hold a loop and no action-selector interface, "
+                    "so result.plan is None. Execute result.policy (get_action / update), or "
+                    "read result.native_plan or result.metrics['epicycle_plan_json'].",
+                )
+            )
+            return EpicyclePlanGenerationResult(
+                status, None, self.name, metrics, log, native_plan=native_plan, policy=policy
+            )
+        if graph.guarantee == "weak":
+            log.append(
+                LogMessage(
+                    LogLevel.WARNING,
+                    "weak plan: some observations have no branch; a run reaching one is not "
+                    "guaranteed to reach the goal",
+                )
+            )
+        if isinstance(problem, up.model.ContingentProblem):
+            plan: up.plans.Plan = _plans.to_contingent_plan(graph)
+        else:
+            plan = _plans.to_sequential_plan(graph)
+        return EpicyclePlanGenerationResult(
+            status, plan, self.name, metrics, log, native_plan=native_plan, policy=policy
+        )
+
+    def _no_plan(self, status: str, translation, log, metrics) -> PlanGenerationResult:
+        if status == "unsolvable":
+            if translation.uncertain:
+                # epicycle's proof holds for its knowledge-level semantics, which does no
+                # reasoning by cases (docs/language.md): UP's semantics may still have a plan.
+                log.append(
+                    LogMessage(
+                        LogLevel.INFO,
+                        "no plan under epicycle's knowledge-level semantics (no reasoning by cases)",
+                    )
+                )
+                return self._result(Status.UNSOLVABLE_INCOMPLETELY, log, None, metrics)
+            return self._result(Status.UNSOLVABLE_PROVEN, log, None, metrics)
+        mapped = {
+            "timeout": Status.TIMEOUT,
+            "out-of-memory": Status.MEMOUT,
+            "out_of_memory": Status.MEMOUT,
+            "memout": Status.MEMOUT,
+            "unsupported": Status.UNSUPPORTED_PROBLEM,
+            "incomplete": Status.UNSOLVABLE_INCOMPLETELY,
+            "search-incomplete": Status.UNSOLVABLE_INCOMPLETELY,
+        }.get(status, Status.INTERNAL_ERROR)
+        return self._result(mapped, log, f"epicycle: {status}", metrics)
+
+    def _result(self, status, log, message, metrics=None) -> PlanGenerationResult:
+        if message is not None:
+            level = LogLevel.ERROR if status == Status.INTERNAL_ERROR else LogLevel.INFO
+            log.append(LogMessage(level, message))
+        return EpicyclePlanGenerationResult(status, None, self.name, metrics, log)
+
+
+def _code(diagnostic: Any) -> Optional[str]:
+    if isinstance(diagnostic, dict):
+        return diagnostic.get("code")
+    return getattr(diagnostic, "code", None)
