@@ -1,0 +1,509 @@
+"""The Unified Planning engine: found by the factory, contingent plans checked by simulation.
+
+Every ContingentPlan here is executed with UP's own sequential simulator from every initial
+state consistent with the problem's initial constraints: each action must be applicable,
+each sensing node must have exactly the branch the world's observation selects (or none
+when that branch ends the plan), and the state where the plan ends must satisfy the goal.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import warnings
+from pathlib import Path
+from typing import Dict, Iterator, List
+
+import pytest
+
+up = pytest.importorskip("unified_planning")
+import unified_planning.shortcuts as ups  # noqa: E402
+from unified_planning.engines import PlanGenerationResultStatus as Status  # noqa: E402
+from unified_planning.io import PDDLReader  # noqa: E402
+from unified_planning.model import ContingentProblem, FNode, SensingAction  # noqa: E402
+from unified_planning.plans import ContingentPlan, SequentialPlan  # noqa: E402
+
+import epicycle.up  # noqa: E402
+from epicycle.up import _plans, _translate  # noqa: E402
+
+ups.get_environment().credits_stream = None
+epicycle.up.register()
+
+REPO = Path(__file__).resolve().parents[2]
+BENCHMARKS = Path(os.environ.get("EPICYCLE_BENCHMARKS", REPO.parent / "shared" / "benchmarks"))
+CONTINGENT = BENCHMARKS / "contingent"
+
+
+# --- problems -----------------------------------------------------------------------------
+
+
+def errand() -> ContingentProblem:
+    """A robot in the hall must reach the street through the one open door (oneof), with
+    an umbrella if it rains (unknown): two sensing actions, four initial states."""
+    Location = ups.UserType("Location")
+    Door = ups.UserType("Door")
+    at = ups.Fluent("at", ups.BoolType(), l=Location)
+    opened = ups.Fluent("opened", ups.BoolType(), d=Door)
+    leads = ups.Fluent("leads", ups.BoolType(), d=Door, a=Location, b=Location)
+    raining = ups.Fluent("raining")
+    umbrella = ups.Fluent("has_umbrella")
+
+    problem = ContingentProblem("errand", initial_defaults={ups.BoolType(): ups.FALSE()})
+    for fluent in (at, opened, leads, raining, umbrella):
+        problem.add_fluent(fluent)
+    hall, street = ups.Object("hall", Location), ups.Object("street", Location)
+    front, back = ups.Object("front", Door), ups.Object("back", Door)
+    problem.add_objects([hall, street, front, back])
+
+    sense_door = SensingAction("sense_door", d=Door, l=Location)
+    sense_door.add_precondition(at(sense_door.l))
+    sense_door.add_observed_fluent(opened(sense_door.d))
+    check_weather = SensingAction("check_weather")
+    check_weather.add_observed_fluent(raining())
+    take_umbrella = ups.InstantaneousAction("take_umbrella")
+    take_umbrella.add_precondition(raining())
+    take_umbrella.add_precondition(at(hall))
+    take_umbrella.add_effect(umbrella(), True)
+    go = ups.InstantaneousAction("go", d=Door, a=Location, b=Location)
+    go.add_precondition(at(go.a))
+    go.add_precondition(leads(go.d, go.a, go.b))
+    go.add_precondition(opened(go.d))
+    go.add_effect(at(go.a), False)
+    go.add_effect(at(go.b), True)
+    problem.add_actions([sense_door, check_weather, take_umbrella, go])
+
+    problem.set_initial_value(at(hall), True)
+    problem.set_initial_value(leads(front, hall, street), True)
+    problem.set_initial_value(leads(back, hall, street), True)
+    problem.add_oneof_initial_constraint([opened(front), opened(back)])
+    problem.add_unknown_initial_constraint(raining())
+    problem.add_goal(at(street))
+    problem.add_goal(ups.Or(ups.Not(raining()), umbrella()))
+    return problem
+
+
+def lamp() -> ContingentProblem:
+    """A lamp whose state has no initial value at all (UNDEFINED_INITIAL_SYMBOLIC)."""
+    lamp_on = ups.Fluent("lamp_on")
+    problem = ContingentProblem("lamp")
+    problem.add_fluent(lamp_on)
+    look = SensingAction("look")
+    look.add_observed_fluent(lamp_on())
+    switch_on = ups.InstantaneousAction("switch_on")
+    switch_on.add_precondition(ups.Not(lamp_on()))
+    switch_on.add_effect(lamp_on(), True)
+    problem.add_actions([look, switch_on])
+    problem.add_goal(lamp_on())
+    return problem
+
+
+# --- checking a plan by simulation --------------------------------------------------------
+
+
+def uncertain_atoms(problem: ContingentProblem) -> List[FNode]:
+    """Returns the ground atoms whose initial value is not given or constrained."""
+    atoms = set()
+    for clause in problem.oneof_constraints + problem.or_constraints:
+        for item in clause:
+            atoms |= _translate._atoms(item)
+    atoms |= set(_translate._undefined_atoms(problem))
+    return sorted(atoms, key=str)
+
+
+def holds(expr: FNode, world: Dict[FNode, bool]) -> bool:
+    if expr.is_fluent_exp():
+        return world[expr]
+    if expr.is_not():
+        return not holds(expr.arg(0), world)
+    if expr.is_and():
+        return all(holds(a, world) for a in expr.args)
+    if expr.is_or():
+        return any(holds(a, world) for a in expr.args)
+    raise AssertionError(f"unexpected constraint {expr}")
+
+
+def worlds(problem: ContingentProblem) -> Iterator[Dict[FNode, bool]]:
+    """Yields every assignment of the uncertain atoms the initial constraints allow."""
+    atoms = uncertain_atoms(problem)
+    assert len(atoms) <= 16, "too many uncertain atoms to enumerate in a test"
+    for bits in itertools.product([False, True], repeat=len(atoms)):
+        world = dict(zip(atoms, bits))
+        if all(sum(holds(i, world) for i in c) == 1 for c in problem.oneof_constraints) and all(
+            any(holds(i, world) for i in c) for c in problem.or_constraints
+        ):
+            yield world
+
+
+def simulator(problem: ContingentProblem, world: Dict[FNode, bool]):
+    """UP's sequential simulator over a copy whose uncertain atoms have the world's values.
+
+    One simulator per world: its grounder treats fluents no action changes as static.
+    """
+    copy = problem.clone()
+    for atom, value in world.items():
+        copy.set_initial_value(atom, value)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # it does not declare the CONTINGENT class
+        return ups.SequentialSimulator(problem=copy, name="sequential_simulator")
+
+
+def execute(problem: ContingentProblem, plan: ContingentPlan, world: Dict[FNode, bool]) -> List[str]:
+    """Runs the plan tree in one world; asserts applicability, branching and the goal."""
+    with simulator(problem, world) as sim:
+        state = sim.get_initial_state()
+        trace = []
+        node = plan.root_node
+        while node is not None:
+            action = node.action_instance
+            assert sim.is_applicable(state, action), f"{action} not applicable after {trace}"
+            state = sim.apply(state, action)
+            trace.append(str(action))
+            matching = [
+                child
+                for observation, child in node.children
+                if all(state.get_value(f) == v for f, v in observation.items())
+            ]
+            assert len(matching) <= 1, f"two branches match after {trace}"
+            node = matching[0] if matching else None
+        assert sim.is_goal(state), f"goal not reached in {world} by {trace}"
+        return trace
+
+
+def assert_plan_solves_every_world(problem: ContingentProblem, plan: ContingentPlan) -> int:
+    count = 0
+    for world in worlds(problem):
+        execute(problem, plan, world)
+        count += 1
+    assert count > 0
+    return count
+
+
+# --- the engine ---------------------------------------------------------------------------
+
+
+def test_oneshot_planner_finds_the_engine_by_problem_kind():
+    problem = errand()
+    assert "CONTINGENT" in problem.kind.features
+    with ups.OneshotPlanner(problem_kind=problem.kind) as planner:
+        assert planner.name == "epicycle"
+        assert isinstance(planner, epicycle.up.EpicycleEngine)
+
+
+def test_register_is_idempotent_and_names_the_engine():
+    epicycle.up.register()
+    epicycle.up.register()
+    factory = ups.get_environment().factory
+    assert factory.engines.count("epicycle") == 1
+    assert factory.engine("epicycle") is epicycle.up.EpicycleEngine
+
+
+def test_supported_kind_covers_the_hand_built_problems_and_not_numbers():
+    kind = epicycle.up.EpicycleEngine.supported_kind()
+    assert epicycle.up.EpicycleEngine.supports(errand().kind)
+    assert epicycle.up.EpicycleEngine.supports(lamp().kind)
+    for feature in ("CONTINGENT", "ACTION_BASED", "UNDEFINED_INITIAL_SYMBOLIC", "CONDITIONAL_EFFECTS"):
+        assert feature in kind.features
+    for feature in ("INT_FLUENTS", "REAL_FLUENTS", "CONTINUOUS_TIME", "ACTIONS_COST", "HIERARCHICAL"):
+        assert feature not in kind.features
+
+
+def test_errand_contingent_plan_branches_on_both_sensed_fluents():
+    problem = errand()
+    with ups.OneshotPlanner(problem_kind=problem.kind) as planner:
+        result = planner.solve(problem)
+    assert result.status == Status.SOLVED_SATISFICING
+    assert isinstance(result.plan, ContingentPlan)
+    assert result.metrics["guarantee"] == "strong"
+
+    # Every sensing node branches on exactly the fluent its action observes, and on both
+    # values when the fluent was unknown there; here every sensing node senses an unknown.
+    sensing_nodes = 0
+    stack = [result.plan.root_node]
+    seen = set()
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        action = node.action_instance
+        if isinstance(action.action, SensingAction):
+            sensing_nodes += 1
+            observed = {
+                problem.environment.substituter.substitute(
+                    f, dict(zip((ups.ParameterExp(p) for p in action.action.parameters), action.actual_parameters))
+                )
+                for f in action.action.observed_fluents
+            }
+            keys = [set(obs) for obs, _ in node.children]
+            assert all(k == observed for k in keys), (action, keys, observed)
+            values = {next(iter(obs.values())).bool_constant_value() for obs, _ in node.children}
+            assert len(node.children) <= 2 and values <= {True, False}
+        else:
+            assert len(node.children) <= 1
+            assert all(obs == {} for obs, _ in node.children)
+        stack.extend(child for _, child in node.children)
+    assert sensing_nodes >= 2  # the weather and at least one door
+
+    assert assert_plan_solves_every_world(problem, result.plan) == 4
+
+
+def test_undefined_initial_value_is_unknown_and_sensed():
+    problem = lamp()
+    assert "UNDEFINED_INITIAL_SYMBOLIC" in problem.kind.features
+    translation = _translate.translate(problem)
+    assert "(unknown (lamp_on))" in translation.problem_text
+    with ups.OneshotPlanner(problem_kind=problem.kind) as planner:
+        result = planner.solve(problem)
+    assert result.status == Status.SOLVED_SATISFICING
+    root = result.plan.root_node
+    assert root.action_instance.action.name == "look"
+    # lamp on: the plan ends after looking; lamp off: one branch, switching it on.
+    assert len(root.children) == 1
+    (observation, child), = root.children
+    assert [v.is_false() for v in observation.values()] == [True]
+    assert child.action_instance.action.name == "switch_on"
+    assert assert_plan_solves_every_world(problem, result.plan) == 2
+
+
+def test_policy_walks_the_plan_in_every_world():
+    problem = errand()
+    with ups.OneshotPlanner(name="epicycle") as planner:
+        result = planner.solve(problem)
+    for world in worlds(problem):
+        policy = result.policy
+        policy.reset()
+        with simulator(problem, world) as sim:
+            state = sim.get_initial_state()
+            for _ in range(50):
+                if policy.is_goal():
+                    break
+                action = policy.get_action()
+                state = sim.apply(state, action)
+                observed = {}
+                if isinstance(action.action, SensingAction):
+                    mapping = dict(zip((ups.ParameterExp(p) for p in action.action.parameters), action.actual_parameters))
+                    for f in action.action.observed_fluents:
+                        ground = problem.environment.substituter.substitute(f, mapping)
+                        observed[ground] = state.get_value(ground)
+                policy.update(observed)
+            assert policy.is_goal()
+            assert sim.is_goal(state)
+
+
+def test_translation_writes_observe_oneof_and_unknown():
+    translation = _translate.translate(errand())
+    assert ":observe (and (opened ?d))" in translation.domain_text
+    assert ":observe (and (raining))" in translation.domain_text
+    assert "(oneof (opened front) (opened back))" in translation.problem_text
+    assert "(unknown (raining))" in translation.problem_text
+    assert translation.uncertain
+
+
+def test_or_constraint_is_written_and_respected():
+    problem = errand()
+    # Replace the door oneof by an "at least one" constraint: both may be open.
+    problem._oneof_initial_constraints.clear()
+    opened = problem.fluent("opened")
+    front, back = problem.object("front"), problem.object("back")
+    problem.add_or_initial_constraint([opened(front), opened(back)])
+    translation = _translate.translate(problem)
+    assert "(or (opened front) (opened back))" in translation.problem_text
+    with ups.OneshotPlanner(name="epicycle") as planner:
+        result = planner.solve(problem)
+    assert result.status == Status.SOLVED_SATISFICING
+    assert assert_plan_solves_every_world(problem, result.plan) == 6  # 3 door states x 2
+
+
+def test_unsolvable_contingent_problem_is_a_status_not_an_exception():
+    problem = errand()
+    # Without sensing the door cannot be known open: no plan.
+    blind = ContingentProblem("blind", initial_defaults={ups.BoolType(): ups.FALSE()})
+    for f in problem.fluents:
+        blind.add_fluent(f)
+    blind.add_objects(problem.all_objects)
+    blind.add_actions([a for a in problem.actions if not isinstance(a, SensingAction)])
+    for k, v in problem.explicit_initial_values.items():
+        blind.set_initial_value(k, v)
+    for c in problem.oneof_constraints:
+        blind.add_oneof_initial_constraint(c)
+    for g in problem.goals:
+        blind.add_goal(g)
+    with ups.OneshotPlanner(name="epicycle") as planner:
+        result = planner.solve(blind)
+    # Proven only for epicycle's knowledge-level semantics, hence "incompletely".
+    assert result.status == Status.UNSOLVABLE_INCOMPLETELY
+    assert result.plan is None
+
+
+def test_unsolvable_classical_problem_is_proven():
+    x = ups.Fluent("x")
+    y = ups.Fluent("y")
+    problem = ups.Problem("stuck")
+    problem.add_fluent(x, default_initial_value=False)
+    problem.add_fluent(y, default_initial_value=False)
+    make_y = ups.InstantaneousAction("make_y")
+    make_y.add_precondition(x)
+    make_y.add_effect(y, True)
+    problem.add_action(make_y)
+    problem.add_goal(y)
+    with ups.OneshotPlanner(name="epicycle") as planner:
+        result = planner.solve(problem)
+    assert result.status == Status.UNSOLVABLE_PROVEN
+    assert result.plan is None
+
+
+def test_timeout_is_a_status():
+    path = CONTINGENT / "ebtcs" / "clg-kreplanner" / "ebtcs-70"
+    if not path.exists():
+        pytest.skip(f"benchmarks not found at {BENCHMARKS}")
+    problem = epicycle.up.read_contingent(str(path / "d.pddl"), str(path / "p.pddl"))
+    with ups.OneshotPlanner(name="epicycle") as planner:
+        result = planner.solve(problem, timeout=0.0)
+    assert result.status in (Status.TIMEOUT, Status.SOLVED_SATISFICING)
+    if result.status == Status.TIMEOUT:
+        assert result.plan is None
+
+
+def test_unsupported_numeric_problem_is_refused_by_kind():
+    counter = ups.Fluent("n", ups.IntType(0, 5))
+    problem = ups.Problem("numbers")
+    problem.add_fluent(counter, default_initial_value=0)
+    problem.add_goal(ups.Equals(counter, 3))
+    assert not epicycle.up.EpicycleEngine.supports(problem.kind)
+    with pytest.raises(up.exceptions.UPNoSuitableEngineAvailableException):
+        ups.OneshotPlanner(problem_kind=problem.kind)
+
+
+# --- problems read with UP's PDDL reader --------------------------------------------------
+
+
+GRIPPER_DOMAIN = """
+(define (domain gripper)
+  (:requirements :strips :typing :negative-preconditions)
+  (:types room ball gripper)
+  (:predicates (at-robby ?r - room) (at ?b - ball ?r - room) (free ?g - gripper)
+               (carry ?b - ball ?g - gripper))
+  (:action move :parameters (?from ?to - room)
+    :precondition (and (at-robby ?from) (not (at-robby ?to)))
+    :effect (and (at-robby ?to) (not (at-robby ?from))))
+  (:action pick :parameters (?b - ball ?r - room ?g - gripper)
+    :precondition (and (at ?b ?r) (at-robby ?r) (free ?g))
+    :effect (and (carry ?b ?g) (not (at ?b ?r)) (not (free ?g))))
+  (:action drop :parameters (?b - ball ?r - room ?g - gripper)
+    :precondition (and (carry ?b ?g) (at-robby ?r))
+    :effect (and (at ?b ?r) (free ?g) (not (carry ?b ?g)))))
+"""
+
+GRIPPER_PROBLEM = """
+(define (problem gripper-3)
+  (:domain gripper)
+  (:objects rooma roomb - room b1 b2 b3 - ball left right - gripper)
+  (:init (at-robby rooma) (free left) (free right) (at b1 rooma) (at b2 rooma) (at b3 rooma))
+  (:goal (and (at b1 roomb) (at b2 roomb) (at b3 roomb))))
+"""
+
+
+def validate(problem, plan):
+    with ups.PlanValidator(name="sequential_plan_validator") as validator:
+        return validator.validate(problem, plan)
+
+
+def test_classical_problem_read_with_pddl_reader_solves_and_validates():
+    problem = PDDLReader().parse_problem_string(GRIPPER_DOMAIN, GRIPPER_PROBLEM)
+    with ups.OneshotPlanner(name="epicycle") as planner:
+        result = planner.solve(problem)
+    assert result.status == Status.SOLVED_SATISFICING
+    assert isinstance(result.plan, SequentialPlan)
+    assert len(result.plan.actions) >= 7
+    assert validate(problem, result.plan)
+
+
+def test_upstream_depot_pddl_solves_and_validates():
+    import unified_planning.test.pddl as upstream
+
+    folder = Path(upstream.__file__).parent / "depot"
+    problem = PDDLReader().parse_problem(str(folder / "domain.pddl"), str(folder / "problem.pddl"))
+    with ups.OneshotPlanner(problem_kind=problem.kind) as planner:
+        result = planner.solve(problem, timeout=60)
+    assert result.status == Status.SOLVED_SATISFICING
+    assert validate(problem, result.plan)
+
+
+@pytest.mark.parametrize(
+    "folder, domain, problem_file, worlds_expected",
+    [
+        ("doors/clg-kreplanner/doors5", "d.pddl", "p.pddl", 25),
+        ("ebtcs/clg-kreplanner/ebtcs-10", "d.pddl", "p.pddl", None),
+        ("unix/clg-kreplanner/unix1", "d.pddl", "p.pddl", None),
+    ],
+)
+def test_benchmark_contingent_problem_read_with_pddl_reader_solves(folder, domain, problem_file, worlds_expected):
+    path = CONTINGENT / folder
+    if not path.exists():
+        pytest.skip(f"benchmarks not found at {BENCHMARKS}")
+    problem = epicycle.up.read_contingent(str(path / domain), str(path / problem_file))
+    assert isinstance(problem, ContingentProblem)
+    with ups.OneshotPlanner(problem_kind=problem.kind) as planner:
+        assert planner.name == "epicycle"
+        result = planner.solve(problem, timeout=60)
+    assert result.status == Status.SOLVED_SATISFICING, result.log_messages
+    assert isinstance(result.plan, ContingentPlan)
+    if len(uncertain_atoms(problem)) <= 16:
+        count = assert_plan_solves_every_world(problem, result.plan)
+        if worlds_expected is not None:
+            assert count == worlds_expected
+
+
+# --- cyclic plans -------------------------------------------------------------------------
+
+
+def test_a_plan_with_a_loop_is_reported_and_walked_by_the_policy():
+    """UP 1.3.0 models cannot make epicycle loop (no oneof effects, no non-inertial
+    fluents), so the loop comes from a plan graph in epicycle's JSON format: the robot
+    senses the front door until it is open, as the office example does."""
+    problem = errand()
+    translation = _translate.translate(problem)
+    plan = {
+        "format": "epicycle-plan/1",
+        "task": "errand",
+        "guarantee": "strong-cyclic",
+        "initial": 0,
+        "nodes": [
+            {"id": 0, "known": ["(at hall)"], "actions": ["(sense_door front hall)"], "goal": False,
+             "edges": [{"to": 0, "observed": ["(not (opened front))"]},
+                       {"to": 1, "observed": ["(opened front)"]}]},
+            {"id": 1, "known": ["(at hall)", "(opened front)"], "actions": ["(go front hall street)"],
+             "goal": False, "edges": [{"to": 2, "observed": []}]},
+            {"id": 2, "known": ["(at street)"], "actions": [], "goal": True, "edges": []},
+        ],
+    }
+
+    class Native:
+        guarantee = "strong-cyclic"
+
+        def to_json(self):
+            return json.dumps(plan)
+
+    engine = epicycle.up.EpicycleEngine()
+    result = engine._with_plan(problem, Native(), translation, [], {})
+    assert result.status == Status.SOLVED_SATISFICING
+    assert result.plan is None
+    assert any("loop" in m.message for m in result.log_messages)
+    assert json.loads(result.metrics["epicycle_plan_json"])["guarantee"] == "strong-cyclic"
+
+    policy = result.policy
+    em = problem.environment.expression_manager
+    opened_front = problem.fluent("opened")(problem.object("front"))
+    assert str(policy.get_action()) == "sense_door(front, hall)"
+    policy.update({opened_front: em.FALSE()})
+    assert policy.node == 0
+    policy.update({opened_front: em.TRUE()})
+    assert str(policy.get_action()) == "go(front, hall, street)"
+    policy.update({})
+    assert policy.is_goal()
+    with pytest.raises(up.exceptions.UPUsageError):
+        policy.get_action()
+    policy.reset()
+    with pytest.raises(up.exceptions.UPUsageError):
+        policy.update({})  # the observation does not decide between the two branches
