@@ -1,0 +1,474 @@
+//! `solve` and `verify`, and the `Plan` graph with its nodes and edges.
+
+use crate::lang::Task;
+use crate::{error, json_to_py};
+use epicycle_plan::{Guarantee, Plan as RustPlan, Request, SearchConfig, SolveOutcome};
+use epicycle_task::{Task as RustTask, Truth};
+use pyo3::prelude::*;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// An edge of a plan: after the source node's step, this outcome leads to the target node.
+#[pyclass(frozen, module = "epicycle._native", name = "Edge")]
+#[derive(Clone)]
+pub struct Edge {
+    /// The node whose step this is an outcome of.
+    #[pyo3(get)]
+    source: u32,
+    /// The node execution continues from.
+    #[pyo3(get)]
+    target: u32,
+    /// The source node's step (its actions joined by a space when it runs several).
+    #[pyo3(get)]
+    action: Option<String>,
+    /// The literals observed by the step's sensing (`["(area-free)"]`), as in the JSON format.
+    #[pyo3(get)]
+    observed: Vec<String>,
+    /// For `oneof` actions, the 0-based outcome of each action of the step; empty otherwise.
+    #[pyo3(get)]
+    outcomes: Vec<u16>,
+    /// The outcome as text: `(area-free)`, `(not (area-free))`, `outcome 2`, or `""`.
+    #[pyo3(get)]
+    label: String,
+}
+
+#[pymethods]
+impl Edge {
+    /// The same as `observed` (the sensing branch).
+    #[getter]
+    fn observation(&self) -> Vec<String> {
+        self.observed.clone()
+    }
+
+    /// The same as `outcomes` (the `oneof` branch).
+    #[getter]
+    fn outcome(&self) -> Vec<u16> {
+        self.outcomes.clone()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("<Edge {} -> {} [{}]>", self.source, self.target, self.label)
+    }
+}
+
+/// A node of a plan: what the robot knows there, and the step to run (none at a goal).
+#[pyclass(frozen, module = "epicycle._native", name = "Node")]
+#[derive(Clone)]
+pub struct Node {
+    /// The node's id (its index in `Plan.nodes`).
+    #[pyo3(get)]
+    id: u32,
+    /// Fluents known true here (internal bookkeeping fluents left out).
+    #[pyo3(get)]
+    known_true: Vec<String>,
+    /// Fluents known false here (internal bookkeeping fluents left out).
+    #[pyo3(get)]
+    known_false: Vec<String>,
+    /// Every literal known here, bookkeeping included, as in the JSON format's `known`.
+    #[pyo3(get)]
+    known: Vec<String>,
+    /// The actions of the node's step, run together; empty at a goal node.
+    #[pyo3(get)]
+    actions: Vec<String>,
+    /// Whether the goal is known here (execution ends).
+    #[pyo3(get)]
+    is_goal: bool,
+    /// One edge per outcome of the step.
+    #[pyo3(get)]
+    edges: Vec<Edge>,
+}
+
+#[pymethods]
+impl Node {
+    /// Whether the node's step senses and branches on what it observes.
+    #[getter]
+    fn is_sensing(&self) -> bool {
+        self.edges.iter().any(|e| !e.observed.is_empty())
+    }
+
+    fn __repr__(&self) -> String {
+        if self.is_goal {
+            format!("<Node {}: goal>", self.id)
+        } else {
+            format!("<Node {}: {}>", self.id, self.actions.join(" "))
+        }
+    }
+}
+
+/// A plan: a transition graph over knowledge states, with the guarantee it claims.
+#[pyclass(frozen, module = "epicycle._native", name = "Plan")]
+pub struct Plan {
+    pub(crate) task: Arc<RustTask>,
+    pub(crate) plan: Arc<RustPlan>,
+}
+
+impl Plan {
+    fn node(&self, i: usize) -> Node {
+        let t = &self.task;
+        let n = &self.plan.nodes[i];
+        let visible = |truth: Truth| {
+            let fluents = t.fluents.iter().enumerate();
+            let picked = fluents.filter(|(f, fl)| {
+                !fl.hidden && n.state.truth(epicycle_task::FluentId(*f as u32)) == truth
+            });
+            picked.map(|(_, fl)| fl.name.clone()).collect()
+        };
+        let actions: Vec<String> = n.step.iter().map(|&a| t.action(a).name.clone()).collect();
+        let action = (!actions.is_empty()).then(|| actions.join(" "));
+        let edges = n
+            .edges
+            .iter()
+            .map(|e| Edge {
+                source: i as u32,
+                target: e.to.0,
+                action: action.clone(),
+                observed: e.outcome.observed.iter().map(|&l| t.literal_name(l)).collect(),
+                outcomes: e.outcome.choices.clone(),
+                label: RustPlan::outcome_label(t, &e.outcome),
+            })
+            .collect();
+        Node {
+            id: i as u32,
+            known_true: visible(Truth::True),
+            known_false: visible(Truth::False),
+            known: n.state.literals().map(|l| t.literal_name(l)).collect(),
+            actions,
+            is_goal: n.goal,
+            edges,
+        }
+    }
+}
+
+#[pymethods]
+impl Plan {
+    /// Reads a plan in the JSON format (`docs/plan-format.md`), resolving names against `task`.
+    #[staticmethod]
+    fn from_json(py: Python<'_>, task: &Task, text: &str) -> PyResult<Plan> {
+        match RustPlan::from_json(&task.task, text) {
+            Ok(plan) => Ok(Plan {
+                task: task.task.clone(),
+                plan: Arc::new(plan),
+            }),
+            Err(e) => Err(error(py, "PlanFormatError", (e.0,))),
+        }
+    }
+
+    /// `strong`, `strong-cyclic` or `weak`: what the planner claims (`verify` checks it).
+    #[getter]
+    fn guarantee(&self) -> &'static str {
+        self.plan.guarantee.name()
+    }
+
+    /// The id of the node execution starts from.
+    #[getter]
+    fn initial(&self) -> u32 {
+        self.plan.initial.0
+    }
+
+    /// The nodes; `nodes[i].id == i`.
+    #[getter]
+    fn nodes(&self) -> Vec<Node> {
+        (0..self.plan.nodes.len()).map(|i| self.node(i)).collect()
+    }
+
+    /// Every edge of every node.
+    #[getter]
+    fn edges(&self) -> Vec<Edge> {
+        (0..self.plan.nodes.len())
+            .flat_map(|i| self.node(i).edges)
+            .collect()
+    }
+
+    /// The number of non-goal nodes (steps).
+    #[getter]
+    fn step_count(&self) -> usize {
+        self.plan.step_count()
+    }
+
+    /// Whether no cycle is reachable from the initial node.
+    fn is_acyclic(&self) -> bool {
+        self.plan.is_acyclic()
+    }
+
+    /// The plan in the JSON format of `docs/plan-format.md` (what `epicycle solve --format json`
+    /// writes).
+    fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(&self.plan.to_json(&self.task)).expect("json");
+        s.push('\n');
+        s
+    }
+
+    /// The plan as Graphviz DOT.
+    fn to_dot(&self) -> String {
+        self.plan.to_dot(&self.task)
+    }
+
+    /// The plan as a readable program (what `epicycle solve` prints).
+    fn to_text(&self) -> String {
+        self.plan.to_text(&self.task)
+    }
+
+    /// The plan drawn as SVG by Graphviz `dot`; raises `UnsupportedError` when `dot` is not
+    /// installed.
+    fn to_svg(&self, py: Python<'_>) -> PyResult<String> {
+        let dot = self.plan.to_dot(&self.task);
+        py.detach(|| dot_to_svg(&dot))
+            .map_err(|message| error(py, "UnsupportedError", (message,)))
+    }
+
+    /// The SVG drawing, for Jupyter.
+    fn _repr_svg_(&self, py: Python<'_>) -> PyResult<String> {
+        self.to_svg(py)
+    }
+
+    fn __len__(&self) -> usize {
+        self.plan.nodes.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<Plan {}: {} nodes, {} steps>",
+            self.plan.guarantee,
+            self.plan.nodes.len(),
+            self.plan.step_count()
+        )
+    }
+}
+
+/// Runs Graphviz `dot -Tsvg`.
+fn dot_to_svg(dot: &str) -> Result<String, String> {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new("dot")
+        .arg("-Tsvg")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|_| {
+            "drawing a plan needs Graphviz `dot`, which is not on PATH: install Graphviz \
+             (Debian: apt-get install graphviz), or use Plan.to_dot()"
+                .to_string()
+        })?;
+    let mut stdin = child.stdin.take().ok_or("dot: no stdin")?;
+    stdin.write_all(dot.as_bytes()).map_err(|e| e.to_string())?;
+    drop(stdin);
+    let out = child.wait_with_output().map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        return Err(format!("dot failed: {}", String::from_utf8_lossy(&out.stderr)));
+    }
+    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+/// How a search ended, its plan if any, and its counters.
+#[pyclass(frozen, module = "epicycle._native", name = "SolveResult")]
+pub struct SolveResult {
+    /// `solved`, `unsolvable`, `incomplete`, `timeout` or `memory-limit`.
+    #[pyo3(get)]
+    status: &'static str,
+    /// The plan when `status == "solved"`, else `None`.
+    #[pyo3(get)]
+    plan: Option<Py<Plan>>,
+    stats: serde_json::Value,
+}
+
+#[pymethods]
+impl SolveResult {
+    /// Whether a plan was found.
+    #[getter]
+    fn solved(&self) -> bool {
+        self.plan.is_some()
+    }
+
+    /// The search counters (`expanded`, `states`, `seconds`, …, as in `--json-summary`).
+    #[getter]
+    fn stats(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        json_to_py(py, &self.stats)
+    }
+
+    fn __bool__(&self) -> bool {
+        self.plan.is_some()
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        match &self.plan {
+            Some(p) => format!("<SolveResult solved: {}>", p.get().__repr__()),
+            None => {
+                let _ = py;
+                format!("<SolveResult {}>", self.status)
+            }
+        }
+    }
+}
+
+/// Searches `task` for a plan; the GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (task, guarantee = "auto", *, time_limit = None, memory_limit_mb = None, optimal = false, max_parallel = 1))]
+fn solve(
+    py: Python<'_>,
+    task: &Task,
+    guarantee: &str,
+    time_limit: Option<f64>,
+    memory_limit_mb: Option<u64>,
+    optimal: bool,
+    max_parallel: usize,
+) -> PyResult<SolveResult> {
+    let request = match guarantee {
+        "auto" => Request::Auto,
+        other => match Guarantee::from_name(other) {
+            Some(g) => Request::Exactly(g),
+            None => {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "guarantee must be auto, strong, strong-cyclic or weak, not {other:?}"
+                )))
+            }
+        },
+    };
+    if !(1..=8).contains(&max_parallel) {
+        return Err(pyo3::exceptions::PyValueError::new_err(
+            "max_parallel must be between 1 and 8",
+        ));
+    }
+    let time_limit = match time_limit {
+        Some(t) if !(t.is_finite() && t >= 0.0) => {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "time_limit must be a non-negative number of seconds",
+            ))
+        }
+        t => t.map(Duration::from_secs_f64),
+    };
+    let config = SearchConfig {
+        request,
+        optimal,
+        max_parallel,
+        time_limit,
+        memory_limit: memory_limit_mb.map(|mb| (mb as usize).saturating_mul(1024 * 1024)),
+        progress: None,
+    };
+    let rust_task = task.task.clone();
+    let result = py.detach(|| epicycle_plan::solve(&rust_task, &config));
+    let s = &result.stats;
+    let (status, plan) = match result.outcome {
+        SolveOutcome::Solved(plan) => ("solved", Some(plan)),
+        SolveOutcome::Unsolvable => ("unsolvable", None),
+        SolveOutcome::Incomplete => ("incomplete", None),
+        SolveOutcome::Timeout => ("timeout", None),
+        SolveOutcome::OutOfMemory => ("memory-limit", None),
+    };
+    let stats = serde_json::json!({
+        "guarantee": plan.as_ref().map(|p| p.guarantee.name()),
+        "strong_impossible": s.strong_impossible,
+        "plan_nodes": plan.as_ref().map_or(0, |p| p.nodes.len()),
+        "expanded": s.expanded,
+        "states": s.states,
+        "transitions": s.transitions,
+        "successors": s.successors,
+        "evaluations": s.evaluations,
+        "dead_ends": s.dead_ends,
+        "restarts": s.restarts,
+        "labellings": s.labellings,
+        "graph_bytes": s.graph_bytes,
+        "seconds": s.elapsed.as_secs_f64(),
+    });
+    let plan = match plan {
+        Some(p) => Some(Py::new(
+            py,
+            Plan {
+                task: rust_task,
+                plan: Arc::new(p),
+            },
+        )?),
+        None => None,
+    };
+    Ok(SolveResult {
+        status,
+        plan,
+        stats,
+    })
+}
+
+/// What the verifier found: whether the plan has the guarantee it claims.
+#[pyclass(frozen, module = "epicycle._native", name = "Verification")]
+pub struct Verification {
+    /// Whether the plan is valid for the guarantee it claims.
+    #[pyo3(get)]
+    ok: bool,
+    /// The guarantee checked (the one the plan claims).
+    #[pyo3(get)]
+    guarantee: &'static str,
+    /// The strongest guarantee the plan has, when valid.
+    #[pyo3(get)]
+    strongest: Option<&'static str>,
+    /// Nodes reachable from the initial node, when valid.
+    #[pyo3(get)]
+    reachable_nodes: Option<usize>,
+    /// The violation found, if any (the verifier stops at the first).
+    #[pyo3(get)]
+    errors: Vec<String>,
+}
+
+#[pymethods]
+impl Verification {
+    fn __bool__(&self) -> bool {
+        self.ok
+    }
+
+    fn __repr__(&self) -> String {
+        match self.errors.first() {
+            None => format!("<Verification ok: {}>", self.guarantee),
+            Some(e) => format!("<Verification invalid: {e}>"),
+        }
+    }
+}
+
+/// Checks that `plan` has the guarantee it claims for `task`, re-deriving every successor.
+#[pyfunction]
+fn verify(py: Python<'_>, task: &Task, plan: &Plan) -> Verification {
+    let t = task.task.clone();
+    // A plan of another task object is read back by name, so ids always match the task.
+    let p = if Arc::ptr_eq(&t, &plan.task) {
+        plan.plan.clone()
+    } else {
+        let json = plan.plan.to_json(&plan.task).to_string();
+        match RustPlan::from_json(&t, &json) {
+            Ok(p) => Arc::new(p),
+            Err(e) => {
+                return Verification {
+                    ok: false,
+                    guarantee: plan.plan.guarantee.name(),
+                    strongest: None,
+                    reachable_nodes: None,
+                    errors: vec![format!("the plan does not fit the task: {e}")],
+                }
+            }
+        }
+    };
+    let verdict = py.detach(|| epicycle_plan::verify(&t, &p));
+    match verdict {
+        Ok(v) => Verification {
+            ok: true,
+            guarantee: v.guarantee.name(),
+            strongest: Some(v.strongest.name()),
+            reachable_nodes: Some(v.reachable_nodes),
+            errors: Vec::new(),
+        },
+        Err(e) => Verification {
+            ok: false,
+            guarantee: p.guarantee.name(),
+            strongest: None,
+            reachable_nodes: None,
+            errors: vec![e.to_string()],
+        },
+    }
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Edge>()?;
+    m.add_class::<Node>()?;
+    m.add_class::<Plan>()?;
+    m.add_class::<SolveResult>()?;
+    m.add_class::<Verification>()?;
+    m.add_function(wrap_pyfunction!(solve, m)?)?;
+    m.add_function(wrap_pyfunction!(verify, m)?)?;
+    Ok(())
+}
