@@ -12,26 +12,27 @@ import itertools
 import json
 import os
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Dict, Iterator, List
 
 import pytest
 
 up = pytest.importorskip("unified_planning")
-import unified_planning.shortcuts as ups  # noqa: E402
-from unified_planning.engines import PlanGenerationResultStatus as Status  # noqa: E402
-from unified_planning.io import PDDLReader  # noqa: E402
-from unified_planning.model import ContingentProblem, FNode, SensingAction  # noqa: E402
-from unified_planning.plans import ContingentPlan, SequentialPlan  # noqa: E402
-
-import epicycle.up  # noqa: E402
-from epicycle.up import _plans, _translate  # noqa: E402
+import epicycle.up
+import unified_planning.shortcuts as ups
+from epicycle.up import _translate
+from unified_planning.engines import PlanGenerationResultStatus as Status
+from unified_planning.io import PDDLReader
+from unified_planning.model import ContingentProblem, FNode, SensingAction
+from unified_planning.plans import ContingentPlan, SequentialPlan
 
 ups.get_environment().credits_stream = None
 epicycle.up.register()
 
 REPO = Path(__file__).resolve().parents[2]
-BENCHMARKS = Path(os.environ.get("EPICYCLE_BENCHMARKS", REPO.parent / "shared" / "benchmarks"))
+BENCHMARKS = Path(
+    os.environ.get("EPICYCLE_BENCHMARKS", REPO.parent / "shared" / "benchmarks")
+)
 CONTINGENT = BENCHMARKS / "contingent"
 
 
@@ -49,7 +50,9 @@ def errand() -> ContingentProblem:
     raining = ups.Fluent("raining")
     umbrella = ups.Fluent("has_umbrella")
 
-    problem = ContingentProblem("errand", initial_defaults={ups.BoolType(): ups.FALSE()})
+    problem = ContingentProblem(
+        "errand", initial_defaults={ups.BoolType(): ups.FALSE()}
+    )
     for fluent in (at, opened, leads, raining, umbrella):
         problem.add_fluent(fluent)
     hall, street = ups.Object("hall", Location), ups.Object("street", Location)
@@ -101,7 +104,7 @@ def lamp() -> ContingentProblem:
 # --- checking a plan by simulation --------------------------------------------------------
 
 
-def uncertain_atoms(problem: ContingentProblem) -> List[FNode]:
+def uncertain_atoms(problem: ContingentProblem) -> list[FNode]:
     """Returns the ground atoms whose initial value is not given or constrained."""
     atoms = set()
     for clause in problem.oneof_constraints + problem.or_constraints:
@@ -111,7 +114,7 @@ def uncertain_atoms(problem: ContingentProblem) -> List[FNode]:
     return sorted(atoms, key=str)
 
 
-def holds(expr: FNode, world: Dict[FNode, bool]) -> bool:
+def holds(expr: FNode, world: dict[FNode, bool]) -> bool:
     if expr.is_fluent_exp():
         return world[expr]
     if expr.is_not():
@@ -123,19 +126,19 @@ def holds(expr: FNode, world: Dict[FNode, bool]) -> bool:
     raise AssertionError(f"unexpected constraint {expr}")
 
 
-def worlds(problem: ContingentProblem) -> Iterator[Dict[FNode, bool]]:
+def worlds(problem: ContingentProblem) -> Iterator[dict[FNode, bool]]:
     """Yields every assignment of the uncertain atoms the initial constraints allow."""
     atoms = uncertain_atoms(problem)
     assert len(atoms) <= 16, "too many uncertain atoms to enumerate in a test"
     for bits in itertools.product([False, True], repeat=len(atoms)):
         world = dict(zip(atoms, bits))
-        if all(sum(holds(i, world) for i in c) == 1 for c in problem.oneof_constraints) and all(
-            any(holds(i, world) for i in c) for c in problem.or_constraints
-        ):
+        if all(
+            sum(holds(i, world) for i in c) == 1 for c in problem.oneof_constraints
+        ) and all(any(holds(i, world) for i in c) for c in problem.or_constraints):
             yield world
 
 
-def simulator(problem: ContingentProblem, world: Dict[FNode, bool]):
+def simulator(problem: ContingentProblem, world: dict[FNode, bool]):
     """UP's sequential simulator over a copy whose uncertain atoms have the world's values.
 
     One simulator per world: its grounder treats fluents no action changes as static.
@@ -148,7 +151,9 @@ def simulator(problem: ContingentProblem, world: Dict[FNode, bool]):
         return ups.SequentialSimulator(problem=copy, name="sequential_simulator")
 
 
-def execute(problem: ContingentProblem, plan: ContingentPlan, world: Dict[FNode, bool]) -> List[str]:
+def execute(
+    problem: ContingentProblem, plan: ContingentPlan, world: dict[FNode, bool]
+) -> list[str]:
     """Runs the plan tree in one world; asserts applicability, branching and the goal."""
     with simulator(problem, world) as sim:
         state = sim.get_initial_state()
@@ -156,7 +161,9 @@ def execute(problem: ContingentProblem, plan: ContingentPlan, world: Dict[FNode,
         node = plan.root_node
         while node is not None:
             action = node.action_instance
-            assert sim.is_applicable(state, action), f"{action} not applicable after {trace}"
+            assert sim.is_applicable(state, action), (
+                f"{action} not applicable after {trace}"
+            )
             state = sim.apply(state, action)
             trace.append(str(action))
             matching = [
@@ -170,7 +177,9 @@ def execute(problem: ContingentProblem, plan: ContingentPlan, world: Dict[FNode,
         return trace
 
 
-def assert_plan_solves_every_world(problem: ContingentProblem, plan: ContingentPlan) -> int:
+def assert_plan_solves_every_world(
+    problem: ContingentProblem, plan: ContingentPlan
+) -> int:
     count = 0
     for world in worlds(problem):
         execute(problem, plan, world)
@@ -202,9 +211,20 @@ def test_supported_kind_covers_the_hand_built_problems_and_not_numbers():
     kind = epicycle.up.EpicycleEngine.supported_kind()
     assert epicycle.up.EpicycleEngine.supports(errand().kind)
     assert epicycle.up.EpicycleEngine.supports(lamp().kind)
-    for feature in ("CONTINGENT", "ACTION_BASED", "UNDEFINED_INITIAL_SYMBOLIC", "CONDITIONAL_EFFECTS"):
+    for feature in (
+        "CONTINGENT",
+        "ACTION_BASED",
+        "UNDEFINED_INITIAL_SYMBOLIC",
+        "CONDITIONAL_EFFECTS",
+    ):
         assert feature in kind.features
-    for feature in ("INT_FLUENTS", "REAL_FLUENTS", "CONTINUOUS_TIME", "ACTIONS_COST", "HIERARCHICAL"):
+    for feature in (
+        "INT_FLUENTS",
+        "REAL_FLUENTS",
+        "CONTINUOUS_TIME",
+        "ACTIONS_COST",
+        "HIERARCHICAL",
+    ):
         assert feature not in kind.features
 
 
@@ -231,13 +251,22 @@ def test_errand_contingent_plan_branches_on_both_sensed_fluents():
             sensing_nodes += 1
             observed = {
                 problem.environment.substituter.substitute(
-                    f, dict(zip((ups.ParameterExp(p) for p in action.action.parameters), action.actual_parameters))
+                    f,
+                    dict(
+                        zip(
+                            (ups.ParameterExp(p) for p in action.action.parameters),
+                            action.actual_parameters,
+                        )
+                    ),
                 )
                 for f in action.action.observed_fluents
             }
             keys = [set(obs) for obs, _ in node.children]
             assert all(k == observed for k in keys), (action, keys, observed)
-            values = {next(iter(obs.values())).bool_constant_value() for obs, _ in node.children}
+            values = {
+                next(iter(obs.values())).bool_constant_value()
+                for obs, _ in node.children
+            }
             assert len(node.children) <= 2 and values <= {True, False}
         else:
             assert len(node.children) <= 1
@@ -260,7 +289,7 @@ def test_undefined_initial_value_is_unknown_and_sensed():
     assert root.action_instance.action.name == "look"
     # lamp on: the plan ends after looking; lamp off: one branch, switching it on.
     assert len(root.children) == 1
-    (observation, child), = root.children
+    ((observation, child),) = root.children
     assert [v.is_false() for v in observation.values()] == [True]
     assert child.action_instance.action.name == "switch_on"
     assert assert_plan_solves_every_world(problem, result.plan) == 2
@@ -282,7 +311,12 @@ def test_policy_walks_the_plan_in_every_world():
                 state = sim.apply(state, action)
                 observed = {}
                 if isinstance(action.action, SensingAction):
-                    mapping = dict(zip((ups.ParameterExp(p) for p in action.action.parameters), action.actual_parameters))
+                    mapping = dict(
+                        zip(
+                            (ups.ParameterExp(p) for p in action.action.parameters),
+                            action.actual_parameters,
+                        )
+                    )
                     for f in action.action.observed_fluents:
                         ground = problem.environment.substituter.substitute(f, mapping)
                         observed[ground] = state.get_value(ground)
@@ -312,7 +346,9 @@ def test_or_constraint_is_written_and_respected():
     with ups.OneshotPlanner(name="epicycle") as planner:
         result = planner.solve(problem)
     assert result.status == Status.SOLVED_SATISFICING
-    assert assert_plan_solves_every_world(problem, result.plan) == 6  # 3 door states x 2
+    assert (
+        assert_plan_solves_every_world(problem, result.plan) == 6
+    )  # 3 door states x 2
 
 
 def test_unsolvable_contingent_problem_is_a_status_not_an_exception():
@@ -423,7 +459,9 @@ def test_upstream_depot_pddl_solves_and_validates():
     import unified_planning.test.pddl as upstream
 
     folder = Path(upstream.__file__).parent / "depot"
-    problem = PDDLReader().parse_problem(str(folder / "domain.pddl"), str(folder / "problem.pddl"))
+    problem = PDDLReader().parse_problem(
+        str(folder / "domain.pddl"), str(folder / "problem.pddl")
+    )
     with ups.OneshotPlanner(problem_kind=problem.kind) as planner:
         result = planner.solve(problem, timeout=60)
     assert result.status == Status.SOLVED_SATISFICING
@@ -438,7 +476,9 @@ def test_upstream_depot_pddl_solves_and_validates():
         ("unix/clg-kreplanner/unix1", "d.pddl", "p.pddl", None),
     ],
 )
-def test_benchmark_contingent_problem_read_with_pddl_reader_solves(folder, domain, problem_file, worlds_expected):
+def test_benchmark_contingent_problem_read_with_pddl_reader_solves(
+    folder, domain, problem_file, worlds_expected
+):
     path = CONTINGENT / folder
     if not path.exists():
         pytest.skip(f"benchmarks not found at {BENCHMARKS}")
@@ -470,12 +510,30 @@ def test_a_plan_with_a_loop_is_reported_and_walked_by_the_policy():
         "guarantee": "strong-cyclic",
         "initial": 0,
         "nodes": [
-            {"id": 0, "known": ["(at hall)"], "actions": ["(sense_door front hall)"], "goal": False,
-             "edges": [{"to": 0, "observed": ["(not (opened front))"]},
-                       {"to": 1, "observed": ["(opened front)"]}]},
-            {"id": 1, "known": ["(at hall)", "(opened front)"], "actions": ["(go front hall street)"],
-             "goal": False, "edges": [{"to": 2, "observed": []}]},
-            {"id": 2, "known": ["(at street)"], "actions": [], "goal": True, "edges": []},
+            {
+                "id": 0,
+                "known": ["(at hall)"],
+                "actions": ["(sense_door front hall)"],
+                "goal": False,
+                "edges": [
+                    {"to": 0, "observed": ["(not (opened front))"]},
+                    {"to": 1, "observed": ["(opened front)"]},
+                ],
+            },
+            {
+                "id": 1,
+                "known": ["(at hall)", "(opened front)"],
+                "actions": ["(go front hall street)"],
+                "goal": False,
+                "edges": [{"to": 2, "observed": []}],
+            },
+            {
+                "id": 2,
+                "known": ["(at street)"],
+                "actions": [],
+                "goal": True,
+                "edges": [],
+            },
         ],
     }
 
@@ -490,7 +548,9 @@ def test_a_plan_with_a_loop_is_reported_and_walked_by_the_policy():
     assert result.status == Status.SOLVED_SATISFICING
     assert result.plan is None
     assert any("loop" in m.message for m in result.log_messages)
-    assert json.loads(result.metrics["epicycle_plan_json"])["guarantee"] == "strong-cyclic"
+    assert (
+        json.loads(result.metrics["epicycle_plan_json"])["guarantee"] == "strong-cyclic"
+    )
 
     policy = result.policy
     em = problem.environment.expression_manager

@@ -8,17 +8,16 @@ together, have every declared feature.
 from __future__ import annotations
 
 import warnings
-from typing import Callable, Dict, List
+from typing import Callable
 
 import pytest
 
 up = pytest.importorskip("unified_planning")
-import unified_planning.shortcuts as ups  # noqa: E402
-from unified_planning.engines import PlanGenerationResultStatus as Status  # noqa: E402
-from unified_planning.model import ContingentProblem, Problem, SensingAction  # noqa: E402
-from unified_planning.plans import ContingentPlan, SequentialPlan  # noqa: E402
-
-import epicycle.up  # noqa: E402
+import epicycle.up
+import unified_planning.shortcuts as ups
+from unified_planning.engines import PlanGenerationResultStatus as Status
+from unified_planning.model import ContingentProblem, Problem, SensingAction
+from unified_planning.plans import ContingentPlan, SequentialPlan
 
 ups.get_environment().credits_stream = None
 epicycle.up.register()
@@ -123,7 +122,7 @@ def sensed_toggle() -> ContingentProblem:
     return problem
 
 
-CLASSICAL: Dict[str, Callable[[], Problem]] = {
+CLASSICAL: dict[str, Callable[[], Problem]] = {
     "typed_moves": typed_moves,
     "quantified_conditions": quantified_conditions,
     "effects": effects,
@@ -131,7 +130,11 @@ CLASSICAL: Dict[str, Callable[[], Problem]] = {
 
 EXPECTED_FEATURES = {
     "typed_moves": {"HIERARCHICAL_TYPING", "EQUALITIES", "NEGATIVE_CONDITIONS"},
-    "quantified_conditions": {"DISJUNCTIVE_CONDITIONS", "EXISTENTIAL_CONDITIONS", "UNIVERSAL_CONDITIONS"},
+    "quantified_conditions": {
+        "DISJUNCTIVE_CONDITIONS",
+        "EXISTENTIAL_CONDITIONS",
+        "UNIVERSAL_CONDITIONS",
+    },
     "effects": {"CONDITIONAL_EFFECTS", "FORALL_EFFECTS"},
 }
 
@@ -165,12 +168,16 @@ def test_conditional_effects_after_sensing_reach_the_goal_in_both_worlds() -> No
             sim = ups.SequentialSimulator(problem=world, name="sequential_simulator")
         state = sim.get_initial_state()
         node = result.plan.root_node
-        trace: List[str] = []
+        trace: list[str] = []
         while node is not None:
             assert sim.is_applicable(state, node.action_instance)
             state = sim.apply(state, node.action_instance)
             trace.append(str(node.action_instance))
-            matching = [c for obs, c in node.children if all(state.get_value(f) == v for f, v in obs.items())]
+            matching = [
+                c
+                for obs, c in node.children
+                if all(state.get_value(f) == v for f, v in obs.items())
+            ]
             node = matching[0] if matching else None
         assert sim.is_goal(state), (value, trace)
         assert trace[0] == "look"

@@ -16,8 +16,6 @@ docs/unified-planning.md for the supported problem kind and what the translation
 
 from __future__ import annotations
 
-from typing import Optional
-
 import unified_planning as up
 
 from ._plans import PlanPolicy
@@ -33,7 +31,7 @@ __all__ = [
 ]
 
 
-def register(environment: Optional["up.environment.Environment"] = None) -> None:
+def register(environment: up.environment.Environment | None = None) -> None:
     """Adds the engine "epicycle" to the factory of `environment` (UP's global one by default).
 
     Calling it again is harmless.

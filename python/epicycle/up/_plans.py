@@ -12,7 +12,8 @@
 from __future__ import annotations
 
 import json
-from typing import Dict, List, Mapping, Optional, Tuple
+from collections.abc import Mapping
+from typing import Any
 
 import unified_planning as up
 from unified_planning.exceptions import UPUsageError
@@ -35,11 +36,11 @@ class PlanGraph:
         self.json = plan_json
         self.guarantee: str = data["guarantee"]
         self.initial: int = data["initial"]
-        self.nodes: List[dict] = data["nodes"]
+        self.nodes: list[dict[str, Any]] = data["nodes"]
         self.translation = translation
-        self._actions: Dict[str, ActionInstance] = {}
+        self._actions: dict[str, ActionInstance] = {}
 
-    def actions(self, node_id: int) -> List[ActionInstance]:
+    def actions(self, node_id: int) -> list[ActionInstance]:
         """Returns the UP action instances of a node's step."""
         result = []
         for text in self.nodes[node_id]["actions"]:
@@ -48,7 +49,7 @@ class PlanGraph:
             result.append(self._actions[text])
         return result
 
-    def reachable(self) -> List[int]:
+    def reachable(self) -> list[int]:
         """Returns the node ids reachable from the initial node, in discovery order."""
         seen = {self.initial}
         order = [self.initial]
@@ -63,8 +64,8 @@ class PlanGraph:
 
     def has_cycle(self) -> bool:
         """Returns whether a cycle is reachable from the initial node."""
-        colour: Dict[int, int] = {}  # 1 on the stack, 2 done
-        stack: List[Tuple[int, int]] = [(self.initial, 0)]
+        colour: dict[int, int] = {}  # 1 on the stack, 2 done
+        stack: list[tuple[int, int]] = [(self.initial, 0)]
         colour[self.initial] = 1
         while stack:
             node, index = stack.pop()
@@ -82,14 +83,14 @@ class PlanGraph:
                 colour[node] = 2
         return False
 
-    def observation(self, node_id: int, edge: dict) -> Dict[FNode, FNode]:
+    def observation(self, node_id: int, edge: dict[str, Any]) -> dict[FNode, FNode]:
         """Returns the values of the fluents observed by the step of `node_id` along `edge`.
 
         Fluents epicycle observed (the edge's `observed` literals) come first; a fluent the
         step observes that was already known at the node has that known value.
         """
         em = self.translation.problem.environment.expression_manager
-        values: Dict[FNode, FNode] = {}
+        values: dict[FNode, FNode] = {}
         for text in edge.get("observed", []):
             literal = self.translation.literal(text)
             if literal is not None:
@@ -120,8 +121,8 @@ class PlanGraph:
 def to_contingent_plan(graph: PlanGraph) -> ContingentPlan:
     """Returns the acyclic plan graph as a UP `ContingentPlan`."""
     env = graph.translation.problem.environment
-    heads: Dict[int, Optional[ContingentPlanNode]] = {}
-    tails: Dict[int, ContingentPlanNode] = {}
+    heads: dict[int, ContingentPlanNode | None] = {}
+    tails: dict[int, ContingentPlanNode] = {}
     order = graph.reachable()
     for node_id in order:
         instances = graph.actions(node_id)
@@ -144,8 +145,8 @@ def to_contingent_plan(graph: PlanGraph) -> ContingentPlan:
 
 def to_sequential_plan(graph: PlanGraph) -> SequentialPlan:
     """Returns a plan graph without branches as a UP `SequentialPlan`."""
-    actions: List[ActionInstance] = []
-    node_id: Optional[int] = graph.initial
+    actions: list[ActionInstance] = []
+    node_id: int | None = graph.initial
     seen = set()
     while node_id is not None and not graph.nodes[node_id]["goal"]:
         if node_id in seen:
@@ -204,7 +205,7 @@ class PlanPolicy:
         """Returns whether the goal is known at the current node (execution ends)."""
         return bool(self._graph.nodes[self._node]["goal"])
 
-    def get_actions(self) -> List[ActionInstance]:
+    def get_actions(self) -> list[ActionInstance]:
         """Returns the actions of the current node's step (one unless parallel steps)."""
         return self._graph.actions(self._node)
 
@@ -213,11 +214,13 @@ class PlanPolicy:
         actions = self.get_actions()
         if len(actions) != 1:
             raise UPUsageError(
-                "the goal is reached" if not actions else "this step runs several actions"
+                "the goal is reached"
+                if not actions
+                else "this step runs several actions"
             )
         return actions[0]
 
-    def update(self, observation: Optional[Mapping[FNode, FNode]] = None) -> None:
+    def update(self, observation: Mapping[FNode, FNode] | None = None) -> None:
         """Moves to the next node given the observed fluent values (empty if no sensing)."""
         observation = dict(observation or {})
         edges = self._graph.nodes[self._node]["edges"]
@@ -232,6 +235,12 @@ class PlanPolicy:
         if len(edges) == 1 and not matching:
             matching = edges
         if len(matching) != 1:
-            what = "matches no branch" if not matching else "does not decide between the branches"
-            raise UPUsageError(f"observation {observation} {what} of plan node {self._node}")
+            what = (
+                "matches no branch"
+                if not matching
+                else "does not decide between the branches"
+            )
+            raise UPUsageError(
+                f"observation {observation} {what} of plan node {self._node}"
+            )
         self._node = matching[0]["to"]

@@ -8,8 +8,6 @@ the requirement to the domain text in memory and otherwise leaves parsing to UP.
 
 from __future__ import annotations
 
-from typing import Optional
-
 import unified_planning as up
 from unified_planning.io import PDDLReader
 
@@ -19,8 +17,8 @@ from . import _sexpr
 def read_contingent(
     domain_file: str,
     problem_file: str,
-    environment: Optional["up.environment.Environment"] = None,
-) -> "up.model.ContingentProblem":
+    environment: up.environment.Environment | None = None,
+) -> up.model.ContingentProblem:
     """Returns the `ContingentProblem` UP's `PDDLReader` reads from the two files.
 
     The domain is given the `:contingent` requirement first if it lacks it. Raises what
@@ -47,7 +45,10 @@ def with_contingent_requirement(domain_text: str) -> str:
     sections = [n for n in define.items if isinstance(n, _sexpr.SList)]
     requirements = next((n for n in sections if n.head() == ":requirements"), None)
     if requirements is not None:
-        if any(isinstance(i, _sexpr.SAtom) and i.text.lower() == ":contingent" for i in requirements.items):
+        if any(
+            isinstance(i, _sexpr.SAtom) and i.text.lower() == ":contingent"
+            for i in requirements.items
+        ):
             return domain_text
         at = requirements.items[0].end
         return domain_text[:at] + " :contingent" + domain_text[at:]

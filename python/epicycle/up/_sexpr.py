@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from typing import List, Union
 
 _TOKEN = re.compile(r";[^\n]*|\(|\)|[^\s();]+")
 
@@ -20,7 +19,7 @@ class SList:
 
     start: int
     end: int = -1
-    items: List[Union["SList", "SAtom"]] = field(default_factory=list)
+    items: list[SList | SAtom] = field(default_factory=list)
 
     def head(self) -> str:
         """Returns the first element lower-cased when it is an atom, else ''."""
@@ -30,9 +29,8 @@ class SList:
 
     def atom(self, index: int) -> str:
         """Returns element `index` lower-cased when it is an atom, else ''."""
-        if index < len(self.items) and isinstance(self.items[index], SAtom):
-            return self.items[index].text.lower()
-        return ""
+        item = self.items[index] if index < len(self.items) else None
+        return item.text.lower() if isinstance(item, SAtom) else ""
 
 
 @dataclass
@@ -44,10 +42,10 @@ class SAtom:
     end: int
 
 
-def parse(text: str) -> List[Union[SList, SAtom]]:
+def parse(text: str) -> list[SList | SAtom]:
     """Returns the top-level elements of `text`; raises ValueError on unbalanced parentheses."""
-    stack: List[SList] = []
-    top: List[Union[SList, SAtom]] = []
+    stack: list[SList] = []
+    top: list[SList | SAtom] = []
     for match in _TOKEN.finditer(text):
         token = match.group(0)
         if token.startswith(";"):
@@ -68,11 +66,11 @@ def parse(text: str) -> List[Union[SList, SAtom]]:
     return top
 
 
-def tokens(text: str) -> List[str]:
+def tokens(text: str) -> list[str]:
     """Returns the lower-cased tokens of `text` (parentheses included), for comparing atoms."""
     return [t.lower() for t in _TOKEN.findall(text) if not t.startswith(";")]
 
 
-def to_text(node: Union[SList, SAtom], source: str) -> str:
+def to_text(node: SList | SAtom, source: str) -> str:
     """Returns the source text of `node`."""
     return source[node.start : node.end]

@@ -18,8 +18,9 @@ action, object or fluent it came from (`Translation.action_instance`, `.literal`
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Dict, Iterable, List, Optional, Set, Tuple
+from typing import Any, Callable
 
 import unified_planning as up
 from unified_planning.exceptions import UPException, UPUnsupportedProblemTypeError
@@ -35,14 +36,14 @@ from . import _sexpr
 class Translation:
     """The PDDL text of one UP problem and the names to read a plan back with."""
 
-    problem: "up.model.Problem"
+    problem: up.model.Problem
     domain_text: str
     problem_text: str
     writer: PDDLWriter
     #: True when the initial state is not fully known (constraints or undefined values).
     uncertain: bool
     #: Ground atoms (as PDDL text) that start unknown.
-    unknown_atoms: Set[str] = field(default_factory=set)
+    unknown_atoms: set[str] = field(default_factory=set)
 
     def action_instance(self, text: str) -> ActionInstance:
         """Returns the UP action instance of a ground action printed like `(move r1 l1 l2)`."""
@@ -51,11 +52,13 @@ class Translation:
             raise UPException(f"epicycle printed an empty action name: {text!r}")
         action = self.writer.get_item_named(toks[0])
         if not isinstance(action, up.model.Action):
-            raise UPException(f"{toks[0]!r} in the plan is not an action of the problem")
+            raise UPException(
+                f"{toks[0]!r} in the plan is not an action of the problem"
+            )
         objects = [self._object(name) for name in toks[1:]]
         return ActionInstance(action, tuple(objects))
 
-    def literal(self, text: str) -> Optional[Tuple[FNode, bool]]:
+    def literal(self, text: str) -> tuple[FNode, bool] | None:
         """Returns (ground fluent, value) for a literal printed like `(not (at p1))`.
 
         Returns None for epicycle's bookkeeping fluents, such as `(clause-holds 0)`, which
@@ -82,14 +85,14 @@ class Translation:
         """Returns the PDDL text of a ground (or lifted) fluent expression, as written."""
         return _formula(atom, self.writer)
 
-    def _object(self, name: str) -> "up.model.Object":
+    def _object(self, name: str) -> up.model.Object:
         item = self.writer.get_item_named(name)
         if not isinstance(item, up.model.Object):
             raise UPException(f"{name!r} in the plan is not an object of the problem")
         return item
 
 
-def translate(problem: "up.model.Problem") -> Translation:
+def translate(problem: up.model.Problem) -> Translation:
     """Returns the epicycle PDDL domain and problem text of `problem`.
 
     Raises `UPUnsupportedProblemTypeError` for constructs the translation does not handle.
@@ -98,9 +101,9 @@ def translate(problem: "up.model.Problem") -> Translation:
     domain_text = writer.get_domain()
     problem_text = writer.get_problem()
 
-    hidden: Set[FNode] = set()
-    constraints: List[str] = []
-    unknown: Set[str] = set()
+    hidden: set[FNode] = set()
+    constraints: list[str] = []
+    unknown: set[str] = set()
     if isinstance(problem, up.model.ContingentProblem):
         for clause in problem.oneof_constraints:
             for item in clause:
@@ -139,7 +142,7 @@ def translate(problem: "up.model.Problem") -> Translation:
     )
 
 
-def _undefined_atoms(problem: "up.model.Problem") -> Iterable[FNode]:
+def _undefined_atoms(problem: up.model.Problem) -> Iterable[FNode]:
     """Yields the ground Boolean fluents that have no initial value."""
     for fluent in problem.fluents:
         if not fluent.type.is_bool_type():
@@ -151,7 +154,7 @@ def _undefined_atoms(problem: "up.model.Problem") -> Iterable[FNode]:
                 yield atom
 
 
-def _unknown_pattern(clause: List[FNode]) -> Optional[FNode]:
+def _unknown_pattern(clause: list[FNode]) -> FNode | None:
     """Returns f when `clause` is `[not f, f]` (UP's `add_unknown_initial_constraint`)."""
     if len(clause) != 2:
         return None
@@ -174,9 +177,9 @@ def _check_oneof_alternative(item: FNode) -> None:
             )
 
 
-def _atoms(expr: FNode) -> Set[FNode]:
+def _atoms(expr: FNode) -> set[FNode]:
     """Returns the fluent expressions occurring in `expr`."""
-    found: Set[FNode] = set()
+    found: set[FNode] = set()
     stack = [expr]
     while stack:
         node = stack.pop()
@@ -201,10 +204,14 @@ def _formula(expr: FNode, writer: PDDLWriter) -> str:
         op = "and" if expr.is_and() else "or"
         return f"({op} " + " ".join(_formula(a, writer) for a in expr.args) + ")"
     if expr.is_implies():
-        return f"(imply {_formula(expr.arg(0), writer)} {_formula(expr.arg(1), writer)})"
+        return (
+            f"(imply {_formula(expr.arg(0), writer)} {_formula(expr.arg(1), writer)})"
+        )
     if expr.is_bool_constant():
         return "(and)" if expr.is_true() else "(or)"
-    raise UPUnsupportedProblemTypeError(f"cannot translate {expr} in an initial constraint or observation")
+    raise UPUnsupportedProblemTypeError(
+        f"cannot translate {expr} in an initial constraint or observation"
+    )
 
 
 def _argument(expr: FNode, writer: PDDLWriter) -> str:
@@ -212,19 +219,21 @@ def _argument(expr: FNode, writer: PDDLWriter) -> str:
         return _name(expr.object(), writer)
     if expr.is_parameter_exp():
         return _name(expr.parameter(), writer)
-    raise UPUnsupportedProblemTypeError(f"fluent argument {expr} is not an object or a parameter")
+    raise UPUnsupportedProblemTypeError(
+        f"fluent argument {expr} is not an object or a parameter"
+    )
 
 
-def _name(item, writer: PDDLWriter) -> str:
+def _name(item: Any, writer: PDDLWriter) -> str:
     try:
-        return writer.get_pddl_name(item)
+        return str(writer.get_pddl_name(item))
     except UPException:
         # Not written by PDDLWriter (for instance an object only named in an observation):
         # ask for its mangled name now so the map back knows it too.
-        return writer._get_mangled_name(item)  # noqa: SLF001 - the writer's own renaming
+        return str(writer._get_mangled_name(item))
 
 
-def _edit_init(text: str, drop: Set[str], add: List[str]) -> str:
+def _edit_init(text: str, drop: set[str], add: list[str]) -> str:
     """Removes the atoms in `drop` from the problem's `:init` and appends `add`."""
     drop_tokens = {tuple(_sexpr.tokens(d)) for d in drop}
     init = _find(text, lambda node: node.head() == ":init")
@@ -233,7 +242,10 @@ def _edit_init(text: str, drop: Set[str], add: List[str]) -> str:
     pieces = []
     cursor = init.start
     for item in init.items[1:]:
-        if isinstance(item, _sexpr.SList) and tuple(_sexpr.tokens(_sexpr.to_text(item, text))) in drop_tokens:
+        if (
+            isinstance(item, _sexpr.SList)
+            and tuple(_sexpr.tokens(_sexpr.to_text(item, text))) in drop_tokens
+        ):
             pieces.append(text[cursor : item.start])
             cursor = item.end
     pieces.append(text[cursor : init.end - 1])
@@ -241,17 +253,24 @@ def _edit_init(text: str, drop: Set[str], add: List[str]) -> str:
     return text[: init.start] + "".join(pieces) + extra + text[init.end - 1 :]
 
 
-def _add_observations(text: str, problem: "up.model.Problem", writer: PDDLWriter) -> str:
+def _add_observations(text: str, problem: up.model.Problem, writer: PDDLWriter) -> str:
     """Adds `:observe (and …)` to every sensing action of the domain text."""
-    inserts: List[Tuple[int, str]] = []
+    inserts: list[tuple[int, str]] = []
     for action in problem.actions:
-        if not isinstance(action, up.model.SensingAction) or not action.observed_fluents:
+        if (
+            not isinstance(action, up.model.SensingAction)
+            or not action.observed_fluents
+        ):
             continue
         try:
-            name = writer.get_pddl_name(action)
+            name = str(writer.get_pddl_name(action))
         except UPException:
             continue  # PDDLWriter drops actions whose precondition is false
-        node = _find(text, lambda n, name=name: n.head() == ":action" and n.atom(1) == name)
+
+        def is_action(node: _sexpr.SList, name: str = name) -> bool:
+            return node.head() == ":action" and node.atom(1) == name
+
+        node = _find(text, is_action)
         if node is None:
             continue
         for fluent in action.observed_fluents:
@@ -266,7 +285,7 @@ def _add_observations(text: str, problem: "up.model.Problem", writer: PDDLWriter
     return text
 
 
-def _find(text: str, wanted) -> Optional[_sexpr.SList]:
+def _find(text: str, wanted: Callable[[_sexpr.SList], bool]) -> _sexpr.SList | None:
     """Returns the first list (depth-first) for which `wanted(list)` holds."""
     stack = list(reversed(_sexpr.parse(text)))
     while stack:

@@ -15,14 +15,20 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import IO, Any, Callable, List, Optional
+from typing import IO, Any, Callable, Literal
 
 import unified_planning as up
-from unified_planning.engines import Credits, Engine, LogLevel, LogMessage
-from unified_planning.engines import PlanGenerationResult, PlanGenerationResultStatus
+from unified_planning.engines import (
+    Credits,
+    Engine,
+    LogLevel,
+    LogMessage,
+    PlanGenerationResult,
+    PlanGenerationResultStatus,
+)
 from unified_planning.engines.mixins import OneshotPlannerMixin
 from unified_planning.engines.mixins.oneshot_planner import OptimalityGuarantee
-from unified_planning.exceptions import UPException, UPUnsupportedProblemTypeError
+from unified_planning.exceptions import UPUnsupportedProblemTypeError
 from unified_planning.model import ProblemKind
 from unified_planning.model.problem_kind_versioning import LATEST_PROBLEM_KIND_VERSION
 
@@ -30,6 +36,7 @@ from . import _plans, _translate
 
 Status = PlanGenerationResultStatus
 
+Guarantee = Literal["auto", "strong", "strong-cyclic", "weak"]
 GUARANTEES = ("auto", "strong", "strong-cyclic", "weak")
 
 _CREDITS = Credits(
@@ -48,18 +55,21 @@ _CREDITS = Credits(
 
 
 @dataclass
-class EpicyclePlanGenerationResult(PlanGenerationResult):
+class EpicyclePlanGenerationResult(PlanGenerationResult):  # type: ignore[misc]
     """A `PlanGenerationResult` that also carries epicycle's own plan.
 
-    `native_plan` is the `epicycle.Plan` graph (None without a plan); `policy` walks it one
-    step at a time and works for every plan, loops included.
+    `native_plan` is the `epicycle.Plan` graph (None without a plan) and `native_task` the
+    ground `epicycle.Task` it solves (for `epicycle.verify(result.native_task,
+    result.native_plan)`); `policy` walks the plan one step at a time and works for every
+    plan, loops included.
     """
 
     native_plan: Any = field(default=None)
-    policy: Optional[_plans.PlanPolicy] = field(default=None)
+    native_task: Any = field(default=None)
+    policy: _plans.PlanPolicy | None = field(default=None)
 
 
-class EpicycleEngine(Engine, OneshotPlannerMixin):
+class EpicycleEngine(Engine, OneshotPlannerMixin):  # type: ignore[misc]
     """The epicycle planner behind UP's `OneshotPlanner`.
 
     Parameters (`OneshotPlanner(name="epicycle", params={...})`):
@@ -73,8 +83,8 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):
 
     def __init__(
         self,
-        guarantee: str = "auto",
-        memory_limit_mb: Optional[int] = None,
+        guarantee: Guarantee = "auto",
+        memory_limit_mb: int | None = None,
         optimal: Any = False,
         **kwargs: Any,
     ):
@@ -89,7 +99,9 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):
                 f"unknown epicycle parameters: {', '.join(sorted(kwargs))}"
             )
         self._guarantee = guarantee
-        self._memory_limit_mb = None if memory_limit_mb is None else int(memory_limit_mb)
+        self._memory_limit_mb = (
+            None if memory_limit_mb is None else int(memory_limit_mb)
+        )
         self._optimal = optimal in (True, "true", "True", "1", 1)
 
     @property
@@ -116,33 +128,43 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):
 
     @staticmethod
     def supports(problem_kind: ProblemKind) -> bool:
-        return problem_kind <= EpicycleEngine.supported_kind()
+        return bool(problem_kind <= EpicycleEngine.supported_kind())
 
     @staticmethod
     def satisfies(optimality_guarantee: OptimalityGuarantee) -> bool:
-        return optimality_guarantee == OptimalityGuarantee.SATISFICING
+        return bool(optimality_guarantee == OptimalityGuarantee.SATISFICING)
 
     @staticmethod
-    def get_credits(**kwargs: Any) -> Optional[Credits]:
+    def get_credits(**kwargs: Any) -> Credits | None:
         return _CREDITS
 
     def _solve(
         self,
-        problem: "up.model.AbstractProblem",
-        heuristic: Optional[Callable[["up.model.state.State"], Optional[float]]] = None,
-        timeout: Optional[float] = None,
-        output_stream: Optional[IO[str]] = None,
+        problem: up.model.AbstractProblem,
+        heuristic: Callable[[up.model.state.State], float | None] | None = None,
+        timeout: float | None = None,
+        output_stream: IO[str] | None = None,
     ) -> PlanGenerationResult:
-        log: List[LogMessage] = []
+        log: list[LogMessage] = []
         if heuristic is not None:
-            log.append(LogMessage(LogLevel.WARNING, "epicycle ignores the given heuristic"))
+            log.append(
+                LogMessage(LogLevel.WARNING, "epicycle ignores the given heuristic")
+            )
         if not isinstance(problem, up.model.Problem):
-            return self._result(Status.UNSUPPORTED_PROBLEM, log, "epicycle solves Problem and ContingentProblem only")
+            return self._result(
+                Status.UNSUPPORTED_PROBLEM,
+                log,
+                "epicycle solves Problem and ContingentProblem only",
+            )
         started = time.perf_counter()
         try:
             translation = _translate.translate(problem)
         except (UPUnsupportedProblemTypeError, up.exceptions.UPTypeError) as error:
-            return self._result(Status.UNSUPPORTED_PROBLEM, log, f"cannot translate the problem: {error}")
+            return self._result(
+                Status.UNSUPPORTED_PROBLEM,
+                log,
+                f"cannot translate the problem: {error}",
+            )
         import epicycle
 
         try:
@@ -152,11 +174,21 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):
                 domain_name="domain.pddl",
                 problem_name="problem.pddl",
             )
+        except epicycle.UnsupportedError as error:
+            return self._result(Status.UNSUPPORTED_PROBLEM, log, f"epicycle: {error}")
         except epicycle.EpicycleError as error:
             codes = {_code(d) for d in getattr(error, "diagnostics", []) or []}
             if "E0302" in codes:
-                return self._result(Status.UNSOLVABLE_PROVEN, log, "no initial state satisfies the initial constraints")
-            return self._result(Status.INTERNAL_ERROR, log, f"epicycle rejected the translated PDDL: {error}")
+                return self._result(
+                    Status.UNSOLVABLE_PROVEN,
+                    log,
+                    "no initial state satisfies the initial constraints",
+                )
+            return self._result(
+                Status.INTERNAL_ERROR,
+                log,
+                f"epicycle rejected the translated PDDL: {error}",
+            )
         native = epicycle.solve(
             task,
             guarantee=self._guarantee,
@@ -171,9 +203,18 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):
             output_stream.write(f"epicycle: {status} in {seconds:.3f} s\n")
         if status != "solved" or native.plan is None:
             return self._no_plan(status, translation, log, metrics)
-        return self._with_plan(problem, native.plan, translation, log, metrics)
+        result = self._with_plan(problem, native.plan, translation, log, metrics)
+        result.native_task = task
+        return result
 
-    def _with_plan(self, problem, native_plan, translation, log, metrics) -> PlanGenerationResult:
+    def _with_plan(
+        self,
+        problem: up.model.Problem,
+        native_plan: Any,
+        translation: _translate.Translation,
+        log: list[LogMessage],
+        metrics: dict[str, str],
+    ) -> EpicyclePlanGenerationResult:
         graph = _plans.PlanGraph(native_plan.to_json(), translation)
         policy = _plans.PlanPolicy(graph)
         metrics["guarantee"] = graph.guarantee
@@ -194,7 +235,13 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):
                 )
             )
             return EpicyclePlanGenerationResult(
-                status, None, self.name, metrics, log, native_plan=native_plan, policy=policy
+                status,
+                None,
+                self.name,
+                metrics,
+                log,
+                native_plan=native_plan,
+                policy=policy,
             )
         if graph.guarantee == "weak":
             log.append(
@@ -209,10 +256,22 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):
         else:
             plan = _plans.to_sequential_plan(graph)
         return EpicyclePlanGenerationResult(
-            status, plan, self.name, metrics, log, native_plan=native_plan, policy=policy
+            status,
+            plan,
+            self.name,
+            metrics,
+            log,
+            native_plan=native_plan,
+            policy=policy,
         )
 
-    def _no_plan(self, status: str, translation, log, metrics) -> PlanGenerationResult:
+    def _no_plan(
+        self,
+        status: str,
+        translation: _translate.Translation,
+        log: list[LogMessage],
+        metrics: dict[str, str],
+    ) -> EpicyclePlanGenerationResult:
         if status == "unsolvable":
             if translation.uncertain:
                 # epicycle's proof holds for its knowledge-level semantics, which does no
@@ -227,23 +286,25 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):
             return self._result(Status.UNSOLVABLE_PROVEN, log, None, metrics)
         mapped = {
             "timeout": Status.TIMEOUT,
-            "out-of-memory": Status.MEMOUT,
-            "out_of_memory": Status.MEMOUT,
-            "memout": Status.MEMOUT,
-            "unsupported": Status.UNSUPPORTED_PROBLEM,
+            "memory-limit": Status.MEMOUT,
             "incomplete": Status.UNSOLVABLE_INCOMPLETELY,
-            "search-incomplete": Status.UNSOLVABLE_INCOMPLETELY,
         }.get(status, Status.INTERNAL_ERROR)
         return self._result(mapped, log, f"epicycle: {status}", metrics)
 
-    def _result(self, status, log, message, metrics=None) -> PlanGenerationResult:
+    def _result(
+        self,
+        status: PlanGenerationResultStatus,
+        log: list[LogMessage],
+        message: str | None,
+        metrics: dict[str, str] | None = None,
+    ) -> EpicyclePlanGenerationResult:
         if message is not None:
             level = LogLevel.ERROR if status == Status.INTERNAL_ERROR else LogLevel.INFO
             log.append(LogMessage(level, message))
         return EpicyclePlanGenerationResult(status, None, self.name, metrics, log)
 
 
-def _code(diagnostic: Any) -> Optional[str]:
+def _code(diagnostic: Any) -> str | None:
     if isinstance(diagnostic, dict):
         return diagnostic.get("code")
     return getattr(diagnostic, "code", None)
