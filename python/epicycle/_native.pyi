@@ -2,9 +2,34 @@
 
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
-from typing_extensions import Literal, TypeAlias
+from typing_extensions import Literal, Self, TypeAlias, final
 
 from .protocols import BehaviourMaker, StrPath, Utilities, UtilityFunction, WorldModel
+
+__all__ = [
+    "Coordinator",
+    "Diagnostic",
+    "Edge",
+    "Endpoint",
+    "Executor",
+    "MemoryBus",
+    "Node",
+    "Plan",
+    "SCENARIOS",
+    "SolveResult",
+    "Task",
+    "Verification",
+    "__version__",
+    "describe",
+    "ground",
+    "ground_str",
+    "parse",
+    "run_episodes",
+    "run_scenario",
+    "run_team",
+    "solve",
+    "verify",
+]
 
 __version__: str
 
@@ -12,6 +37,7 @@ _Status: TypeAlias = Literal["solved", "unsolvable", "incomplete", "timeout", "m
 _Guarantee: TypeAlias = Literal["strong", "strong-cyclic", "weak"]
 _ExecStatus: TypeAlias = Literal["idle", "running", "succeeded", "failed", "halted"]
 
+@final
 class Diagnostic:
     @property
     def code(self) -> str: ...
@@ -38,6 +64,7 @@ class Diagnostic:
     @property
     def rendered(self) -> str: ...
 
+@final
 class Task:
     @property
     def name(self) -> str: ...
@@ -62,6 +89,7 @@ class Task:
     @property
     def stats(self) -> Dict[str, Any]: ...
 
+@final
 class Edge:
     @property
     def source(self) -> int: ...
@@ -80,6 +108,7 @@ class Edge:
     @property
     def outcome(self) -> List[int]: ...
 
+@final
 class Node:
     @property
     def id(self) -> int: ...
@@ -98,6 +127,7 @@ class Node:
     @property
     def is_sensing(self) -> bool: ...
 
+@final
 class Plan:
     @staticmethod
     def from_json(task: Task, text: str) -> Plan: ...
@@ -119,6 +149,7 @@ class Plan:
     def _repr_svg_(self) -> str: ...
     def __len__(self) -> int: ...
 
+@final
 class SolveResult:
     @property
     def status(self) -> _Status: ...
@@ -130,6 +161,7 @@ class SolveResult:
     def stats(self) -> Dict[str, Any]: ...
     def __bool__(self) -> bool: ...
 
+@final
 class Verification:
     @property
     def ok(self) -> bool: ...
@@ -159,9 +191,10 @@ def solve(
 ) -> SolveResult: ...
 def verify(task: Task, plan: Plan) -> Verification: ...
 
+@final
 class Executor:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         task: Task,
         plan: Plan,
         behaviours: Union[BehaviourMaker, Mapping[str, BehaviourMaker]],
@@ -171,7 +204,7 @@ class Executor:
         max_step_failures: int = 3,
         step_timeout: Optional[float] = None,
         strict_recovery: bool = False,
-    ) -> None: ...
+    ) -> Self: ...
     def tick(self, world: WorldModel, now: float) -> _ExecStatus: ...
     def halt(self, world: WorldModel, now: float) -> None: ...
     def run(
@@ -230,9 +263,10 @@ def run_team(
     tick: float = 0.05,
 ) -> Dict[str, Any]: ...
 
+@final
 class Coordinator:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         robot: int,
         roles: Sequence[str],
         *,
@@ -241,7 +275,7 @@ class Coordinator:
         hysteresis_bonus: float = 0.1,
         hold_time: float = 1.0,
         failure_penalty_time: float = 4.0,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def robot(self) -> int: ...
     @property
@@ -256,12 +290,14 @@ class Coordinator:
     @property
     def teammates(self) -> List[int]: ...
 
+@final
 class MemoryBus:
-    def __init__(self, *, loss: float = 0.0, delay: float = 0.0, jitter: float = 0.0, seed: int = 0) -> None: ...
+    def __new__(cls, *, loss: float = 0.0, delay: float = 0.0, jitter: float = 0.0, seed: int = 0) -> Self: ...
     def endpoint(self, robot: int) -> Endpoint: ...
     def set_now(self, now: float) -> None: ...
     def disconnect(self, robot: int) -> None: ...
 
+@final
 class Endpoint:
     def send(self, message: bytes) -> None: ...
     def receive(self) -> List[bytes]: ...
