@@ -159,6 +159,7 @@ pub fn solve(args: SolveArgs) -> Exit {
             "evaluations": stats.evaluations,
             "dead_ends": stats.dead_ends,
             "restarts": stats.restarts,
+            "forbidden_pairs": stats.forbidden_pairs,
             "seconds": stats.elapsed.as_secs_f64(),
             "peak_memory_bytes": peak,
         });

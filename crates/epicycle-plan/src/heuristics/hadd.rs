@@ -10,7 +10,7 @@
 //! in the state, which the weak searches try first (FF's helpful actions, Fast Downward's
 //! preferred operators).
 
-use epicycle_task::{ActionId, ClauseKind, KnowledgeState, Literal, Task};
+use epicycle_task::{ActionId, ClauseKind, FluentId, KnowledgeState, Literal, Task};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -46,6 +46,9 @@ pub struct AdditiveHeuristic {
     /// Operators without preconditions.
     free_ops: Vec<u32>,
     goal: Vec<Vec<u32>>,
+    /// Whether each fact is a precondition of some operator or part of the goal: a fact that is
+    /// neither enables nothing in the relaxation.
+    relevant: Vec<bool>,
     facts: usize,
     // Scratch space, reused between calls.
     cost: Vec<u32>,
@@ -214,6 +217,14 @@ impl AdditiveHeuristic {
             .iter()
             .map(|c| c.literals.iter().map(|&l| fact(l)).collect())
             .collect();
+        let mut relevant: Vec<bool> = (0..facts)
+            .map(|f| pre_of_start[f] != pre_of_start[f + 1])
+            .collect();
+        for conj in &goal {
+            for &g in conj {
+                relevant[g as usize] = true;
+            }
+        }
         let n_ops = ops.len();
         AdditiveHeuristic {
             pre_count,
@@ -227,6 +238,7 @@ impl AdditiveHeuristic {
             op_action,
             free_ops,
             goal,
+            relevant,
             facts,
             cost: vec![INFINITE; facts],
             unsat: vec![0; n_ops],
@@ -316,6 +328,53 @@ impl AdditiveHeuristic {
         Estimate { add, ff }
     }
 
+    /// Generalises a dead end (PRP's dead-end generalisation, by relaxed reachability): returns
+    /// a part of `state` such that every state knowing it is a dead end, or `None` when `state`
+    /// is not a dead end of the relaxation.
+    ///
+    /// A partial state stands for every state that agrees with it: its relaxed exploration
+    /// starts from its literals and *both* values of every other fluent, which contain the facts
+    /// of every such state, so a goal unreachable from there is unreachable from all of them.
+    /// Literals are dropped greedily, one exploration each, keeping those whose complement would
+    /// open a way to the goal; a literal whose complement is already reachable, or enables
+    /// nothing (no precondition or goal mentions it), is dropped without one.
+    pub fn generalize_dead_end(&mut self, state: &KnowledgeState) -> Option<KnowledgeState> {
+        let fluents = self.facts / 2;
+        let mut start: Vec<u32> = Vec::new();
+        for v in 0..fluents {
+            let fluent = FluentId(v as u32);
+            let (pos, neg) = (Literal::pos(fluent), Literal::neg(fluent));
+            if !state.knows(neg) {
+                start.push(fact(pos));
+            }
+            if !state.knows(pos) {
+                start.push(fact(neg));
+            }
+        }
+        self.explore_facts(start.iter().copied());
+        if self.best_goal().is_some() {
+            return None;
+        }
+        // Candidates: known literals whose complement is relevant and not yet reachable.
+        let candidates: Vec<Literal> = state
+            .literals()
+            .filter(|&l| {
+                let c = fact(l.negated()) as usize;
+                self.relevant[c] && self.cost[c] == INFINITE
+            })
+            .collect();
+        let mut kept = KnowledgeState::unknown(fluents);
+        for l in candidates {
+            start.push(fact(l.negated()));
+            self.explore_facts(start.iter().copied());
+            if self.best_goal().is_some() {
+                start.pop();
+                kept.set(l);
+            }
+        }
+        Some(kept)
+    }
+
     /// The cheapest goal conjunction and its h-add cost, if any is reachable.
     fn best_goal(&self) -> Option<(usize, u32)> {
         self.goal
@@ -335,12 +394,17 @@ impl AdditiveHeuristic {
     /// Relaxed exploration from `state`: sets `cost` and `supporter` (stopping early once a
     /// single goal conjunction is settled).
     fn explore(&mut self, state: &KnowledgeState) {
+        self.explore_facts(state.literals().map(fact));
+    }
+
+    /// Relaxed exploration from a set of facts.
+    fn explore_facts(&mut self, facts: impl Iterator<Item = u32>) {
         self.cost.fill(INFINITE);
         self.heap.clear();
         self.unsat.copy_from_slice(&self.pre_count);
         self.op_cost.copy_from_slice(&self.base_cost);
-        for l in state.literals() {
-            let f = fact(l) as usize;
+        for f in facts {
+            let f = f as usize;
             if f < self.facts {
                 self.cost[f] = 0;
                 self.supporter[f] = IN_STATE;

@@ -106,6 +106,8 @@ pub struct SearchStats {
     pub evaluations: usize,
     /// Times the policy search started again after learning dead ends.
     pub restarts: usize,
+    /// Generalised forbidden state–action pairs learned from dead ends.
+    pub forbidden_pairs: usize,
     /// Times the graph was labelled.
     pub labellings: usize,
     /// Estimated bytes held by the search graph at its largest.

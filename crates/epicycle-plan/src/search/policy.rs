@@ -11,6 +11,7 @@
 //! so a state is expanded once however many weak searches pass through it.
 
 use super::graph::StateIndex;
+use epicycle_task::{ActionId, KnowledgeState};
 use super::label::Labels;
 use super::Search;
 use crate::heuristics::INFINITE;
@@ -44,6 +45,12 @@ pub(super) struct PolicySearch {
     pub heuristic_forbids: bool,
     /// A dead end was found since the last restart.
     dirty: bool,
+    /// Generalised forbidden state–action pairs (PRP), by action: the action is forbidden in
+    /// every state that knows all of one of these partial states.
+    generalized: FxHashMap<ActionId, Vec<KnowledgeState>>,
+    /// Whether the task's successor function is simple enough for regression (no rules or
+    /// clauses).
+    regressable: bool,
     // Scratch space for the weak searches.
     stamp: Vec<u32>,
     round: u32,
@@ -58,6 +65,8 @@ impl PolicySearch {
             open: Vec::new(),
             heuristic_forbids: false,
             dirty: false,
+            generalized: FxHashMap::default(),
+            regressable: false,
             stamp: Vec::new(),
             round: 0,
         }
@@ -71,6 +80,7 @@ impl Search<'_> {
         init: StateIndex,
         ps: &mut PolicySearch,
     ) -> Result<Labels, PolicyEnd> {
+        ps.regressable = self.task.rules.is_empty() && self.task.clauses.is_empty();
         ps.open.push(init);
         loop {
             while let Some(s) = ps.open.pop() {
@@ -153,10 +163,12 @@ impl Search<'_> {
         }
         for p in ps.parents.remove(&s).unwrap_or_default() {
             if let Some(&t) = ps.policy.get(&p) {
-                if self.graph.info[p as usize].transitions[t as usize]
+                if let Some(k) = self.graph.info[p as usize].transitions[t as usize]
                     .succ
-                    .contains(&s)
+                    .iter()
+                    .position(|&c| c == s)
                 {
+                    self.learn_forbidden(p, t, k, ps);
                     ps.policy.remove(&p);
                     ps.forbidden.insert((p, t));
                     ps.open.push(p);
@@ -209,6 +221,14 @@ impl Search<'_> {
             }
             let hx = self.evaluate(x);
             if hx == INFINITE {
+                if let Some(&(p, t)) = parent.get(&x) {
+                    let k = self.graph.info[p as usize].transitions[t as usize]
+                        .succ
+                        .iter()
+                        .position(|&c| c == x)
+                        .expect("a parent transition leads to its child");
+                    self.learn_forbidden(p, t, k, ps);
+                }
                 continue;
             }
             if hx < best {
@@ -228,6 +248,15 @@ impl Search<'_> {
                 if tr.succ.iter().any(|&c| self.graph.info[c as usize].dead) {
                     ps.forbidden.insert((x, ti as u32));
                     continue;
+                }
+                if let [a] = *tr.step {
+                    if ps.generalized.get(&a).is_some_and(|ps| {
+                        let state = &self.graph.states[x as usize];
+                        ps.iter().any(|p| p.is_entailed_by(state))
+                    }) {
+                        ps.forbidden.insert((x, ti as u32));
+                        continue;
+                    }
                 }
                 let preferred = tr.step.iter().any(|a| helpful.binary_search(a).is_ok());
                 for k in 0..self.graph.info[x as usize].transitions[ti].succ.len() {
@@ -256,6 +285,67 @@ impl Search<'_> {
                     }
                 }
             }
+        }
+    }
+
+    /// Learns from the relaxed dead end `succ[k]` of transition `t` of `x`: generalises the dead
+    /// end, regresses it through the step's outcome and forbids the action in every state that
+    /// knows the regressed partial state. Does nothing when the successor is not a dead end of
+    /// the relaxation or the step does not regress simply (several actions, sensing, rules,
+    /// conditional effects on the dead end's fluents, non-inertial fluents).
+    fn learn_forbidden(&mut self, x: StateIndex, t: u32, k: usize, ps: &mut PolicySearch) {
+        if !ps.regressable {
+            return;
+        }
+        let tr = &self.graph.info[x as usize].transitions[t as usize];
+        let c = tr.succ[k];
+        let [a] = *tr.step else { return };
+        if self.graph.info[c as usize].h != INFINITE {
+            return;
+        }
+        let action = self.task.action(a);
+        if action.is_sensing() || (self.task.partial_observability && action.outcomes.len() > 1)
+        {
+            return;
+        }
+        let o = tr.outcomes[k].choices.first().map_or(0, |&o| o as usize);
+        let Some(dead) = self
+            .heuristic
+            .generalize_dead_end(&self.graph.states[c as usize])
+        else {
+            return;
+        };
+        let effects = &action.outcomes[o].effects;
+        let mut regressed = KnowledgeState::unknown(self.task.fluent_count());
+        for l in dead.literals() {
+            let touched = |conditional: bool| {
+                effects.iter().any(|e| {
+                    e.condition.is_empty() != conditional
+                        && e.literals.iter().any(|m| m.fluent == l.fluent)
+                })
+            };
+            if touched(true) {
+                return; // a conditional effect may change it: no simple regression
+            }
+            if touched(false) {
+                if effects
+                    .iter()
+                    .any(|e| e.condition.is_empty() && e.literals.contains(&l))
+                {
+                    continue; // the outcome makes it true
+                }
+                return; // the outcome makes it false: not how the dead end was reached
+            }
+            if self.task.is_non_inertial(l.fluent) {
+                return;
+            }
+            regressed.set(l);
+        }
+        let known = ps.generalized.entry(a).or_default();
+        if !known.iter().any(|p| p.is_entailed_by(&regressed)) {
+            known.retain(|p| !regressed.is_entailed_by(p));
+            known.push(regressed);
+            self.stats.forbidden_pairs += 1;
         }
     }
 
