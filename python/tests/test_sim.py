@@ -1,0 +1,49 @@
+"""The soccer simulator's scenarios."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from epicycle import sim
+
+
+def test_scenarios_are_listed_and_described() -> None:
+    assert sim.SCENARIOS == ["exchange", "exchange-no-sensing", "pass-back", "stuck", "removal"]
+    assert "sensing" in sim.describe("exchange")
+    with pytest.raises(ValueError, match="unknown scenario"):
+        sim.describe("penalty-shootout")
+
+
+def test_exchange_senses_before_entering_and_writes_the_viewer(tmp_path: Path) -> None:
+    html, record = tmp_path / "exchange.html", tmp_path / "exchange.jsonl"
+    report = sim.run_scenario("exchange", seed=1, html=html, record=record)
+    assert report["scenario"] == "exchange" and report["seed"] == 1
+    assert report["completed"] is True
+    assert report["violations"] == 0  # robot 2 sensed the area free before entering
+    assert report["sensing_loops"] > 0  # ... after waiting for robot 1 to leave
+    assert report["text"].startswith("scenario exchange (seed 1): completed")
+    page = html.read_text()
+    assert page.lstrip().lower().startswith("<!doctype html") and len(page) > 10_000
+    lines = record.read_text().splitlines()
+    assert len(lines) > 100 and isinstance(json.loads(lines[0]), dict)
+
+
+def test_the_baseline_without_sensing_violates_the_rule() -> None:
+    report = sim.run_scenario("exchange-no-sensing", seed=1)
+    assert report["violations"] > 0
+
+
+def test_runs_are_seeded() -> None:
+    a = sim.run_scenario("pass-back", seed=3, duration=10.0)
+    b = sim.run_scenario("pass-back", seed=3, duration=10.0)
+    a.pop("wall_seconds"), b.pop("wall_seconds")
+    a.pop("text"), b.pop("text")
+    assert a == b and a["sim_seconds"] == pytest.approx(10.0, abs=0.05)
+
+
+def test_unknown_scenario_is_a_value_error() -> None:
+    with pytest.raises(ValueError, match="known: exchange"):
+        sim.run_scenario("penalty-shootout")
