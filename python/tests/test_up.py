@@ -235,6 +235,8 @@ def test_errand_contingent_plan_branches_on_both_sensed_fluents():
     assert result.status == Status.SOLVED_SATISFICING
     assert isinstance(result.plan, ContingentPlan)
     assert result.metrics["guarantee"] == "strong"
+    # The verifier is the oracle for the native plan the UP plan was read from.
+    assert epicycle.verify(result.native_task, result.native_plan).ok
 
     # Every sensing node branches on exactly the fluent its action observes, and on both
     # values when the fluent was unknown there; here every sensing node senses an unknown.
@@ -396,9 +398,9 @@ def test_timeout_is_a_status():
     problem = epicycle.up.read_contingent(str(path / "d.pddl"), str(path / "p.pddl"))
     with ups.OneshotPlanner(name="epicycle") as planner:
         result = planner.solve(problem, timeout=0.0)
-    assert result.status in (Status.TIMEOUT, Status.SOLVED_SATISFICING)
-    if result.status == Status.TIMEOUT:
-        assert result.plan is None
+    # A zero time limit stops the search before its first expansion.
+    assert result.status == Status.TIMEOUT
+    assert result.plan is None
 
 
 def test_unsupported_numeric_problem_is_refused_by_kind():
@@ -489,6 +491,7 @@ def test_benchmark_contingent_problem_read_with_pddl_reader_solves(
         result = planner.solve(problem, timeout=60)
     assert result.status == Status.SOLVED_SATISFICING, result.log_messages
     assert isinstance(result.plan, ContingentPlan)
+    assert epicycle.verify(result.native_task, result.native_plan).ok
     if len(uncertain_atoms(problem)) <= 16:
         count = assert_plan_solves_every_world(problem, result.plan)
         if worlds_expected is not None:
