@@ -16,7 +16,7 @@ scenarios) and `epicycle.up` (the Unified Planning engine). See docs/python.md.
 
 from __future__ import annotations
 
-from . import coord, sim
+from . import coord, protocols, sim
 from ._native import (
     Diagnostic,
     Edge,
@@ -67,6 +67,7 @@ __all__ = [
     "ground",
     "ground_str",
     "parse",
+    "protocols",
     "run_episodes",
     "sim",
     "solve",

@@ -311,5 +311,6 @@ def run_scenario(
     record: Optional[StrPath] = None,
     html: Optional[StrPath] = None,
     duration: Optional[float] = None,
+    utility: Optional[Callable[[Dict[str, Any]], Utilities]] = None,
 ) -> Dict[str, Any]: ...
 def describe(name: str) -> str: ...

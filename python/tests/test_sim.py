@@ -47,3 +47,42 @@ def test_runs_are_seeded() -> None:
 def test_unknown_scenario_is_a_value_error() -> None:
     with pytest.raises(ValueError, match="known: exchange"):
         sim.run_scenario("penalty-shootout")
+
+
+def _without_timing(report: dict) -> dict:
+    return {k: v for k, v in report.items() if k not in ("wall_seconds", "text")}
+
+
+def test_a_python_utility_function_drives_the_robots() -> None:
+    seen: list = []
+
+    def same_as_builtin(p: dict) -> list:
+        seen.append(p)
+        return p["default"]
+
+    with_hook = sim.run_scenario("exchange", seed=2, utility=same_as_builtin)
+    assert _without_timing(with_hook) == _without_timing(sim.run_scenario("exchange", seed=2))
+    assert {p["robot"] for p in seen} == {1, 2}
+    first = seen[0]
+    assert set(first) >= {"robot", "time", "position", "heading", "ball", "ball_rest", "teammates",
+                          "goal_position", "defence_position", "field", "default"}
+    assert len(first["default"]) == 3
+
+    # Nobody is keen to attack: the exchange does not happen (roles are still all held).
+    def keepers_only(p: dict) -> dict:
+        return {"attacker": 0.0, "goalkeeper": p["default"][1], "defender": p["default"][2]}
+
+    report = sim.run_scenario("exchange", seed=2, utility=keepers_only)
+    assert not report["completed"] and report["violations"] == 0
+
+
+def test_utility_errors_propagate_from_the_simulator() -> None:
+    def broken(p: dict) -> list:
+        raise RuntimeError("no perception")
+
+    with pytest.raises(RuntimeError, match="no perception"):
+        sim.run_scenario("exchange", utility=broken)
+    with pytest.raises(ValueError, match="3 values"):
+        sim.run_scenario("exchange", utility=lambda p: [0.5])
+    with pytest.raises(KeyError, match="striker"):
+        sim.run_scenario("exchange", utility=lambda p: {"striker": 1.0})

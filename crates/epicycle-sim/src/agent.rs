@@ -46,6 +46,10 @@ pub fn utilities(p: &Perception) -> [f32; 3] {
     [attacker as f32, goalkeeper as f32, defender as f32]
 }
 
+/// A utility function replacing [`utilities`]: one value per role of [`soccer_roles`] from the
+/// robot's perception (set with [`ScenarioOptions::utility`](crate::ScenarioOptions::utility)).
+pub type UtilityFunction = std::sync::Arc<dyn Fn(&Perception) -> [f32; 3] + Send + Sync>;
+
 /// Returns the executor settings for a role's plan. The goalkeeper's sensing loop is bounded
 /// at 5 s (then the executor reports failure instead of livelocking); the attacker's
 /// chase-and-push loop is progress on the field, so its bound is loose, and a walk to the
@@ -118,6 +122,7 @@ pub struct Agent {
     restart_at: Option<f64>,
     goal_lost_since: Option<f64>,
     without_sensing: bool,
+    utility: Option<UtilityFunction>,
 }
 
 impl Agent {
@@ -148,7 +153,13 @@ impl Agent {
             restart_at: None,
             goal_lost_since: None,
             without_sensing,
+            utility: None,
         }
+    }
+
+    /// Computes the robot's utilities with `utility` instead of [`utilities`].
+    pub fn set_utility(&mut self, utility: UtilityFunction) {
+        self.utility = Some(utility);
     }
 
     /// Returns the robot's current role, by name.
@@ -241,7 +252,10 @@ impl Agent {
     ) -> (Command, Vec<AgentEvent>) {
         let mut events = Vec::new();
         self.listen(now);
-        let u = utilities(&perception);
+        let u = match &self.utility {
+            Some(f) => f(&perception),
+            None => utilities(&perception),
+        };
         if let Some(message) = self.coordinator.tick(now, &u) {
             // The in-process bus cannot fail to send.
             let _ = self.endpoint.send(&message.encode());

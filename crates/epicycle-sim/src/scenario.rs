@@ -42,7 +42,7 @@ pub fn describe(name: &str) -> Option<&'static str> {
 }
 
 /// Options of a run.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct ScenarioOptions {
     /// Write the recording (JSON lines) to this file.
     pub record: Option<PathBuf>,
@@ -52,6 +52,20 @@ pub struct ScenarioOptions {
     pub duration: Option<f64>,
     /// The world's numbers.
     pub config: SimConfig,
+    /// Every robot's utility function; `None`: [`agent::utilities`](crate::agent::utilities).
+    pub utility: Option<crate::agent::UtilityFunction>,
+}
+
+impl std::fmt::Debug for ScenarioOptions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ScenarioOptions")
+            .field("record", &self.record)
+            .field("record_every", &self.record_every)
+            .field("duration", &self.duration)
+            .field("config", &self.config)
+            .field("utility", &self.utility.as_ref().map(|_| "custom"))
+            .finish()
+    }
 }
 
 impl Default for ScenarioOptions {
@@ -61,6 +75,7 @@ impl Default for ScenarioOptions {
             record_every: 5,
             duration: None,
             config: SimConfig::default(),
+            utility: None,
         }
     }
 }
@@ -193,12 +208,16 @@ pub fn simulate(
         .robots
         .iter()
         .map(|r| {
-            Agent::new(
+            let mut agent = Agent::new(
                 RobotId(r.id),
                 bus.endpoint(RobotId(r.id)),
                 library,
                 r.without_sensing,
-            )
+            );
+            if let Some(utility) = &options.utility {
+                agent.set_utility(utility.clone());
+            }
+            agent
         })
         .collect();
     let mut senses = Senses::new(&world, seed);
