@@ -42,6 +42,45 @@ pub struct StateInfo {
     pub g: u32,
     /// Its transitions, once expanded.
     pub transitions: Vec<Transition>,
+    /// The steps found applicable and not all turned into transitions yet (lazy expansion).
+    pub lazy: Option<Box<LazySteps>>,
+}
+
+/// The applicable steps of a lazily expanded state. A step becomes a transition when a search
+/// first follows it; the state counts as expanded once all have.
+#[derive(Clone, Debug, Default)]
+pub struct LazySteps {
+    /// The actions of step `k`: `actions[starts[k]..starts[k + 1]]`.
+    pub actions: Vec<ActionId>,
+    /// Where each step's actions start, with a final end marker.
+    pub starts: Vec<u32>,
+    /// The transition of each step: [`PENDING`] until materialised, [`USELESS`] when the step
+    /// changes nothing or cannot be applied.
+    pub transition: Vec<u32>,
+    /// Steps not materialised yet.
+    pub pending: usize,
+}
+
+/// A lazy step not yet turned into a transition.
+pub const PENDING: u32 = u32::MAX;
+/// A lazy step that gives no transition.
+pub const USELESS: u32 = u32::MAX - 1;
+
+impl LazySteps {
+    /// Returns the number of steps.
+    pub fn len(&self) -> usize {
+        self.transition.len()
+    }
+
+    /// Returns whether there are no steps.
+    pub fn is_empty(&self) -> bool {
+        self.transition.is_empty()
+    }
+
+    /// Returns the actions of step `k`.
+    pub fn step(&self, k: usize) -> &[ActionId] {
+        &self.actions[self.starts[k] as usize..self.starts[k + 1] as usize]
+    }
 }
 
 /// Interned states and their transitions.
@@ -54,6 +93,8 @@ pub struct SearchGraph {
     index: FxHashMap<KnowledgeState, StateIndex>,
     /// Number of transitions stored.
     pub transition_count: usize,
+    /// Bytes held by lazy steps.
+    pub lazy_bytes: usize,
 }
 
 impl SearchGraph {
@@ -84,5 +125,6 @@ impl SearchGraph {
         let state_bytes = self.states.first().map_or(0, |s| s.byte_size());
         self.states.len() * (2 * state_bytes + 2 * 16 + 8 + std::mem::size_of::<StateInfo>())
             + self.transition_count * (std::mem::size_of::<Transition>() + 24)
+            + self.lazy_bytes
     }
 }

@@ -445,53 +445,118 @@ impl<'a> Search<'a> {
         h
     }
 
+    /// Expands `s` completely: every applicable step becomes a transition.
     fn expand(&mut self, s: StateIndex) {
+        if self.graph.info[s as usize].expanded {
+            return;
+        }
+        self.expand_lazily(s);
+        let steps = self.graph.info[s as usize]
+            .lazy
+            .as_ref()
+            .map_or(0, |l| l.len());
+        for k in 0..steps {
+            self.materialize(s, k);
+        }
+        let info = &mut self.graph.info[s as usize];
+        info.expanded = true;
+        if self.explicit {
+            info.lazy = None; // only the policy search refers to steps by number
+        }
+    }
+
+    /// Finds the applicable steps of `s` without computing their successors (the forget
+    /// transition, which is free, is added at once).
+    fn expand_lazily(&mut self, s: StateIndex) {
+        let info = &self.graph.info[s as usize];
+        if info.expanded || info.lazy.is_some() {
+            return;
+        }
         self.stats.expanded += 1;
         let state = self.graph.states[s as usize].clone();
         let g = self.graph.info[s as usize].g;
-        let parent_h = self.graph.info[s as usize].h;
-        let mut transitions = Vec::new();
         // The free forget transition: stale knowledge of non-inertial fluents may be dropped.
         let mut forgotten = state.clone();
         forgotten.forget_mask(self.task.non_inertial_mask());
         if forgotten != state {
             let h = self.graph.info[s as usize].h;
             let f = self.add_state(forgotten, g, h);
-            transitions.push(Transition {
+            self.graph.info[s as usize].transitions.push(Transition {
                 step: Box::new([]),
                 succ: Box::new([f]),
                 outcomes: Box::new([Default::default()]),
                 fair: true,
             });
+            self.graph.transition_count += 1;
+            self.stats.transitions += 1;
         }
         let mut applicable: Vec<ActionId> = Vec::new();
         self.task.applicable_actions(&state, &mut applicable);
+        let mut lazy = graph::LazySteps::default();
+        lazy.starts.push(0);
         for step in self.steps(&applicable) {
-            let Ok(succ) = self.task.successors(&state, &step) else {
-                continue;
-            };
-            self.stats.successors += succ.items.len();
-            if succ.items.iter().all(|x| x.state == state) {
-                continue; // changes nothing, learns nothing
-            }
-            let mut ids = Vec::with_capacity(succ.items.len());
-            let mut outcomes = Vec::with_capacity(succ.items.len());
-            for item in succ.items {
-                ids.push(self.add_state(item.state, g + 1, parent_h));
-                outcomes.push(item.outcome);
-            }
-            transitions.push(Transition {
-                step: step.into_boxed_slice(),
-                succ: ids.into_boxed_slice(),
-                outcomes: outcomes.into_boxed_slice(),
-                fair: succ.fair,
-            });
+            lazy.actions.extend(&step);
+            lazy.starts.push(lazy.actions.len() as u32);
         }
-        self.graph.transition_count += transitions.len();
-        self.stats.transitions += transitions.len();
+        lazy.transition = vec![graph::PENDING; lazy.starts.len() - 1];
+        lazy.pending = lazy.transition.len();
+        self.graph.lazy_bytes += 8 * lazy.pending + 4 * lazy.actions.len();
         let info = &mut self.graph.info[s as usize];
-        info.transitions = transitions;
-        info.expanded = true;
+        if lazy.pending == 0 {
+            info.expanded = true;
+        }
+        info.lazy = Some(Box::new(lazy));
+    }
+
+    /// Turns lazy step `k` of `s` into a transition; returns its index, or `None` when the
+    /// step changes nothing.
+    fn materialize(&mut self, s: StateIndex, k: usize) -> Option<u32> {
+        let lazy = self.graph.info[s as usize]
+            .lazy
+            .as_ref()
+            .expect("materialize follows expand_lazily");
+        match lazy.transition[k] {
+            graph::PENDING => {}
+            graph::USELESS => return None,
+            t => return Some(t),
+        }
+        let step = lazy.step(k).to_vec();
+        let state = &self.graph.states[s as usize];
+        let result = self.task.successors(state, &step);
+        let g = self.graph.info[s as usize].g;
+        let parent_h = self.graph.info[s as usize].h;
+        let mut made = None;
+        if let Ok(succ) = result {
+            self.stats.successors += succ.items.len();
+            let state = &self.graph.states[s as usize];
+            // A step that changes nothing and learns nothing is no transition.
+            if !succ.items.iter().all(|x| &x.state == state) {
+                let mut ids = Vec::with_capacity(succ.items.len());
+                let mut outcomes = Vec::with_capacity(succ.items.len());
+                for item in succ.items {
+                    ids.push(self.add_state(item.state, g + 1, parent_h));
+                    outcomes.push(item.outcome);
+                }
+                let info = &mut self.graph.info[s as usize];
+                made = Some(info.transitions.len() as u32);
+                info.transitions.push(Transition {
+                    step: step.into_boxed_slice(),
+                    succ: ids.into_boxed_slice(),
+                    outcomes: outcomes.into_boxed_slice(),
+                    fair: succ.fair,
+                });
+                self.graph.transition_count += 1;
+                self.stats.transitions += 1;
+            }
+        }
+        let info = &mut self.graph.info[s as usize];
+        let lazy = info.lazy.as_mut().expect("lazy steps");
+        lazy.transition[k] = made.unwrap_or(graph::USELESS);
+        lazy.pending -= 1;
+        if lazy.pending == 0 {
+            info.expanded = true;
+        }
+        made
     }
 
     /// Enumerates the steps of up to `max_parallel` pairwise compatible applicable actions.

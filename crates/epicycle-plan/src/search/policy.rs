@@ -27,12 +27,51 @@ pub(super) enum PolicyEnd {
     Limit,
 }
 
-/// The open list of states reached by helpful actions.
+/// The open list of steps by helpful actions.
 const PREFERRED: usize = 0;
-/// The open list of all states.
+/// The open list of all steps.
 const ALL: usize = 1;
 /// How many pops the preferred list gets ahead after progress (Fast Downward's default).
 const BOOST: i64 = 1000;
+/// Marks an open entry's step as a lazy step number rather than a transition index.
+const LAZY: u32 = 1 << 31;
+
+/// The weak searches' two open lists of (state, step) entries, by heuristic value then age.
+#[derive(Default)]
+struct OpenLists {
+    heaps: [BinaryHeap<Reverse<(u32, u32, StateIndex, u32)>>; 2],
+    priority: [i64; 2],
+    counter: u32,
+}
+
+impl OpenLists {
+    fn push(&mut self, h: u32, x: StateIndex, step: u32, preferred: bool) {
+        self.counter += 1;
+        self.heaps[ALL].push(Reverse((h, self.counter, x, step)));
+        if preferred {
+            self.heaps[PREFERRED].push(Reverse((h, self.counter, x, step)));
+        }
+    }
+
+    /// Pops from the list with the lower priority count. An entry popped from one list stays
+    /// in the other; following a step twice finds its successors visited.
+    fn pop(&mut self) -> Option<(StateIndex, u32)> {
+        let q = match (self.heaps[PREFERRED].is_empty(), self.heaps[ALL].is_empty()) {
+            (true, true) => return None,
+            (false, true) => PREFERRED,
+            (true, false) => ALL,
+            (false, false) if self.priority[PREFERRED] <= self.priority[ALL] => PREFERRED,
+            (false, false) => ALL,
+        };
+        self.priority[q] += 1;
+        self.heaps[q].pop().map(|Reverse((_, _, x, step))| (x, step))
+    }
+
+    /// Progress: serve the preferred list for a while.
+    fn boost(&mut self) {
+        self.priority[PREFERRED] -= BOOST;
+    }
+}
 
 pub(super) struct PolicySearch {
     policy: FxHashMap<StateIndex, u32>,
@@ -179,6 +218,10 @@ impl Search<'_> {
 
     /// Greedy best-first search on the all-outcomes determinisation from `s` to a goal state or
     /// a state the policy handles. Returns the (state, transition) pairs along the way.
+    ///
+    /// The search is lazy, like Fast Downward's lazy greedy search: open entries are steps of
+    /// expanded states, and a step's successors are computed (and evaluated) only when the entry
+    /// is selected, so the many successors of wide states cost nothing until needed.
     fn weak_plan(
         &mut self,
         s: StateIndex,
@@ -191,98 +234,108 @@ impl Search<'_> {
         }
         let round = ps.round;
         let mut parent: FxHashMap<StateIndex, (StateIndex, u32)> = FxHashMap::default();
-        let mut closed: FxHashSet<StateIndex> = FxHashSet::default();
-        // Two open lists, as in Fast Downward's lazy search with preferred operators: states
-        // reached by a helpful action also enter the preferred list, which is served more often
-        // (and for a while exclusively after progress to a lower heuristic value).
-        let mut heaps = [BinaryHeap::new(), BinaryHeap::new()];
-        let mut priority = [0i64; 2];
+        // Two open lists, as in Fast Downward's lazy search with preferred operators: steps by a
+        // helpful action also enter the preferred list, which is served more often (and for a
+        // while exclusively after progress to a lower heuristic value).
+        let mut open = OpenLists::default();
         let mut best = INFINITE;
-        let mut counter = 0u32;
-        heaps[ALL].push(Reverse((0, 0u32, s)));
         self.visit(ps, s, round);
-        loop {
-            let q = match (heaps[PREFERRED].is_empty(), heaps[ALL].is_empty()) {
-                (true, true) => return None,
-                (false, true) => PREFERRED,
-                (true, false) => ALL,
-                (false, false) if priority[PREFERRED] <= priority[ALL] => PREFERRED,
-                (false, false) => ALL,
-            };
-            priority[q] += 1;
-            let Some(Reverse((_, _, x))) = heaps[q].pop() else {
-                continue;
-            };
-            if !closed.insert(x) {
-                continue;
-            }
+        let hs = self.evaluate(s);
+        if hs == INFINITE {
+            return None;
+        }
+        self.push_steps(s, hs, ps, &mut open);
+        while let Some((x, step)) = open.pop() {
             if self.out_of_budget() {
                 return None;
             }
-            let hx = self.evaluate(x);
-            if hx == INFINITE {
-                if let Some(&(p, t)) = parent.get(&x) {
-                    let k = self.graph.info[p as usize].transitions[t as usize]
-                        .succ
-                        .iter()
-                        .position(|&c| c == x)
-                        .expect("a parent transition leads to its child");
-                    self.learn_forbidden(p, t, k, ps);
+            let ti = if step & LAZY != 0 {
+                match self.materialize(x, (step & !LAZY) as usize) {
+                    Some(t) => t,
+                    None => continue,
                 }
+            } else {
+                step
+            };
+            if ps.forbidden.contains(&(x, ti)) {
                 continue;
             }
-            if hx < best {
-                best = hx;
-                priority[PREFERRED] -= BOOST;
-            }
-            if !self.graph.info[x as usize].expanded {
-                self.expand(x);
-            }
-            let helpful = self.helpful.get(&x).cloned().unwrap_or_default();
-            for ti in 0..self.graph.info[x as usize].transitions.len() {
-                if ps.forbidden.contains(&(x, ti as u32)) {
+            // Evaluate the successors first: a step with a dead outcome can be in no policy.
+            let n = self.graph.info[x as usize].transitions[ti as usize].succ.len();
+            let mut dead = None;
+            for k in 0..n {
+                let c = self.graph.info[x as usize].transitions[ti as usize].succ[k];
+                if self.graph.info[c as usize].goal || ps.policy.contains_key(&c) {
                     continue;
                 }
-                // A step with an outcome known to be a dead end can be in no policy.
-                let tr = &self.graph.info[x as usize].transitions[ti];
-                if tr.succ.iter().any(|&c| self.graph.info[c as usize].dead) {
-                    ps.forbidden.insert((x, ti as u32));
+                if self.evaluate(c) == INFINITE || self.graph.info[c as usize].dead {
+                    dead = Some(k);
+                    break;
+                }
+            }
+            if let Some(k) = dead {
+                self.learn_forbidden(x, ti, k, ps);
+                ps.forbidden.insert((x, ti));
+                continue;
+            }
+            for k in 0..n {
+                let c = self.graph.info[x as usize].transitions[ti as usize].succ[k];
+                if self.visited(ps, c, round) {
                     continue;
                 }
-                if let [a] = *tr.step {
-                    if ps.generalized.get(&a).is_some_and(|ps| {
-                        let state = &self.graph.states[x as usize];
-                        ps.iter().any(|p| p.is_entailed_by(state))
-                    }) {
-                        ps.forbidden.insert((x, ti as u32));
-                        continue;
+                self.visit(ps, c, round);
+                parent.insert(c, (x, ti));
+                let ci = &self.graph.info[c as usize];
+                if ci.goal || ps.policy.contains_key(&c) {
+                    let mut path = Vec::new();
+                    let mut y = c;
+                    while y != s {
+                        let (p, t) = parent[&y];
+                        path.push((p, t));
+                        y = p;
                     }
+                    path.reverse();
+                    return Some(path);
                 }
-                let preferred = tr.step.iter().any(|a| helpful.binary_search(a).is_ok());
-                for k in 0..self.graph.info[x as usize].transitions[ti].succ.len() {
-                    let c = self.graph.info[x as usize].transitions[ti].succ[k];
-                    let ci = &self.graph.info[c as usize];
-                    if ci.dead || self.visited(ps, c, round) {
-                        continue;
-                    }
-                    self.visit(ps, c, round);
-                    parent.insert(c, (x, ti as u32));
-                    if ci.goal || ps.policy.contains_key(&c) {
-                        let mut path = Vec::new();
-                        let mut y = c;
-                        while y != s {
-                            let (p, t) = parent[&y];
-                            path.push((p, t));
-                            y = p;
-                        }
-                        path.reverse();
-                        return Some(path);
-                    }
-                    counter += 1;
-                    heaps[ALL].push(Reverse((hx, counter, c)));
-                    if preferred {
-                        heaps[PREFERRED].push(Reverse((hx, counter, c)));
-                    }
+                let hc = ci.h;
+                if hc < best {
+                    best = hc;
+                    open.boost();
+                }
+                self.push_steps(c, hc, ps, &mut open);
+            }
+        }
+        None
+    }
+
+    /// Expands `x` lazily and puts its steps on the open lists with priority `h`, except those
+    /// the generalised forbidden pairs rule out.
+    fn push_steps(&mut self, x: StateIndex, h: u32, ps: &PolicySearch, open: &mut OpenLists) {
+        self.expand_lazily(x);
+        let helpful = self.helpful.get(&x);
+        let state = &self.graph.states[x as usize];
+        let info = &self.graph.info[x as usize];
+        let forbidden = |step: &[ActionId]| match *step {
+            [a] => ps
+                .generalized
+                .get(&a)
+                .is_some_and(|ps| ps.iter().any(|p| p.is_entailed_by(state))),
+            _ => false,
+        };
+        let is_helpful = |step: &[ActionId]| {
+            helpful.is_some_and(|h| step.iter().any(|a| h.binary_search(a).is_ok()))
+        };
+        // Materialised transitions (the forget transition, steps followed before) by index;
+        // pending lazy steps by step number.
+        for (ti, tr) in info.transitions.iter().enumerate() {
+            if !forbidden(&tr.step) {
+                open.push(h, x, ti as u32, is_helpful(&tr.step));
+            }
+        }
+        if let Some(lazy) = &info.lazy {
+            for k in 0..lazy.len() {
+                if lazy.transition[k] == super::graph::PENDING && !forbidden(lazy.step(k)) {
+                    open.push(h, x, k as u32 | LAZY, is_helpful(lazy.step(k)));
                 }
             }
         }
