@@ -492,6 +492,7 @@ def test_benchmark_contingent_problem_read_with_pddl_reader_solves(
     assert result.status == Status.SOLVED_SATISFICING, result.log_messages
     assert isinstance(result.plan, ContingentPlan)
     assert epicycle.verify(result.native_task, result.native_plan).ok
+    assert str(result.plan).startswith("ContingentPlan:")  # UP's own walk over the shared nodes
     if len(uncertain_atoms(problem)) <= 16:
         count = assert_plan_solves_every_world(problem, result.plan)
         if worlds_expected is not None:

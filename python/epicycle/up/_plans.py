@@ -39,15 +39,18 @@ class PlanGraph:
         self.nodes: list[dict[str, Any]] = data["nodes"]
         self.translation = translation
         self._actions: dict[str, ActionInstance] = {}
+        self._literals: dict[str, tuple[FNode, bool] | None] = {}
+        self._observations: dict[str, list[tuple[FNode, str]]] = {}
 
     def actions(self, node_id: int) -> list[ActionInstance]:
         """Returns the UP action instances of a node's step."""
-        result = []
-        for text in self.nodes[node_id]["actions"]:
-            if text not in self._actions:
-                self._actions[text] = self.translation.action_instance(text)
-            result.append(self._actions[text])
-        return result
+        return [self.actions_of(text) for text in self.nodes[node_id]["actions"]]
+
+    def actions_of(self, text: str) -> ActionInstance:
+        """Returns the UP action instance of a ground action as the plan prints it."""
+        if text not in self._actions:
+            self._actions[text] = self.translation.action_instance(text)
+        return self._actions[text]
 
     def reachable(self) -> list[int]:
         """Returns the node ids reachable from the initial node, in discovery order."""
@@ -92,44 +95,101 @@ class PlanGraph:
         em = self.translation.problem.environment.expression_manager
         values: dict[FNode, FNode] = {}
         for text in edge.get("observed", []):
-            literal = self.translation.literal(text)
+            literal = self._literal(text)
             if literal is not None:
                 values[literal[0]] = em.Bool(literal[1])
-        known = set(self.nodes[node_id]["known"])
-        for instance in self.actions(node_id):
-            action = instance.action
-            if not isinstance(action, up.model.SensingAction):
-                continue
-            mapping = {
-                em.ParameterExp(p): v
-                for p, v in zip(action.parameters, instance.actual_parameters)
-            }
-            for fluent in action.observed_fluents:
-                ground = self.translation.problem.environment.substituter.substitute(
-                    fluent, mapping
-                )
+        known: set[str] | None = None
+        for text in self.nodes[node_id]["actions"]:
+            for ground, atom in self._observed_atoms(text):
                 if ground in values:
                     continue
-                text = self.translation.atom_text(ground)
-                if text in known:
+                if known is None:
+                    known = set(self.nodes[node_id]["known"])
+                if atom in known:
                     values[ground] = em.TRUE()
-                elif f"(not {text})" in known:
+                elif f"(not {atom})" in known:
                     values[ground] = em.FALSE()
         return values
+
+    def _literal(self, text: str) -> tuple[FNode, bool] | None:
+        if text not in self._literals:
+            self._literals[text] = self.translation.literal(text)
+        return self._literals[text]
+
+    def _observed_atoms(self, action_text: str) -> list[tuple[FNode, str]]:
+        """Returns the ground fluents (and their PDDL text) a ground action observes."""
+        if action_text not in self._observations:
+            atoms: list[tuple[FNode, str]] = []
+            instance = self.actions_of(action_text)
+            action = instance.action
+            if isinstance(action, up.model.SensingAction):
+                env = self.translation.problem.environment
+                mapping = {
+                    env.expression_manager.ParameterExp(p): v
+                    for p, v in zip(action.parameters, instance.actual_parameters)
+                }
+                for fluent in action.observed_fluents:
+                    ground = env.substituter.substitute(fluent, mapping)
+                    atoms.append((ground, self.translation.atom_text(ground)))
+            self._observations[action_text] = atoms
+        return self._observations[action_text]
+
+
+class SharedPlanNode(ContingentPlanNode):  # type: ignore[misc]
+    """A `ContingentPlanNode` that may be the child of several nodes (the plan is a DAG).
+
+    UP hashes a node by summing its children's hashes recursively, which costs one visit
+    per path of a DAG; this subclass computes the same value once per node (iteratively,
+    so deep plans do not hit the recursion limit) and caches it. Build the whole plan before
+    hashing: `add_child` after the first hash is not seen.
+    """
+
+    _cached_hash: int | None = None
+
+    def __hash__(self) -> int:
+        if self._cached_hash is None:
+            _fill_hashes(self)
+        assert self._cached_hash is not None
+        return self._cached_hash
+
+    def __eq__(self, other: object) -> bool:
+        if self is other:
+            return True
+        return bool(ContingentPlanNode.__eq__(self, other))
+
+
+def _fill_hashes(root: SharedPlanNode) -> None:
+    """Caches UP's hash of every node under `root`, children first."""
+    stack: list[tuple[SharedPlanNode, bool]] = [(root, False)]
+    while stack:
+        node, children_done = stack.pop()
+        if node._cached_hash is not None:
+            continue
+        if not children_done:
+            stack.append((node, True))
+            stack.extend((c, False) for _, c in node.children if c._cached_hash is None)
+            continue
+        action = node.action_instance
+        value = hash(action.action) + hash(action.actual_parameters)
+        for observation, child in node.children:
+            value += hash(child)
+            for key, observed in observation.items():
+                value += hash(key) + hash(observed)
+        node._cached_hash = value
 
 
 def to_contingent_plan(graph: PlanGraph) -> ContingentPlan:
     """Returns the acyclic plan graph as a UP `ContingentPlan`."""
     env = graph.translation.problem.environment
-    heads: dict[int, ContingentPlanNode | None] = {}
-    tails: dict[int, ContingentPlanNode] = {}
+    heads: dict[int, SharedPlanNode | None] = {}
+    tails: dict[int, SharedPlanNode] = {}
     order = graph.reachable()
     for node_id in order:
         instances = graph.actions(node_id)
         if graph.nodes[node_id]["goal"] or not instances:
             heads[node_id] = None
             continue
-        chain = [ContingentPlanNode(i) for i in instances]
+        chain = [SharedPlanNode(i) for i in instances]
         for first, second in zip(chain, chain[1:]):
             first.add_child({}, second)
         heads[node_id], tails[node_id] = chain[0], chain[-1]
