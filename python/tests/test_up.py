@@ -207,6 +207,15 @@ def test_register_is_idempotent_and_names_the_engine():
     assert factory.engine("epicycle") is epicycle.up.EpicycleEngine
 
 
+def test_up_ini_registers_the_engine_in_a_fresh_environment(tmp_path):
+    config = tmp_path / "up.ini"
+    config.write_text("[engine epicycle]\nmodule_name: epicycle.up\nclass_name: EpicycleEngine\n")
+    environment = up.environment.Environment()
+    environment.credits_stream = None
+    environment.factory.configure_from_file(str(config))
+    assert environment.factory.engine("epicycle") is epicycle.up.EpicycleEngine
+
+
 def test_supported_kind_covers_the_hand_built_problems_and_not_numbers():
     kind = epicycle.up.EpicycleEngine.supported_kind()
     assert epicycle.up.EpicycleEngine.supports(errand().kind)
