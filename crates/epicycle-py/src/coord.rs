@@ -233,7 +233,9 @@ impl MemoryBus {
     #[pyo3(signature = (*, loss = 0.0, delay = 0.0, jitter = 0.0, seed = 0))]
     fn new(loss: f64, delay: f64, jitter: f64, seed: u64) -> PyResult<Self> {
         if !(0.0..=1.0).contains(&loss) {
-            return Err(pyo3::exceptions::PyValueError::new_err("loss must be in [0, 1]"));
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "loss must be in [0, 1]",
+            ));
         }
         Ok(MemoryBus {
             bus: RustBus::new(MemoryBusConfig {

@@ -5,8 +5,8 @@ use crate::lang::Task;
 use crate::plan::Plan;
 use crate::to_py;
 use epicycle_exec::{
-    Behaviour, BehaviourStatus, ExecConfig, ExecStatus, Executor as RustExecutor,
-    ExogenousMode, FaultMode, RunConfig, Visibility, WorldModel,
+    Behaviour, BehaviourStatus, ExecConfig, ExecStatus, Executor as RustExecutor, ExogenousMode,
+    FaultMode, RunConfig, Visibility, WorldModel,
 };
 use epicycle_plan::Plan as RustPlan;
 use epicycle_task::{ActionId, FluentId, Task as RustTask, Truth};
@@ -115,7 +115,11 @@ impl Behaviour<Context> for PyBehaviour {
 /// Makes a Python behaviour for a ground action: `behaviours` is a callable
 /// `(action_name) -> behaviour | None`, or a mapping from ground action names (`(go-to r1 l2)`)
 /// or schema names (`go-to`) to such callables (`"*"`: every other action).
-fn create(behaviours: &Py<PyAny>, task: &RustTask, action: ActionId) -> Option<Box<dyn Behaviour<Context>>> {
+fn create(
+    behaviours: &Py<PyAny>,
+    task: &RustTask,
+    action: ActionId,
+) -> Option<Box<dyn Behaviour<Context>>> {
     let name = task.action(action).name.as_str();
     Python::attach(|py| {
         let b = behaviours.bind(py);
@@ -131,7 +135,11 @@ fn create(behaviours: &Py<PyAny>, task: &RustTask, action: ActionId) -> Option<B
         };
         // A failing factory shows as "no behaviour" (the error is not lost: see Executor).
         let made = maker.call1((name,)).ok()?;
-        (!made.is_none()).then(|| Box::new(PyBehaviour { object: made.unbind() }) as Box<_>)
+        (!made.is_none()).then(|| {
+            Box::new(PyBehaviour {
+                object: made.unbind(),
+            }) as Box<_>
+        })
     })
 }
 
@@ -224,7 +232,9 @@ impl Executor {
     /// world model or a behaviour is re-raised here (the executor should then be discarded).
     fn tick(&mut self, world: &Bound<'_, PyAny>, now: f64) -> PyResult<&'static str> {
         let mut context = self.context(world);
-        let status = self.cell.with_dependent_mut(|_, e| e.tick(&mut context, now));
+        let status = self
+            .cell
+            .with_dependent_mut(|_, e| e.tick(&mut context, now));
         match context.error.into_inner() {
             Some(e) => Err(e),
             None => Ok(status_name(status)),
@@ -234,7 +244,8 @@ impl Executor {
     /// Stops the running step's behaviours (their `halt`) and ends execution.
     fn halt(&mut self, world: &Bound<'_, PyAny>, now: f64) -> PyResult<()> {
         let mut context = self.context(world);
-        self.cell.with_dependent_mut(|_, e| e.halt(&mut context, now));
+        self.cell
+            .with_dependent_mut(|_, e| e.halt(&mut context, now));
         match context.error.into_inner() {
             Some(e) => Err(e),
             None => Ok(()),
@@ -285,7 +296,10 @@ impl Executor {
         let task = self.task.clone();
         self.cell.with_dependent_mut(|_, e| {
             let running = e.running_actions();
-            running.iter().map(|&a| task.action(a).name.clone()).collect()
+            running
+                .iter()
+                .map(|&a| task.action(a).name.clone())
+                .collect()
         })
     }
 

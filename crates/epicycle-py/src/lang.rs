@@ -198,7 +198,9 @@ impl Task {
     #[getter]
     fn initial_true(&self) -> Vec<String> {
         let init = &self.task.initial;
-        let known = self.visible().filter(|(f, _)| init.truth(*f) == Truth::True);
+        let known = self
+            .visible()
+            .filter(|(f, _)| init.truth(*f) == Truth::True);
         known.map(|(_, n)| n.to_string()).collect()
     }
 
@@ -206,7 +208,9 @@ impl Task {
     #[getter]
     fn initial_false(&self) -> Vec<String> {
         let init = &self.task.initial;
-        let known = self.visible().filter(|(f, _)| init.truth(*f) == Truth::False);
+        let known = self
+            .visible()
+            .filter(|(f, _)| init.truth(*f) == Truth::False);
         known.map(|(_, n)| n.to_string()).collect()
     }
 
@@ -289,7 +293,11 @@ fn ground_str(
 /// checked by `ground`.
 #[pyfunction]
 #[pyo3(signature = (source, name = None))]
-fn parse(py: Python<'_>, source: &Bound<'_, PyAny>, name: Option<String>) -> PyResult<Vec<Diagnostic>> {
+fn parse(
+    py: Python<'_>,
+    source: &Bound<'_, PyAny>,
+    name: Option<String>,
+) -> PyResult<Vec<Diagnostic>> {
     let mut sources = SourceMap::new();
     let text: Option<String> = match source.extract::<String>() {
         Ok(s) if s.contains('(') => Some(s),

@@ -122,7 +122,12 @@ impl Plan {
                 source: i as u32,
                 target: e.to.0,
                 action: action.clone(),
-                observed: e.outcome.observed.iter().map(|&l| t.literal_name(l)).collect(),
+                observed: e
+                    .outcome
+                    .observed
+                    .iter()
+                    .map(|&l| t.literal_name(l))
+                    .collect(),
                 outcomes: e.outcome.choices.clone(),
                 label: RustPlan::outcome_label(t, &e.outcome),
             })
@@ -255,7 +260,10 @@ fn dot_to_svg(dot: &str) -> Result<String, String> {
     drop(stdin);
     let out = child.wait_with_output().map_err(|e| e.to_string())?;
     if !out.status.success() {
-        return Err(format!("dot failed: {}", String::from_utf8_lossy(&out.stderr)));
+        return Err(format!(
+            "dot failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
     }
     Ok(String::from_utf8_lossy(&out.stdout).into_owned())
 }
