@@ -207,7 +207,12 @@ impl Task {
     ) -> Option<KnowledgeState> {
         let mut next = state.clone();
         next.forget_mask(&self.non_inertial_mask);
-        let mut firm = KnowledgeState::unknown(self.fluents.len());
+        // Which literals the effects set, for the rules to respect: only needed with rules.
+        let mut firm = if self.rules.is_empty() {
+            None
+        } else {
+            Some(KnowledgeState::unknown(self.fluents.len()))
+        };
         // Effects that may fire make their fluents unknown.
         for (&a, &o) in step.iter().zip(choice) {
             for eff in &self.action(a).outcomes[o].effects {
@@ -230,13 +235,20 @@ impl Task {
                     if eff.condition.iter().all(|&l| state.knows(l)) {
                         for &l in eff.literals.iter().filter(|l| l.positive == positive) {
                             next.set(l);
-                            firm.set(l);
+                            if let Some(firm) = firm.as_mut() {
+                                firm.set(l);
+                            }
                         }
                     }
                 }
             }
         }
-        self.close(&mut next, Some(&mut firm)).then_some(next)
+        let closed = match firm.as_mut() {
+            Some(firm) => self.close(&mut next, Some(firm)),
+            // Without rules nothing overrides a literal: every known one may count as firm.
+            None => self.close(&mut next, None),
+        };
+        closed.then_some(next)
     }
 
     /// Closes `state` under the causal rules and the active constraints. With `firm`, a rule may

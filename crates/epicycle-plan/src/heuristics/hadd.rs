@@ -55,7 +55,7 @@ pub struct AdditiveHeuristic {
     unsat: Vec<u32>,
     op_cost: Vec<u32>,
     goal_left: Vec<bool>,
-    heap: BinaryHeap<Reverse<u64>>,
+    queue: BucketQueue,
     /// The operator that gave each fact its cost ([`IN_STATE`] for the state's facts).
     supporter: Vec<u32>,
     /// Relaxed-plan extraction marks (equal to `mark_round` when marked).
@@ -244,7 +244,7 @@ impl AdditiveHeuristic {
             unsat: vec![0; n_ops],
             op_cost: vec![0; n_ops],
             goal_left: vec![false; facts],
-            heap: BinaryHeap::new(),
+            queue: BucketQueue::default(),
             supporter: vec![IN_STATE; facts],
             fact_mark: vec![0; facts],
             op_mark: vec![0; n_ops],
@@ -260,7 +260,7 @@ impl AdditiveHeuristic {
             if c < self.cost[e] {
                 self.cost[e] = c;
                 self.supporter[e] = op as u32;
-                self.heap.push(Reverse((u64::from(c) << 32) | e as u64));
+                self.queue.push(c, e as u32);
             }
         }
     }
@@ -400,7 +400,7 @@ impl AdditiveHeuristic {
     /// Relaxed exploration from a set of facts.
     fn explore_facts(&mut self, facts: impl Iterator<Item = u32>) {
         self.cost.fill(INFINITE);
-        self.heap.clear();
+        self.queue.clear();
         self.unsat.copy_from_slice(&self.pre_count);
         self.op_cost.copy_from_slice(&self.base_cost);
         for f in facts {
@@ -408,7 +408,7 @@ impl AdditiveHeuristic {
             if f < self.facts {
                 self.cost[f] = 0;
                 self.supporter[f] = IN_STATE;
-                self.heap.push(Reverse(f as u64));
+                self.queue.push(0, f as u32);
             }
         }
         for k in 0..self.free_ops.len() {
@@ -427,8 +427,8 @@ impl AdditiveHeuristic {
         } else {
             left = usize::MAX;
         }
-        while let Some(Reverse(key)) = self.heap.pop() {
-            let (c, f) = ((key >> 32) as u32, (key & 0xffff_ffff) as usize);
+        while let Some((c, f)) = self.queue.pop() {
+            let f = f as usize;
             if c > self.cost[f] {
                 continue;
             }
@@ -457,6 +457,56 @@ impl AdditiveHeuristic {
                 self.goal_left[g as usize] = false;
             }
         }
+    }
+}
+
+/// Costs below this go to buckets; the rare larger ones to a heap.
+const BUCKETS: u32 = 1 << 14;
+
+/// A monotone priority queue for the exploration (Dial's buckets): costs are small integers
+/// and never pushed below the last popped one, so pushing and popping take constant time.
+#[derive(Default)]
+struct BucketQueue {
+    buckets: Vec<Vec<u32>>,
+    /// The bucket being emptied; lower ones are empty.
+    current: usize,
+    /// One past the highest bucket used since the last clear.
+    used: usize,
+    overflow: BinaryHeap<Reverse<(u32, u32)>>,
+}
+
+impl BucketQueue {
+    fn clear(&mut self) {
+        for b in &mut self.buckets[..self.used] {
+            b.clear();
+        }
+        self.current = 0;
+        self.used = 0;
+        self.overflow.clear();
+    }
+
+    fn push(&mut self, cost: u32, item: u32) {
+        if cost >= BUCKETS {
+            self.overflow.push(Reverse((cost, item)));
+            return;
+        }
+        let c = cost as usize;
+        debug_assert!(c >= self.current, "pushed below the last popped cost");
+        if c >= self.buckets.len() {
+            self.buckets.resize_with(c + 1, Vec::new);
+        }
+        self.buckets[c].push(item);
+        self.used = self.used.max(c + 1);
+    }
+
+    fn pop(&mut self) -> Option<(u32, u32)> {
+        while self.current < self.used {
+            if let Some(item) = self.buckets[self.current].pop() {
+                return Some((self.current as u32, item));
+            }
+            self.current += 1;
+        }
+        self.overflow.pop().map(|Reverse(x)| x)
     }
 }
 

@@ -110,6 +110,11 @@ impl SearchGraph {
         (i, true)
     }
 
+    /// Returns the index of `state` if it is interned.
+    pub fn find(&self, state: &KnowledgeState) -> Option<StateIndex> {
+        self.index.get(state).copied()
+    }
+
     /// Returns the number of states.
     pub fn len(&self) -> usize {
         self.states.len()

@@ -112,6 +112,23 @@ impl PolicySearch {
     }
 }
 
+/// The (state, transition) pairs from `s` to `target` along `parent`.
+fn path_to(
+    parent: &FxHashMap<StateIndex, (StateIndex, u32)>,
+    s: StateIndex,
+    target: StateIndex,
+) -> Vec<(StateIndex, u32)> {
+    let mut path = Vec::new();
+    let mut y = target;
+    while y != s {
+        let (p, t) = parent[&y];
+        path.push((p, t));
+        y = p;
+    }
+    path.reverse();
+    path
+}
+
 impl Search<'_> {
     /// Runs the policy search; on success returns labels describing the policy.
     pub(super) fn run_policy(
@@ -244,7 +261,10 @@ impl Search<'_> {
         if hs == INFINITE {
             return None;
         }
-        self.push_steps(s, hs, ps, &mut open);
+        if let Some((t, target)) = self.push_steps(s, hs, ps, &mut open) {
+            parent.insert(target, (s, t));
+            return Some(path_to(&parent, s, target));
+        }
         while let Some((x, step)) = open.pop() {
             if self.out_of_budget() {
                 return None;
@@ -287,31 +307,95 @@ impl Search<'_> {
                 parent.insert(c, (x, ti));
                 let ci = &self.graph.info[c as usize];
                 if ci.goal || ps.policy.contains_key(&c) {
-                    let mut path = Vec::new();
-                    let mut y = c;
-                    while y != s {
-                        let (p, t) = parent[&y];
-                        path.push((p, t));
-                        y = p;
-                    }
-                    path.reverse();
-                    return Some(path);
+                    return Some(path_to(&parent, s, c));
                 }
                 let hc = ci.h;
                 if hc < best {
                     best = hc;
                     open.boost();
                 }
-                self.push_steps(c, hc, ps, &mut open);
+                if let Some((t, target)) = self.push_steps(c, hc, ps, &mut open) {
+                    parent.insert(target, (c, t));
+                    return Some(path_to(&parent, s, target));
+                }
             }
         }
         None
     }
 
     /// Expands `x` lazily and puts its steps on the open lists with priority `h`, except those
-    /// the generalised forbidden pairs rule out.
-    fn push_steps(&mut self, x: StateIndex, h: u32, ps: &PolicySearch, open: &mut OpenLists) {
+    /// the generalised forbidden pairs rule out. A step with an outcome that is a goal state or
+    /// handled by the policy ends the search at once: it is returned (as a transition and that
+    /// outcome) instead. Finding those computes every step's successors, but only the hit is
+    /// interned.
+    fn push_steps(
+        &mut self,
+        x: StateIndex,
+        h: u32,
+        ps: &PolicySearch,
+        open: &mut OpenLists,
+    ) -> Option<(u32, StateIndex)> {
         self.expand_lazily(x);
+        let state = &self.graph.states[x as usize];
+        let info = &self.graph.info[x as usize];
+        let forbidden = |step: &[ActionId]| match *step {
+            [a] => ps
+                .generalized
+                .get(&a)
+                .is_some_and(|ps| ps.iter().any(|p| p.is_entailed_by(state))),
+            _ => false,
+        };
+        let usable = |t: u32| {
+            !ps.forbidden.contains(&(x, t))
+                && info.transitions[t as usize]
+                    .succ
+                    .iter()
+                    .all(|&c| !self.graph.info[c as usize].dead)
+        };
+        let handled = |c: StateIndex| self.graph.info[c as usize].goal || ps.policy.contains_key(&c);
+        for (ti, tr) in info.transitions.iter().enumerate() {
+            if let Some(&c) = tr.succ.iter().find(|&&c| handled(c)) {
+                if usable(ti as u32) && !forbidden(&tr.step) {
+                    return Some((ti as u32, c));
+                }
+            }
+        }
+        let mut hit = None;
+        if let Some(lazy) = &info.lazy {
+            for k in 0..lazy.len() {
+                if lazy.transition[k] != super::graph::PENDING || forbidden(lazy.step(k)) {
+                    continue;
+                }
+                let Ok(succ) = self.task.successors(state, lazy.step(k)) else {
+                    continue;
+                };
+                self.stats.successors += succ.items.len();
+                if succ.items.iter().any(|item| {
+                    self.task.is_goal(&item.state)
+                        || self.graph.find(&item.state).is_some_and(|c| handled(c))
+                }) {
+                    hit = Some(k);
+                    break;
+                }
+            }
+        }
+        if let Some(k) = hit {
+            if let Some(t) = self.materialize(x, k) {
+                let info = &self.graph.info[x as usize];
+                let tr = &info.transitions[t as usize];
+                let dead = tr.succ.iter().any(|&c| self.graph.info[c as usize].dead);
+                if !dead && !ps.forbidden.contains(&(x, t)) {
+                    let c = *tr
+                        .succ
+                        .iter()
+                        .find(|&&c| {
+                            self.graph.info[c as usize].goal || ps.policy.contains_key(&c)
+                        })
+                        .expect("the hit's outcome is interned now");
+                    return Some((t, c));
+                }
+            }
+        }
         let helpful = self.helpful.get(&x);
         let state = &self.graph.states[x as usize];
         let info = &self.graph.info[x as usize];
@@ -339,6 +423,7 @@ impl Search<'_> {
                 }
             }
         }
+        None
     }
 
     /// Learns from the relaxed dead end `succ[k]` of transition `t` of `x`: generalises the dead
