@@ -192,7 +192,10 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):  # type: ignore[misc]
         native = epicycle.solve(
             task,
             guarantee=self._guarantee,
-            time_limit=timeout,
+            # The limit covers the translation too; reading the plan back is not bounded.
+            time_limit=None
+            if timeout is None
+            else max(0.0, timeout - (time.perf_counter() - started)),
             memory_limit_mb=self._memory_limit_mb,
             optimal=self._optimal,
         )
