@@ -209,7 +209,9 @@ def test_register_is_idempotent_and_names_the_engine():
 
 def test_up_ini_registers_the_engine_in_a_fresh_environment(tmp_path):
     config = tmp_path / "up.ini"
-    config.write_text("[engine epicycle]\nmodule_name: epicycle.up\nclass_name: EpicycleEngine\n")
+    config.write_text(
+        "[engine epicycle]\nmodule_name: epicycle.up\nclass_name: EpicycleEngine\n"
+    )
     environment = up.environment.Environment()
     environment.credits_stream = None
     environment.factory.configure_from_file(str(config))
@@ -501,7 +503,9 @@ def test_benchmark_contingent_problem_read_with_pddl_reader_solves(
     assert result.status == Status.SOLVED_SATISFICING, result.log_messages
     assert isinstance(result.plan, ContingentPlan)
     assert epicycle.verify(result.native_task, result.native_plan).ok
-    assert str(result.plan).startswith("ContingentPlan:")  # UP's own walk over the shared nodes
+    assert str(result.plan).startswith(
+        "ContingentPlan:"
+    )  # UP's own walk over the shared nodes
     if len(uncertain_atoms(problem)) <= 16:
         count = assert_plan_solves_every_world(problem, result.plan)
         if worlds_expected is not None:
@@ -580,3 +584,41 @@ def test_a_plan_with_a_loop_is_reported_and_walked_by_the_policy():
     policy.reset()
     with pytest.raises(up.exceptions.UPUsageError):
         policy.update({})  # the observation does not decide between the two branches
+
+
+# --- parameters ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("guarantee", ["strong", "strong-cyclic", "weak"])
+def test_guarantee_parameter_reaches_the_planner(guarantee):
+    problem = errand()
+    with ups.OneshotPlanner(
+        name="epicycle", params={"guarantee": guarantee}
+    ) as planner:
+        result = planner.solve(problem)
+    assert result.status == Status.SOLVED_SATISFICING
+    assert isinstance(result.plan, ContingentPlan)
+    assert epicycle.verify(result.native_task, result.native_plan).ok
+    if (
+        result.metrics["guarantee"] == "weak"
+    ):  # the weak search may also find a strong plan
+        assert guarantee == "weak"
+        assert any("weak plan" in m.message for m in result.log_messages)
+        # A weak plan reaches the goal in at least one initial state.
+        reached = 0
+        for world in worlds(problem):
+            try:
+                execute(problem, result.plan, world)
+                reached += 1
+            except AssertionError:
+                pass
+        assert reached >= 1
+    else:
+        assert assert_plan_solves_every_world(problem, result.plan) == 4
+
+
+def test_unknown_parameters_are_refused():
+    with pytest.raises(up.exceptions.UPValueError):
+        epicycle.up.EpicycleEngine(guarantee="sometimes")
+    with pytest.raises(up.exceptions.UPValueError):
+        epicycle.up.EpicycleEngine(heuristic_weight=2)
