@@ -201,3 +201,14 @@ def test_run_episodes_with_faults(goalkeeper: epicycle.Task, goalkeeper_plan: ep
         epicycle.run_episodes(goalkeeper, goalkeeper_plan, fault="explode")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="fail_prob"):
         epicycle.run_episodes(goalkeeper, goalkeeper_plan, fail_prob=2.0)
+
+
+def test_an_exception_in_the_behaviour_factory_propagates(
+    goalkeeper: epicycle.Task, goalkeeper_plan: epicycle.Plan
+) -> None:
+    def factory(action: str) -> Step:
+        raise LookupError(f"no driver for {action}")
+
+    executor = epicycle.Executor(goalkeeper, goalkeeper_plan, factory)
+    with pytest.raises(LookupError, match="no driver for"):
+        executor.tick(Goalkeeper(), 0.0)

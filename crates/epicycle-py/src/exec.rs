@@ -13,7 +13,7 @@ use epicycle_task::{ActionId, FluentId, Task as RustTask, Truth};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::cell::RefCell;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// The operative context handed to the executor for one call: the Python world object, and
 /// the first exception a Python callback raised (re-raised when the call returns).
@@ -117,6 +117,7 @@ impl Behaviour<Context> for PyBehaviour {
 /// or schema names (`go-to`) to such callables (`"*"`: every other action).
 fn create(
     behaviours: &Py<PyAny>,
+    failed: &Mutex<Option<PyErr>>,
     task: &RustTask,
     action: ActionId,
 ) -> Option<Box<dyn Behaviour<Context>>> {
@@ -133,8 +134,17 @@ fn create(
             }
             Err(_) => b.clone(),
         };
-        // A failing factory shows as "no behaviour" (the error is not lost: see Executor).
-        let made = maker.call1((name,)).ok()?;
+        // A failing factory shows as "no behaviour"; `Executor::tick` re-raises its error.
+        let made = match maker.call1((name,)) {
+            Ok(made) => made,
+            Err(e) => {
+                failed
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .get_or_insert(e);
+                return None;
+            }
+        };
         (!made.is_none()).then(|| {
             Box::new(PyBehaviour {
                 object: made.unbind(),
@@ -174,6 +184,7 @@ fn status_name(status: ExecStatus) -> &'static str {
 pub struct Executor {
     cell: ExecCell,
     task: Arc<RustTask>,
+    factory_error: Arc<Mutex<Option<PyErr>>>,
 }
 
 impl Executor {
@@ -217,13 +228,16 @@ impl Executor {
             task: task.task.clone(),
             plan: plan.plan.clone(),
         };
+        let factory_error: Arc<Mutex<Option<PyErr>>> = Arc::default();
+        let failed = factory_error.clone();
         let cell = ExecCell::new(owner, |o| {
-            let factory = move |t: &RustTask, a: ActionId| create(&behaviours, t, a);
+            let factory = move |t: &RustTask, a: ActionId| create(&behaviours, &failed, t, a);
             RustExecutor::new(&o.task, &o.plan, factory, config)
         });
         Ok(Executor {
             cell,
             task: task.task.clone(),
+            factory_error,
         })
     }
 
@@ -235,7 +249,12 @@ impl Executor {
         let status = self
             .cell
             .with_dependent_mut(|_, e| e.tick(&mut context, now));
-        match context.error.into_inner() {
+        let factory = self
+            .factory_error
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take();
+        match context.error.into_inner().or(factory) {
             Some(e) => Err(e),
             None => Ok(status_name(status)),
         }
