@@ -385,6 +385,18 @@ def test_unsolvable_contingent_problem_is_a_status_not_an_exception():
     assert result.plan is None
 
 
+def test_contradictory_initial_constraints_are_proven_unsolvable():
+    problem = errand()
+    opened = problem.fluent("opened")
+    # oneof(front, back) with neither open: no initial state at all (epicycle's E0302).
+    problem.add_or_initial_constraint([ups.Not(opened(problem.object("front")))])
+    problem.add_or_initial_constraint([ups.Not(opened(problem.object("back")))])
+    with ups.OneshotPlanner(name="epicycle") as planner:
+        result = planner.solve(problem)
+    assert result.status == Status.UNSOLVABLE_PROVEN
+    assert any("no initial state" in m.message for m in result.log_messages)
+
+
 def test_unsolvable_classical_problem_is_proven():
     x = ups.Fluent("x")
     y = ups.Fluent("y")

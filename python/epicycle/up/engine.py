@@ -32,6 +32,8 @@ from unified_planning.exceptions import UPUnsupportedProblemTypeError
 from unified_planning.model import ProblemKind
 from unified_planning.model.problem_kind_versioning import LATEST_PROBLEM_KIND_VERSION
 
+import epicycle
+
 from . import _plans, _translate
 
 Status = PlanGenerationResultStatus
@@ -165,8 +167,6 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):  # type: ignore[misc]
                 log,
                 f"cannot translate the problem: {error}",
             )
-        import epicycle
-
         try:
             task = epicycle.ground_str(
                 translation.domain_text,
