@@ -347,6 +347,46 @@ def test_translation_writes_observe_oneof_and_unknown():
     assert translation.uncertain
 
 
+def test_names_are_mapped_back_through_pddl_renaming():
+    """Upper-case names, two objects whose PDDL names collide, and a constrained atom that
+    was also given an initial value (it is unknown: its fact is dropped)."""
+    Door = ups.UserType("Door")
+    Open = ups.Fluent("Open", ups.BoolType(), d=Door)
+    Out = ups.Fluent("Out")
+    problem = ContingentProblem(
+        "Case Test", initial_defaults={ups.BoolType(): ups.FALSE()}
+    )
+    problem.add_fluent(Open)
+    problem.add_fluent(Out)
+    upper, lower = ups.Object("FrontDoor", Door), ups.Object("frontdoor", Door)
+    problem.add_objects([upper, lower])
+    look = SensingAction("Look", d=Door)
+    look.add_observed_fluent(Open(look.d))
+    cross = ups.InstantaneousAction("Cross", d=Door)
+    cross.add_precondition(Open(cross.d))
+    cross.add_effect(Out, True)
+    problem.add_actions([look, cross])
+    problem.set_initial_value(Open(upper), True)
+    problem.add_oneof_initial_constraint([Open(upper), Open(lower)])
+    problem.add_goal(Out)
+
+    translation = _translate.translate(problem)
+    init = translation.problem_text[translation.problem_text.index("(:init") :]
+    assert "(oneof " in init and init.count("(open ") == 2  # only inside the oneof
+    with ups.OneshotPlanner(problem_kind=problem.kind) as planner:
+        result = planner.solve(problem)
+    assert result.status == Status.SOLVED_SATISFICING
+    crossed = set()
+    stack = [result.plan.root_node]
+    while stack:
+        node = stack.pop()
+        if node.action_instance.action is cross:
+            crossed.add(node.action_instance.actual_parameters[0].object())
+        stack.extend(child for _, child in node.children)
+    assert crossed == {upper, lower}
+    assert assert_plan_solves_every_world(problem, result.plan) == 2
+
+
 def test_or_constraint_is_written_and_respected():
     problem = errand()
     # Replace the door oneof by an "at least one" constraint: both may be open.

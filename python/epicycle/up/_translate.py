@@ -18,6 +18,7 @@ action, object or fluent it came from (`Translation.action_instance`, `.literal`
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any, Callable
@@ -249,8 +250,9 @@ def _edit_init(text: str, drop: set[str], add: list[str]) -> str:
             pieces.append(text[cursor : item.start])
             cursor = item.end
     pieces.append(text[cursor : init.end - 1])
+    kept = re.sub(r"\n[ \t]*(?=\n)", "", "".join(pieces)).rstrip()
     extra = "".join(f"\n              {a}" for a in add)
-    return text[: init.start] + "".join(pieces) + extra + text[init.end - 1 :]
+    return text[: init.start] + kept + extra + text[init.end - 1 :]
 
 
 def _add_observations(text: str, problem: up.model.Problem, writer: PDDLWriter) -> str:
