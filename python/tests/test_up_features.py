@@ -106,6 +106,32 @@ def effects() -> Problem:
     return problem
 
 
+def assignments() -> Problem:
+    """Boolean assignments of fluent values: `lamp := wired` (static) and
+    `alarm := not lamp` (a fluent an action changes)."""
+    wired = ups.Fluent("wired")
+    lamp = ups.Fluent("lamp")
+    alarm = ups.Fluent("alarm")
+    sync = ups.InstantaneousAction("sync")
+    sync.add_effect(lamp, wired)
+    arm = ups.InstantaneousAction("arm")
+    arm.add_precondition(lamp)
+    arm.add_effect(alarm, ups.Not(lamp))
+    finish = ups.InstantaneousAction("finish")
+    finish.add_precondition(lamp)
+    finish.add_precondition(ups.Not(alarm))
+    done = ups.Fluent("done")
+    finish.add_effect(done, True)
+    problem = Problem("assignments")
+    for f in (wired, lamp, alarm, done):
+        problem.add_fluent(f, default_initial_value=False)
+    problem.set_initial_value(wired, True)
+    problem.set_initial_value(alarm, True)
+    problem.add_actions([sync, arm, finish])
+    problem.add_goal(done)
+    return problem
+
+
 def sensed_toggle() -> ContingentProblem:
     """Conditional effects in a contingent problem: sense, then toggle if needed."""
     lamp_on = ups.Fluent("lamp_on")
@@ -126,6 +152,7 @@ CLASSICAL: dict[str, Callable[[], Problem]] = {
     "typed_moves": typed_moves,
     "quantified_conditions": quantified_conditions,
     "effects": effects,
+    "assignments": assignments,
 }
 
 EXPECTED_FEATURES = {
@@ -136,6 +163,7 @@ EXPECTED_FEATURES = {
         "UNIVERSAL_CONDITIONS",
     },
     "effects": {"CONDITIONAL_EFFECTS", "FORALL_EFFECTS"},
+    "assignments": {"FLUENTS_IN_BOOLEAN_ASSIGNMENTS"},
 }
 
 

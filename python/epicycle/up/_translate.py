@@ -1,7 +1,8 @@
 """Translation of a UP problem into the PDDL text epicycle reads, and of names back.
 
 UP's `PDDLWriter` writes the classical part (types, constants, predicates, actions with
-their preconditions and effects, objects, the known initial facts, the goal). On top of
+their preconditions and effects, Boolean assignments of non-constant values as conditional
+effects, objects, the known initial facts, the goal). On top of
 its output this module adds what PDDLWriter does not write for a `ContingentProblem`:
 
 * `:observe (and …)` in every sensing action (`SensingAction.observed_fluents`);
@@ -98,7 +99,9 @@ def translate(problem: up.model.Problem) -> Translation:
 
     Raises `UPUnsupportedProblemTypeError` for constructs the translation does not handle.
     """
-    writer = PDDLWriter(problem, needs_requirements=True)
+    # A Boolean assignment of a non-constant value, f := g, becomes
+    # (when g f) (when (not g) (not f)); with g unknown both may fire and f becomes unknown.
+    writer = PDDLWriter(problem, needs_requirements=True, rewrite_bool_assignments=True)
     domain_text = writer.get_domain()
     problem_text = writer.get_problem()
 

@@ -125,6 +125,7 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):  # type: ignore[misc]
         kind.set_conditions_kind("UNIVERSAL_CONDITIONS")
         kind.set_effects_kind("CONDITIONAL_EFFECTS")
         kind.set_effects_kind("FORALL_EFFECTS")
+        kind.set_effects_kind("FLUENTS_IN_BOOLEAN_ASSIGNMENTS")
         kind.set_initial_state("UNDEFINED_INITIAL_SYMBOLIC")
         return kind
 
