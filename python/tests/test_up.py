@@ -674,3 +674,56 @@ def test_unknown_parameters_are_refused():
         epicycle.up.EpicycleEngine(guarantee="sometimes")
     with pytest.raises(up.exceptions.UPValueError):
         epicycle.up.EpicycleEngine(heuristic_weight=2)
+
+
+def test_a_weak_plan_keeps_only_its_branches():
+    """A weak plan graph (one observation has no edge) becomes a ContingentPlan with the
+    other branch only, and says so in the log."""
+    problem = errand()
+    translation = _translate.translate(problem)
+    plan = {
+        "format": "epicycle-plan/1",
+        "task": "errand",
+        "guarantee": "weak",
+        "initial": 0,
+        "nodes": [
+            {
+                "id": 0,
+                "known": ["(at hall)", "(not (raining))"],
+                "actions": ["(sense_door front hall)"],
+                "goal": False,
+                "edges": [{"to": 1, "observed": ["(opened front)"]}],
+            },
+            {
+                "id": 1,
+                "known": ["(at hall)", "(opened front)", "(not (raining))"],
+                "actions": ["(go front hall street)"],
+                "goal": False,
+                "edges": [{"to": 2, "observed": []}],
+            },
+            {
+                "id": 2,
+                "known": ["(at street)"],
+                "actions": [],
+                "goal": True,
+                "edges": [],
+            },
+        ],
+    }
+
+    class Native:
+        def to_json(self):
+            return json.dumps(plan)
+
+    result = epicycle.up.EpicycleEngine()._with_plan(
+        problem, Native(), translation, [], {}
+    )
+    assert result.status == Status.SOLVED_SATISFICING
+    assert any("weak plan" in m.message for m in result.log_messages)
+    root = result.plan.root_node
+    assert str(root.action_instance) == "sense_door(front, hall)"
+    ((observation, child),) = root.children
+    opened_front = problem.fluent("opened")(problem.object("front"))
+    assert observation == {opened_front: problem.environment.expression_manager.TRUE()}
+    assert str(child.action_instance) == "go(front, hall, street)"
+    assert child.children == []
