@@ -214,3 +214,11 @@ def test_the_gil_is_released_during_search() -> None:
     assert results[0].status == "solved"
     assert elapsed > 0.05, "the search was too short to tell"
     assert spins > 10_000, f"the main thread ran {spins} loops in {elapsed:.2f} s"
+
+
+def test_nodes_and_edges_are_built_once(goalkeeper_plan: epicycle.Plan) -> None:
+    # plan.nodes[i] in a loop must not rebuild the graph: the objects are made once and shared.
+    assert goalkeeper_plan.nodes[1] is goalkeeper_plan.nodes[1]
+    edges = goalkeeper_plan.edges
+    assert [e for n in goalkeeper_plan.nodes for e in n.edges] == edges
+    assert all(a is b for a, b in zip((e for n in goalkeeper_plan.nodes for e in n.edges), edges))

@@ -5,7 +5,7 @@ use crate::{error, json_to_py};
 use epicycle_plan::{Guarantee, Plan as RustPlan, Request, SearchConfig, SolveOutcome};
 use epicycle_task::{Task as RustTask, Truth};
 use pyo3::prelude::*;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 /// An edge of a plan: after the source node's step, this outcome leads to the target node.
@@ -53,7 +53,6 @@ impl Edge {
 
 /// A node of a plan: what the robot knows there, and the step to run (none at a goal).
 #[pyclass(frozen, module = "epicycle._native", name = "Node")]
-#[derive(Clone)]
 pub struct Node {
     /// The node's id (its index in `Plan.nodes`).
     #[pyo3(get)]
@@ -73,9 +72,7 @@ pub struct Node {
     /// Whether the goal is known here (execution ends).
     #[pyo3(get)]
     is_goal: bool,
-    /// One edge per outcome of the step.
-    #[pyo3(get)]
-    edges: Vec<Edge>,
+    edges: Vec<Py<Edge>>,
 }
 
 #[pymethods]
@@ -83,7 +80,13 @@ impl Node {
     /// Whether the node's step senses and branches on what it observes.
     #[getter]
     fn is_sensing(&self) -> bool {
-        self.edges.iter().any(|e| !e.observed.is_empty())
+        self.edges.iter().any(|e| !e.get().observed.is_empty())
+    }
+
+    /// One edge per outcome of the step.
+    #[getter]
+    fn edges(&self, py: Python<'_>) -> Vec<Py<Edge>> {
+        self.edges.iter().map(|e| e.clone_ref(py)).collect()
     }
 
     fn __repr__(&self) -> String {
@@ -95,15 +98,53 @@ impl Node {
     }
 }
 
+/// The Python objects of a plan's nodes and edges, made on first access.
+type Graph = (Vec<Py<Node>>, Vec<Py<Edge>>);
+
 /// A plan: a transition graph over knowledge states, with the guarantee it claims.
 #[pyclass(frozen, module = "epicycle._native", name = "Plan")]
 pub struct Plan {
     pub(crate) task: Arc<RustTask>,
     pub(crate) plan: Arc<RustPlan>,
+    graph: OnceLock<Graph>,
 }
 
 impl Plan {
-    fn node(&self, i: usize) -> Node {
+    /// Wraps a plan of `task`.
+    pub(crate) fn new(task: Arc<RustTask>, plan: Arc<RustPlan>) -> Self {
+        Plan {
+            task,
+            plan,
+            graph: OnceLock::new(),
+        }
+    }
+
+    // Built once: `plan.nodes[i]` in a loop must not rebuild every node each time.
+    fn graph(&self, py: Python<'_>) -> PyResult<&Graph> {
+        if let Some(g) = self.graph.get() {
+            return Ok(g);
+        }
+        let (mut nodes, mut edges) = (Vec::new(), Vec::new());
+        for i in 0..self.plan.nodes.len() {
+            let (node, node_edges) = self.node(i);
+            let node_edges: Vec<Py<Edge>> = node_edges
+                .into_iter()
+                .map(|e| Py::new(py, e))
+                .collect::<PyResult<_>>()?;
+            edges.extend(node_edges.iter().map(|e| e.clone_ref(py)));
+            nodes.push(Py::new(
+                py,
+                Node {
+                    edges: node_edges,
+                    ..node
+                },
+            )?);
+        }
+        let _ = self.graph.set((nodes, edges));
+        Ok(self.graph.get().expect("just set"))
+    }
+
+    fn node(&self, i: usize) -> (Node, Vec<Edge>) {
         let t = &self.task;
         let n = &self.plan.nodes[i];
         let visible = |truth: Truth| {
@@ -115,7 +156,7 @@ impl Plan {
         };
         let actions: Vec<String> = n.step.iter().map(|&a| t.action(a).name.clone()).collect();
         let action = (!actions.is_empty()).then(|| actions.join(" "));
-        let edges = n
+        let edges: Vec<Edge> = n
             .edges
             .iter()
             .map(|e| Edge {
@@ -132,15 +173,16 @@ impl Plan {
                 label: RustPlan::outcome_label(t, &e.outcome),
             })
             .collect();
-        Node {
+        let node = Node {
             id: i as u32,
             known_true: visible(Truth::True),
             known_false: visible(Truth::False),
             known: n.state.literals().map(|l| t.literal_name(l)).collect(),
             actions,
             is_goal: n.goal,
-            edges,
-        }
+            edges: Vec::new(),
+        };
+        (node, edges)
     }
 }
 
@@ -150,10 +192,7 @@ impl Plan {
     #[staticmethod]
     fn from_json(py: Python<'_>, task: &Task, text: &str) -> PyResult<Plan> {
         match RustPlan::from_json(&task.task, text) {
-            Ok(plan) => Ok(Plan {
-                task: task.task.clone(),
-                plan: Arc::new(plan),
-            }),
+            Ok(plan) => Ok(Plan::new(task.task.clone(), Arc::new(plan))),
             Err(e) => Err(error(py, "PlanFormatError", (e.0,))),
         }
     }
@@ -172,16 +211,16 @@ impl Plan {
 
     /// The nodes; `nodes[i].id == i`.
     #[getter]
-    fn nodes(&self) -> Vec<Node> {
-        (0..self.plan.nodes.len()).map(|i| self.node(i)).collect()
+    fn nodes(&self, py: Python<'_>) -> PyResult<Vec<Py<Node>>> {
+        let nodes = &self.graph(py)?.0;
+        Ok(nodes.iter().map(|n| n.clone_ref(py)).collect())
     }
 
     /// Every edge of every node.
     #[getter]
-    fn edges(&self) -> Vec<Edge> {
-        (0..self.plan.nodes.len())
-            .flat_map(|i| self.node(i).edges)
-            .collect()
+    fn edges(&self, py: Python<'_>) -> PyResult<Vec<Py<Edge>>> {
+        let edges = &self.graph(py)?.1;
+        Ok(edges.iter().map(|e| e.clone_ref(py)).collect())
     }
 
     /// The number of non-goal nodes (steps).
@@ -379,13 +418,7 @@ fn solve(
         "seconds": s.elapsed.as_secs_f64(),
     });
     let plan = match plan {
-        Some(p) => Some(Py::new(
-            py,
-            Plan {
-                task: rust_task,
-                plan: Arc::new(p),
-            },
-        )?),
+        Some(p) => Some(Py::new(py, Plan::new(rust_task, Arc::new(p)))?),
         None => None,
     };
     Ok(SolveResult {
