@@ -163,6 +163,21 @@ impl Task {
                     }
                 }
             }
+            if observed.is_empty() {
+                // Nothing to observe: the state after the effects is the successor (closed
+                // again: a merge of outcomes may allow more propagation).
+                let mut t = s;
+                if self.close(&mut t, None) {
+                    items.push(Successor {
+                        outcome: StepOutcome {
+                            choices,
+                            observed: Vec::new(),
+                        },
+                        state: t,
+                    });
+                }
+                continue;
+            }
             for bits in 0u64..(1u64 << observed.len()) {
                 let mut t = s.clone();
                 let lits: Vec<Literal> = observed

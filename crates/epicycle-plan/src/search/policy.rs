@@ -11,10 +11,10 @@
 //! so a state is expanded once however many weak searches pass through it.
 
 use super::graph::StateIndex;
-use epicycle_task::{ActionId, KnowledgeState};
 use super::label::Labels;
 use super::Search;
 use crate::heuristics::INFINITE;
+use epicycle_task::{ActionId, KnowledgeState};
 use rustc_hash::{FxHashMap, FxHashSet};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -36,10 +36,13 @@ const BOOST: i64 = 1000;
 /// Marks an open entry's step as a lazy step number rather than a transition index.
 const LAZY: u32 = 1 << 31;
 
+/// An open entry: heuristic value, age, state, step (see [`LAZY`]).
+type OpenEntry = (u32, u32, StateIndex, u32);
+
 /// The weak searches' two open lists of (state, step) entries, by heuristic value then age.
 #[derive(Default)]
 struct OpenLists {
-    heaps: [BinaryHeap<Reverse<(u32, u32, StateIndex, u32)>>; 2],
+    heaps: [BinaryHeap<Reverse<OpenEntry>>; 2],
     priority: [i64; 2],
     counter: u32,
 }
@@ -64,7 +67,9 @@ impl OpenLists {
             (false, false) => ALL,
         };
         self.priority[q] += 1;
-        self.heaps[q].pop().map(|Reverse((_, _, x, step))| (x, step))
+        self.heaps[q]
+            .pop()
+            .map(|Reverse((_, _, x, step))| (x, step))
     }
 
     /// Progress: serve the preferred list for a while.
@@ -281,7 +286,9 @@ impl Search<'_> {
                 continue;
             }
             // Evaluate the successors first: a step with a dead outcome can be in no policy.
-            let n = self.graph.info[x as usize].transitions[ti as usize].succ.len();
+            let n = self.graph.info[x as usize].transitions[ti as usize]
+                .succ
+                .len();
             let mut dead = None;
             for k in 0..n {
                 let c = self.graph.info[x as usize].transitions[ti as usize].succ[k];
@@ -352,7 +359,8 @@ impl Search<'_> {
                     .iter()
                     .all(|&c| !self.graph.info[c as usize].dead)
         };
-        let handled = |c: StateIndex| self.graph.info[c as usize].goal || ps.policy.contains_key(&c);
+        let handled =
+            |c: StateIndex| self.graph.info[c as usize].goal || ps.policy.contains_key(&c);
         for (ti, tr) in info.transitions.iter().enumerate() {
             if let Some(&c) = tr.succ.iter().find(|&&c| handled(c)) {
                 if usable(ti as u32) && !forbidden(&tr.step) {
@@ -372,7 +380,7 @@ impl Search<'_> {
                 self.stats.successors += succ.items.len();
                 if succ.items.iter().any(|item| {
                     self.task.is_goal(&item.state)
-                        || self.graph.find(&item.state).is_some_and(|c| handled(c))
+                        || self.graph.find(&item.state).is_some_and(&handled)
                 }) {
                     hit = Some(k);
                     break;
@@ -388,9 +396,7 @@ impl Search<'_> {
                     let c = *tr
                         .succ
                         .iter()
-                        .find(|&&c| {
-                            self.graph.info[c as usize].goal || ps.policy.contains_key(&c)
-                        })
+                        .find(|&&c| self.graph.info[c as usize].goal || ps.policy.contains_key(&c))
                         .expect("the hit's outcome is interned now");
                     return Some((t, c));
                 }
@@ -442,8 +448,7 @@ impl Search<'_> {
             return;
         }
         let action = self.task.action(a);
-        if action.is_sensing() || (self.task.partial_observability && action.outcomes.len() > 1)
-        {
+        if action.is_sensing() || (self.task.partial_observability && action.outcomes.len() > 1) {
             return;
         }
         let o = tr.outcomes[k].choices.first().map_or(0, |&o| o as usize);
