@@ -167,3 +167,47 @@ pub fn slippery() -> Task {
         .goal(&["at-b"])
         .build()
 }
+
+/// A two-road tireworld: the car goes from `a` to `b` to `c`, and a tyre may go flat on every
+/// move; a spare lies at `c`, and at `b` when `spare_at_b`. Without the spare at `b`, a flat
+/// tyre there is a dead end and no strong cyclic plan exists; with it the plan is strong.
+pub fn tireworld(spare_at_b: bool) -> Task {
+    TaskBuilder::new(
+        "tires",
+        &["at-a", "at-b", "at-c", "spare-b", "spare-c", "ok"],
+    )
+    .init(&[
+        "at-a",
+        "-at-b",
+        "-at-c",
+        if spare_at_b { "spare-b" } else { "-spare-b" },
+        "spare-c",
+        "ok",
+    ])
+    .action(
+        "move-a-b",
+        &["at-a", "ok"],
+        &[&["at-b", "-at-a"], &["at-b", "-at-a", "-ok"]],
+        &[],
+    )
+    .action(
+        "move-b-c",
+        &["at-b", "ok"],
+        &[&["at-c", "-at-b"], &["at-c", "-at-b", "-ok"]],
+        &[],
+    )
+    .action(
+        "change-b",
+        &["at-b", "spare-b"],
+        &[&["ok", "-spare-b"]],
+        &[],
+    )
+    .action(
+        "change-c",
+        &["at-c", "spare-c"],
+        &[&["ok", "-spare-c"]],
+        &[],
+    )
+    .goal(&["at-c"])
+    .build()
+}

@@ -1,7 +1,7 @@
 //! Planner and verifier on the hand-built examples. The verifier is the oracle: every plan is
 //! re-checked against the guarantee it claims.
 
-use epicycle_plan::examples::{goalkeeper, locked_door, slippery, two_doors};
+use epicycle_plan::examples::{goalkeeper, locked_door, slippery, tireworld, two_doors};
 use epicycle_plan::{
     solve, verify, Guarantee, NodeId, Plan, Request, SearchConfig, SolveOutcome, Violation,
 };
@@ -254,4 +254,31 @@ fn parallel_steps_shorten_the_plan_and_respect_resources() {
     };
     assert_eq!(plan.step_count(), 2);
     assert!(verify(&task, &plan).is_ok());
+}
+
+#[test]
+fn dead_ends_learned_as_forbidden_pairs_leave_no_plan_without_a_spare() {
+    // Without the spare at b, moving there may strand the car: the dead end is generalised and
+    // the move forbidden, and nothing else reaches c.
+    let task = tireworld(false);
+    let result = solve(&task, &SearchConfig::default());
+    assert!(
+        matches!(
+            result.outcome,
+            SolveOutcome::Unsolvable | SolveOutcome::Incomplete
+        ),
+        "{:?}",
+        result.outcome
+    );
+    assert!(result.stats.forbidden_pairs >= 1);
+    // With it, the plan changes the tyre at b when it goes flat: strong.
+    let task = tireworld(true);
+    let plan = plan_for(&task, Request::Auto).expect("a plan");
+    assert_eq!(plan.guarantee, Guarantee::Strong);
+    assert_eq!(
+        verify(&task, &plan).expect("verifies").strongest,
+        Guarantee::Strong
+    );
+    let change = task.action_by_name("(change-b)").unwrap();
+    assert!(plan.nodes.iter().any(|n| n.step == vec![change]));
 }

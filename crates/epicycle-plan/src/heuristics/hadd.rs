@@ -513,7 +513,7 @@ impl BucketQueue {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::examples::{goalkeeper, TaskBuilder};
+    use crate::examples::{goalkeeper, tireworld, TaskBuilder};
 
     fn action(task: &Task, name: &str) -> ActionId {
         ActionId(
@@ -567,5 +567,41 @@ mod tests {
         let e = h.evaluate_helpful(&task.initial, &mut helpful);
         assert_eq!((e.add, e.ff), (INFINITE, INFINITE));
         assert!(helpful.is_empty());
+    }
+
+    fn state(task: &Task, known: &[&str]) -> KnowledgeState {
+        let mut s = KnowledgeState::unknown(task.fluent_count());
+        for n in known {
+            let (positive, name) = match n.strip_prefix('-') {
+                Some(rest) => (false, rest),
+                None => (true, *n),
+            };
+            let fluent = task.fluent_by_name(&format!("({name})")).expect("fluent");
+            s.set(Literal { fluent, positive });
+        }
+        s
+    }
+
+    #[test]
+    fn dead_ends_generalise_to_what_keeps_the_goal_out_of_reach() {
+        let task = tireworld(false);
+        let mut h = AdditiveHeuristic::new(&task);
+        // Flat at b with no spare there: stuck. Where the car is and the spare at c do not
+        // matter; being away from c, the flat tyre and no spare at b do.
+        let dead = state(
+            &task,
+            &["-at-a", "at-b", "-at-c", "-spare-b", "spare-c", "-ok"],
+        );
+        let general = h.generalize_dead_end(&dead).expect("a dead end");
+        assert_eq!(general, state(&task, &["-at-c", "-spare-b", "-ok"]));
+        // Every state knowing those literals is a dead end of the relaxation.
+        let other = state(
+            &task,
+            &["at-a", "-at-b", "-at-c", "-spare-b", "-spare-c", "-ok"],
+        );
+        assert!(general.is_entailed_by(&other));
+        assert_eq!(h.evaluate(&other), INFINITE);
+        // A state that is not a dead end does not generalise.
+        assert_eq!(h.generalize_dead_end(&task.initial), None);
     }
 }

@@ -101,6 +101,17 @@ pub(super) struct PolicySearch {
 }
 
 impl PolicySearch {
+    /// Returns whether a generalised forbidden pair rules `step` out in `state`.
+    fn forbids(&self, step: &[ActionId], state: &KnowledgeState) -> bool {
+        match *step {
+            [a] => self
+                .generalized
+                .get(&a)
+                .is_some_and(|ps| ps.iter().any(|p| p.is_entailed_by(state))),
+            _ => false,
+        }
+    }
+
     pub fn new() -> Self {
         PolicySearch {
             policy: FxHashMap::default(),
@@ -345,13 +356,7 @@ impl Search<'_> {
         self.expand_lazily(x);
         let state = &self.graph.states[x as usize];
         let info = &self.graph.info[x as usize];
-        let forbidden = |step: &[ActionId]| match *step {
-            [a] => ps
-                .generalized
-                .get(&a)
-                .is_some_and(|ps| ps.iter().any(|p| p.is_entailed_by(state))),
-            _ => false,
-        };
+        let forbidden = |step: &[ActionId]| ps.forbids(step, state);
         let usable = |t: u32| {
             !ps.forbidden.contains(&(x, t))
                 && info.transitions[t as usize]
@@ -405,13 +410,7 @@ impl Search<'_> {
         let helpful = self.helpful.get(&x);
         let state = &self.graph.states[x as usize];
         let info = &self.graph.info[x as usize];
-        let forbidden = |step: &[ActionId]| match *step {
-            [a] => ps
-                .generalized
-                .get(&a)
-                .is_some_and(|ps| ps.iter().any(|p| p.is_entailed_by(state))),
-            _ => false,
-        };
+        let forbidden = |step: &[ActionId]| ps.forbids(step, state);
         let is_helpful = |step: &[ActionId]| {
             helpful.is_some_and(|h| step.iter().any(|a| h.binary_search(a).is_ok()))
         };
