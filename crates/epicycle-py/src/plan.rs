@@ -413,6 +413,7 @@ fn solve(
         "evaluations": s.evaluations,
         "dead_ends": s.dead_ends,
         "restarts": s.restarts,
+        "forbidden_pairs": s.forbidden_pairs,
         "labellings": s.labellings,
         "graph_bytes": s.graph_bytes,
         "seconds": s.elapsed.as_secs_f64(),
