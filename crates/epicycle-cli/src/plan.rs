@@ -210,33 +210,12 @@ pub fn render_plan(
     })
 }
 
-/// Runs Graphviz `dot -Tsvg`.
+/// Runs Graphviz `dot -Tsvg`, with the CLI's messages.
 pub fn dot_to_svg(dot: &str) -> Result<String, String> {
-    use std::io::Write;
-    use std::process::{Command, Stdio};
-    let mut child = Command::new("dot")
-        .arg("-Tsvg")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .map_err(|_| {
-            "error: --format svg needs Graphviz `dot`, which is not installed\n  = help: install Graphviz (Debian: apt-get install graphviz), or use --format dot".to_string()
-        })?;
-    child
-        .stdin
-        .take()
-        .expect("stdin")
-        .write_all(dot.as_bytes())
-        .map_err(|e| e.to_string())?;
-    let out = child.wait_with_output().map_err(|e| e.to_string())?;
-    if !out.status.success() {
-        return Err(format!(
-            "error: dot failed: {}",
-            String::from_utf8_lossy(&out.stderr)
-        ));
-    }
-    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+    epicycle_plan::dot_to_svg(dot).map_err(|e| match e {
+        epicycle_plan::SvgError::DotMissing => "error: --format svg needs Graphviz `dot`, which is not installed\n  = help: install Graphviz (Debian: apt-get install graphviz), or use --format dot".to_string(),
+        epicycle_plan::SvgError::DotFailed(message) => format!("error: dot failed: {message}"),
+    })
 }
 
 pub fn verify(args: VerifyArgs) -> Exit {

@@ -20,6 +20,8 @@ mod render;
 pub mod search;
 mod verify;
 
-pub use plan::{Guarantee, NodeId, Plan, PlanEdge, PlanFormatError, PlanNode};
+pub use plan::{
+    dot_to_svg, Guarantee, NodeId, Plan, PlanEdge, PlanFormatError, PlanNode, SvgError,
+};
 pub use search::{solve, Progress, Request, SearchConfig, SearchStats, SolveOutcome, SolveResult};
 pub use verify::{verify, Verdict, Violation};

@@ -340,3 +340,36 @@ struct EdgeJson {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     outcomes: Vec<u16>,
 }
+
+/// Why [`dot_to_svg`] drew nothing.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum SvgError {
+    /// Graphviz `dot` is not on `PATH`.
+    DotMissing,
+    /// `dot` ran and failed (its message), or could not be talked to.
+    DotFailed(String),
+}
+
+/// Draws DOT text (e.g. [`Plan::to_dot`]) as SVG with Graphviz `dot -Tsvg`.
+pub fn dot_to_svg(dot: &str) -> Result<String, SvgError> {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new("dot")
+        .arg("-Tsvg")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|_| SvgError::DotMissing)?;
+    let failed = |e: std::io::Error| SvgError::DotFailed(e.to_string());
+    let mut stdin = child.stdin.take().expect("stdin is piped");
+    stdin.write_all(dot.as_bytes()).map_err(failed)?;
+    drop(stdin);
+    let out = child.wait_with_output().map_err(failed)?;
+    if !out.status.success() {
+        return Err(SvgError::DotFailed(
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        ));
+    }
+    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+}

@@ -279,32 +279,16 @@ impl Plan {
     }
 }
 
-/// Runs Graphviz `dot -Tsvg`.
+/// Runs Graphviz `dot -Tsvg`, with the Python API's messages.
 fn dot_to_svg(dot: &str) -> Result<String, String> {
-    use std::io::Write;
-    use std::process::{Command, Stdio};
-    let mut child = Command::new("dot")
-        .arg("-Tsvg")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .map_err(|_| {
+    epicycle_plan::dot_to_svg(dot).map_err(|e| match e {
+        epicycle_plan::SvgError::DotMissing => {
             "drawing a plan needs Graphviz `dot`, which is not on PATH: install Graphviz \
              (Debian: apt-get install graphviz), or use Plan.to_dot()"
                 .to_string()
-        })?;
-    let mut stdin = child.stdin.take().ok_or("dot: no stdin")?;
-    stdin.write_all(dot.as_bytes()).map_err(|e| e.to_string())?;
-    drop(stdin);
-    let out = child.wait_with_output().map_err(|e| e.to_string())?;
-    if !out.status.success() {
-        return Err(format!(
-            "dot failed: {}",
-            String::from_utf8_lossy(&out.stderr)
-        ));
-    }
-    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+        }
+        epicycle_plan::SvgError::DotFailed(message) => format!("dot failed: {message}"),
+    })
 }
 
 /// How a search ended, its plan if any, and its counters.
