@@ -50,6 +50,9 @@ pub struct SolveArgs {
     /// Explore the whole reachable graph for a plan with the fewest worst-case steps.
     #[arg(long)]
     pub optimal: bool,
+    /// Plan over full knowledge states: no regression of weak plans to partial states.
+    #[arg(long)]
+    pub full_states: bool,
     /// At most this many compatible actions per step.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub max_parallel: u32,
@@ -119,6 +122,7 @@ pub fn search_config(args: &SolveArgs) -> SearchConfig {
         time_limit: args.time_limit.map(Duration::from_secs_f64),
         memory_limit: args.memory_limit.map(|mb| (mb as usize) * 1024 * 1024),
         progress: Some(progress),
+        partial_states: !args.full_states,
     }
 }
 

@@ -375,6 +375,7 @@ fn solve(
         time_limit,
         memory_limit: memory_limit_mb.map(|mb| (mb as usize).saturating_mul(1024 * 1024)),
         progress: None,
+        ..SearchConfig::default()
     };
     let rust_task = task.task.clone();
     let result = py.detach(|| epicycle_plan::solve(&rust_task, &config));

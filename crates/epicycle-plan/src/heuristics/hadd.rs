@@ -10,6 +10,7 @@
 //! in the state, which the weak searches try first (FF's helpful actions, Fast Downward's
 //! preferred operators).
 
+use super::mutex::MutexGroups;
 use epicycle_task::{ActionId, ClauseKind, FluentId, KnowledgeState, Literal, Task};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -84,11 +85,31 @@ fn fact(l: Literal) -> u32 {
 impl AdditiveHeuristic {
     /// Builds the relaxed operators of `task`.
     pub fn new(task: &Task) -> Self {
+        Self::restricted(task, &[])
+    }
+
+    /// Builds the relaxed operators of `task` with extra preconditions: for each `(a, Some(l))`
+    /// action `a` needs `l`, and `(a, None)` leaves `a` out. The planner uses this for steps it
+    /// has learned to avoid (generalised forbidden state–action pairs), so that the relaxation
+    /// routes around them.
+    pub fn restricted(task: &Task, required: &[(ActionId, Option<Literal>)]) -> Self {
+        let mut extra: Vec<Option<Vec<u32>>> = vec![Some(Vec::new()); task.actions.len()];
+        for &(a, l) in required {
+            match (l, &mut extra[a.index()]) {
+                (Some(l), Some(pre)) => pre.push(fact(l)),
+                (None, slot) => *slot = None,
+                (Some(_), None) => {}
+            }
+        }
         let mut ops = Vec::new();
         for (ai, a) in task.actions.iter().enumerate() {
             let action = ai as u32;
+            let Some(extra) = &extra[ai] else {
+                continue;
+            };
             for conj in &a.precondition.disjuncts {
-                let pre: Vec<u32> = conj.literals.iter().map(|&l| fact(l)).collect();
+                let mut pre: Vec<u32> = conj.literals.iter().map(|&l| fact(l)).collect();
+                pre.extend(extra);
                 // One operator for everything the action may make known unconditionally (every
                 // outcome's plain effects, either value of a sensed fluent), one per conditional
                 // effect.
@@ -338,7 +359,17 @@ impl AdditiveHeuristic {
     /// Literals are dropped greedily, one exploration each, keeping those whose complement would
     /// open a way to the goal; a literal whose complement is already reachable, or enables
     /// nothing (no precondition or goal mentions it), is dropped without one.
-    pub fn generalize_dead_end(&mut self, state: &KnowledgeState) -> Option<KnowledgeState> {
+    ///
+    /// With `mutex` (only sound where every reachable state is fully known), a member of an
+    /// at-most-one group known false while another member is known true is never dropped on its
+    /// own: the true member is kept instead, which implies it. Without this, forgetting where the
+    /// vehicle is *not* would let the relaxation place it everywhere at once, and the dead end
+    /// would keep every such literal.
+    pub fn generalize_dead_end(
+        &mut self,
+        state: &KnowledgeState,
+        mutex: Option<&MutexGroups>,
+    ) -> Option<KnowledgeState> {
         let fluents = self.facts / 2;
         let mut start: Vec<u32> = Vec::new();
         for v in 0..fluents {
@@ -364,7 +395,25 @@ impl AdditiveHeuristic {
             })
             .collect();
         let mut kept = KnowledgeState::unknown(fluents);
+        // The true member of each group the state knows one of.
+        let mut true_member: rustc_hash::FxHashMap<u32, FluentId> = Default::default();
+        if let Some(m) = mutex {
+            for l in state.literals().filter(|l| l.positive) {
+                if let Some(g) = m.group(l.fluent) {
+                    true_member.insert(g, l.fluent);
+                }
+            }
+        }
         for l in candidates {
+            if !l.positive {
+                let implied = mutex
+                    .and_then(|m| m.group(l.fluent))
+                    .and_then(|g| true_member.get(&g));
+                if let Some(&member) = implied {
+                    kept.set(Literal::pos(member));
+                    continue;
+                }
+            }
             start.push(fact(l.negated()));
             self.explore_facts(start.iter().copied());
             if self.best_goal().is_some() {
@@ -592,7 +641,7 @@ mod tests {
             &task,
             &["-at-a", "at-b", "-at-c", "-spare-b", "spare-c", "-ok"],
         );
-        let general = h.generalize_dead_end(&dead).expect("a dead end");
+        let general = h.generalize_dead_end(&dead, None).expect("a dead end");
         assert_eq!(general, state(&task, &["-at-c", "-spare-b", "-ok"]));
         // Every state knowing those literals is a dead end of the relaxation.
         let other = state(
@@ -602,6 +651,6 @@ mod tests {
         assert!(general.is_entailed_by(&other));
         assert_eq!(h.evaluate(&other), INFINITE);
         // A state that is not a dead end does not generalise.
-        assert_eq!(h.generalize_dead_end(&task.initial), None);
+        assert_eq!(h.generalize_dead_end(&task.initial, None), None);
     }
 }

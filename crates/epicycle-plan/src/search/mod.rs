@@ -10,6 +10,7 @@
 
 pub mod graph;
 pub mod label;
+mod partial;
 mod policy;
 
 use crate::heuristics::AdditiveHeuristic;
@@ -59,6 +60,10 @@ pub struct SearchConfig {
     pub memory_limit: Option<usize>,
     /// Called about once a second.
     pub progress: Option<std::sync::Arc<dyn Fn(Progress) + Send + Sync>>,
+    /// Regress weak plans to partial states, so that one plan node serves every state that
+    /// knows what its part of the plan needs (PRP's partial policies; see `search/partial.rs`).
+    /// On by default; off gives plans over full knowledge states.
+    pub partial_states: bool,
 }
 
 impl Default for SearchConfig {
@@ -70,6 +75,7 @@ impl Default for SearchConfig {
             time_limit: None,
             memory_limit: None,
             progress: None,
+            partial_states: true,
         }
     }
 }
@@ -110,6 +116,8 @@ pub struct SearchStats {
     pub forbidden_pairs: usize,
     /// Times the graph was labelled.
     pub labellings: usize,
+    /// Live partial-state policy nodes at the end (0 with full states).
+    pub policy_nodes: usize,
     /// Estimated bytes held by the search graph at its largest.
     pub graph_bytes: usize,
     /// Wall-clock time.
@@ -151,6 +159,14 @@ struct Search<'a> {
     /// Helpful actions of the states evaluated by the policy search, sorted.
     helpful: rustc_hash::FxHashMap<StateIndex, Box<[ActionId]>>,
     helpful_scratch: Vec<ActionId>,
+    /// Learned forbidden pairs the relaxation respects: the action needs the literal (or, with
+    /// `None`, is never taken). Only where every reachable state is fully known, so that not
+    /// knowing a literal's complement means knowing the literal.
+    required: Vec<(ActionId, Option<epicycle_task::Literal>)>,
+    /// Whether learned forbidden pairs are compiled into the relaxation (see `required`).
+    compile_forbidden: bool,
+    /// At-most-one groups, for dead-end generalisation where states are fully known.
+    mutex: Option<crate::heuristics::MutexGroups>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -183,6 +199,9 @@ impl<'a> Search<'a> {
             last_progress: Instant::now(),
             helpful: Default::default(),
             helpful_scratch: Vec::new(),
+            required: Vec::new(),
+            compile_forbidden: states_fully_known(task),
+            mutex: states_fully_known(task).then(|| crate::heuristics::MutexGroups::new(task)),
         }
     }
 
@@ -262,9 +281,17 @@ impl<'a> Search<'a> {
             return SolveOutcome::Unsolvable;
         }
         let mut ps = policy::PolicySearch::new();
-        match self.run_policy(init, &mut ps) {
-            Ok(labels) => {
-                let mut plan = self.extract(init, Guarantee::StrongCyclic, &labels);
+        let found = if self.partial_states_apply() {
+            self.run_partial_policy(init, &mut ps)
+        } else {
+            self.run_policy(init, &mut ps)
+                .map(|labels| self.extract(init, Guarantee::StrongCyclic, &labels))
+        };
+        if let Some(nodes) = &ps.nodes {
+            self.stats.policy_nodes = nodes.len();
+        }
+        match found {
+            Ok(mut plan) => {
                 if plan.is_acyclic() {
                     plan.guarantee = Guarantee::Strong;
                 } else if self.config.request == Request::Auto {
@@ -668,14 +695,7 @@ impl<'a> Search<'a> {
                     outcome: tr.outcomes[i].clone(),
                 });
             }
-            // Positive observations first: `if (p) … else …` reads naturally.
-            edges.sort_by_key(|e: &PlanEdge| {
-                e.outcome
-                    .observed
-                    .iter()
-                    .map(|l| !l.positive)
-                    .collect::<Vec<_>>()
-            });
+            sort_edges(&mut edges);
             let node = &mut nodes[id.index()];
             node.step = tr.step.to_vec();
             node.edges = edges;
@@ -686,4 +706,24 @@ impl<'a> Search<'a> {
             nodes,
         }
     }
+}
+
+/// Orders a node's edges with positive observations first: `if (p) … else …` reads naturally.
+fn sort_edges(edges: &mut [PlanEdge]) {
+    edges.sort_by_key(|e: &PlanEdge| {
+        e.outcome
+            .observed
+            .iter()
+            .map(|l| !l.positive)
+            .collect::<Vec<_>>()
+    });
+}
+
+/// Whether every state reachable in `task` knows every fluent: a fully known initial state, no
+/// sensing, observed `oneof` outcomes, no non-inertial fluents (FOND tasks).
+fn states_fully_known(task: &Task) -> bool {
+    task.initial.known_count() == task.fluent_count()
+        && !task.partial_observability
+        && task.actions.iter().all(|a| !a.is_sensing())
+        && task.non_inertial_mask().iter().all(|&w| w == 0)
 }

@@ -10,10 +10,10 @@
 //! forbidden and planned again. All states and transitions live in the shared [`SearchGraph`],
 //! so a state is expanded once however many weak searches pass through it.
 
-use super::graph::StateIndex;
+use super::graph::{SearchGraph, StateIndex};
 use super::label::Labels;
 use super::Search;
-use crate::heuristics::INFINITE;
+use crate::heuristics::{AdditiveHeuristic, INFINITE};
 use epicycle_task::{ActionId, KnowledgeState};
 use rustc_hash::{FxHashMap, FxHashSet};
 use std::cmp::Reverse;
@@ -79,8 +79,8 @@ impl OpenLists {
 }
 
 pub(super) struct PolicySearch {
-    policy: FxHashMap<StateIndex, u32>,
-    forbidden: FxHashSet<(StateIndex, u32)>,
+    pub(super) policy: FxHashMap<StateIndex, u32>,
+    pub(super) forbidden: FxHashSet<(StateIndex, u32)>,
     /// Policy-graph predecessors: the states whose chosen step has this state as an outcome.
     parents: FxHashMap<StateIndex, Vec<StateIndex>>,
     open: Vec<StateIndex>,
@@ -88,13 +88,21 @@ pub(super) struct PolicySearch {
     /// are not proofs.
     pub heuristic_forbids: bool,
     /// A dead end was found since the last restart.
-    dirty: bool,
+    pub(super) dirty: bool,
     /// Generalised forbidden state–action pairs (PRP), by action: the action is forbidden in
     /// every state that knows all of one of these partial states.
-    generalized: FxHashMap<ActionId, Vec<KnowledgeState>>,
+    pub(super) generalized: FxHashMap<ActionId, Vec<KnowledgeState>>,
     /// Whether the task's successor function is simple enough for regression (no rules or
     /// clauses).
-    regressable: bool,
+    pub(super) regressable: bool,
+    /// In partial-state mode, the policy's nodes are regressed partial states, and a state is
+    /// handled when it knows all of one (see `partial.rs`).
+    pub(super) nodes: Option<super::partial::Nodes>,
+    /// While closing an outcome of a partial-state node: only nodes fewer steps from the goal
+    /// than this handle a state by what they know.
+    pub(super) bound: Option<u32>,
+    /// Whether outcomes are closed under a bound (after a policy with loops was rejected).
+    pub(super) bounded: bool,
     // Scratch space for the weak searches.
     stamp: Vec<u32>,
     round: u32,
@@ -112,6 +120,23 @@ impl PolicySearch {
         }
     }
 
+    /// Returns whether the policy handles `c`: it has a step for `c`, or in partial-state mode
+    /// `c` knows all of a node.
+    pub(super) fn handles(&self, graph: &SearchGraph, c: StateIndex) -> bool {
+        match &self.nodes {
+            Some(nodes) => nodes.handler(graph, c, self.bound).is_some(),
+            None => self.policy.contains_key(&c),
+        }
+    }
+
+    /// Returns whether a node of the partial-state policy handles `state` (which need not be
+    /// interned); always false outside partial-state mode.
+    pub(super) fn handles_state(&self, graph: &SearchGraph, state: &KnowledgeState) -> bool {
+        self.nodes
+            .as_ref()
+            .is_some_and(|n| n.find(graph, state, self.bound).is_some())
+    }
+
     pub fn new() -> Self {
         PolicySearch {
             policy: FxHashMap::default(),
@@ -122,6 +147,9 @@ impl PolicySearch {
             dirty: false,
             generalized: FxHashMap::default(),
             regressable: false,
+            nodes: None,
+            bound: None,
+            bounded: false,
             stamp: Vec::new(),
             round: 0,
         }
@@ -255,7 +283,7 @@ impl Search<'_> {
     /// The search is lazy, like Fast Downward's lazy greedy search: open entries are steps of
     /// expanded states, and a step's successors are computed (and evaluated) only when the entry
     /// is selected, so the many successors of wide states cost nothing until needed.
-    fn weak_plan(
+    pub(super) fn weak_plan(
         &mut self,
         s: StateIndex,
         ps: &mut PolicySearch,
@@ -303,7 +331,7 @@ impl Search<'_> {
             let mut dead = None;
             for k in 0..n {
                 let c = self.graph.info[x as usize].transitions[ti as usize].succ[k];
-                if self.graph.info[c as usize].goal || ps.policy.contains_key(&c) {
+                if self.graph.info[c as usize].goal || ps.handles(&self.graph, c) {
                     continue;
                 }
                 if self.evaluate(c) == INFINITE || self.graph.info[c as usize].dead {
@@ -324,7 +352,7 @@ impl Search<'_> {
                 self.visit(ps, c, round);
                 parent.insert(c, (x, ti));
                 let ci = &self.graph.info[c as usize];
-                if ci.goal || ps.policy.contains_key(&c) {
+                if ci.goal || ps.handles(&self.graph, c) {
                     return Some(path_to(&parent, s, c));
                 }
                 let hc = ci.h;
@@ -365,7 +393,7 @@ impl Search<'_> {
                     .all(|&c| !self.graph.info[c as usize].dead)
         };
         let handled =
-            |c: StateIndex| self.graph.info[c as usize].goal || ps.policy.contains_key(&c);
+            |c: StateIndex| self.graph.info[c as usize].goal || ps.handles(&self.graph, c);
         for (ti, tr) in info.transitions.iter().enumerate() {
             if let Some(&c) = tr.succ.iter().find(|&&c| handled(c)) {
                 if usable(ti as u32) && !forbidden(&tr.step) {
@@ -386,6 +414,7 @@ impl Search<'_> {
                 if succ.items.iter().any(|item| {
                     self.task.is_goal(&item.state)
                         || self.graph.find(&item.state).is_some_and(&handled)
+                        || ps.handles_state(&self.graph, &item.state)
                 }) {
                     hit = Some(k);
                     break;
@@ -401,7 +430,7 @@ impl Search<'_> {
                     let c = *tr
                         .succ
                         .iter()
-                        .find(|&&c| self.graph.info[c as usize].goal || ps.policy.contains_key(&c))
+                        .find(|&&c| self.graph.info[c as usize].goal || ps.handles(&self.graph, c))
                         .expect("the hit's outcome is interned now");
                     return Some((t, c));
                 }
@@ -436,7 +465,13 @@ impl Search<'_> {
     /// knows the regressed partial state. Does nothing when the successor is not a dead end of
     /// the relaxation or the step does not regress simply (several actions, sensing, rules,
     /// conditional effects on the dead end's fluents, non-inertial fluents).
-    fn learn_forbidden(&mut self, x: StateIndex, t: u32, k: usize, ps: &mut PolicySearch) {
+    pub(super) fn learn_forbidden(
+        &mut self,
+        x: StateIndex,
+        t: u32,
+        k: usize,
+        ps: &mut PolicySearch,
+    ) {
         if !ps.regressable {
             return;
         }
@@ -453,7 +488,7 @@ impl Search<'_> {
         let o = tr.outcomes[k].choices.first().map_or(0, |&o| o as usize);
         let Some(dead) = self
             .heuristic
-            .generalize_dead_end(&self.graph.states[c as usize])
+            .generalize_dead_end(&self.graph.states[c as usize], self.mutex.as_ref())
         else {
             return;
         };
@@ -486,8 +521,18 @@ impl Search<'_> {
         let known = ps.generalized.entry(a).or_default();
         if !known.iter().any(|p| p.is_entailed_by(&regressed)) {
             known.retain(|p| !regressed.is_entailed_by(p));
+            let single = match regressed.known_count() {
+                0 => Some(None),
+                1 => regressed.literals().next().map(|l| Some(l.negated())),
+                _ => None,
+            };
             known.push(regressed);
             self.stats.forbidden_pairs += 1;
+            if let (true, Some(required)) = (self.compile_forbidden, single) {
+                // The relaxation learns it too, so that heuristic values route around it.
+                self.required.push((a, required));
+                self.heuristic = AdditiveHeuristic::restricted(self.task, &self.required);
+            }
         }
     }
 
@@ -525,78 +570,100 @@ impl Search<'_> {
 
     /// The strong cyclic fixpoint with fairness on the policy graph reachable from `init`.
     fn policy_labels(&self, init: StateIndex, ps: &PolicySearch) -> Labels {
-        let n = self.graph.len();
         let nodes = self.policy_reachable(init, ps);
-        let mut preds: FxHashMap<StateIndex, Vec<StateIndex>> = FxHashMap::default();
-        for &s in &nodes {
-            if let Some(&t) = ps.policy.get(&s) {
-                for &c in self.graph.info[s as usize].transitions[t as usize]
-                    .succ
-                    .iter()
-                {
-                    preds.entry(c).or_default().push(s);
+        let (solved, rank) = fair_fixpoint(
+            self.graph.len(),
+            &nodes,
+            |s| self.graph.info[s as usize].goal,
+            |s| {
+                ps.policy.get(&s).map(|&t| {
+                    let tr = &self.graph.info[s as usize].transitions[t as usize];
+                    (&*tr.succ, tr.fair)
+                })
+            },
+        );
+        let policy = (0..self.graph.len())
+            .map(|s| {
+                if solved[s] {
+                    ps.policy.get(&(s as StateIndex)).copied()
+                } else {
+                    None
                 }
-            }
-        }
-        let tr = |s: StateIndex| {
-            ps.policy
-                .get(&s)
-                .map(|&t| &self.graph.info[s as usize].transitions[t as usize])
-        };
-        let mut y: FxHashSet<StateIndex> = nodes
-            .iter()
-            .copied()
-            .filter(|&s| self.graph.info[s as usize].goal || ps.policy.contains_key(&s))
+            })
             .collect();
-        loop {
-            let mut rank = vec![u32::MAX; n];
-            let mut x: FxHashSet<StateIndex> = FxHashSet::default();
-            let mut remaining: FxHashMap<StateIndex, usize> = FxHashMap::default();
-            let mut queue = std::collections::VecDeque::new();
-            for &s in &nodes {
-                if self.graph.info[s as usize].goal {
-                    x.insert(s);
-                    rank[s as usize] = 0;
-                    queue.push_back(s);
-                }
-            }
-            while let Some(s) = queue.pop_front() {
-                for &q in preds.get(&s).map(Vec::as_slice).unwrap_or(&[]) {
-                    if x.contains(&q) || !y.contains(&q) {
-                        continue;
-                    }
-                    let t = tr(q).expect("policy states have a step");
-                    if !t.succ.iter().all(|c| y.contains(c)) {
-                        continue;
-                    }
-                    let progress = if t.fair && t.succ.len() > 1 {
-                        true
-                    } else {
-                        let r = remaining.entry(q).or_insert(t.succ.len());
-                        *r -= 1;
-                        *r == 0
-                    };
-                    if progress {
-                        x.insert(q);
-                        rank[q as usize] = rank[s as usize] + 1;
-                        queue.push_back(q);
-                    }
-                }
-            }
-            if x == y {
-                let mut solved = vec![false; n];
-                let mut policy = vec![None; n];
-                for &s in &x {
-                    solved[s as usize] = true;
-                    policy[s as usize] = ps.policy.get(&s).copied();
-                }
-                return Labels {
-                    solved,
-                    policy,
-                    rank,
-                };
-            }
-            y = x;
+        Labels {
+            solved,
+            policy,
+            rank,
         }
+    }
+}
+
+/// The strong cyclic fixpoint with fairness on a policy graph: `nodes` are the reachable
+/// nodes (indices below `n`), `step_of` gives a node's successors and whether its branching is
+/// fair. νY. μX. goal ∪ {nodes with all successors in Y and, when fair, one in X, otherwise all in
+/// X}. Returns which nodes are solved and the layer each was solved in.
+pub(super) fn fair_fixpoint<'g>(
+    n: usize,
+    nodes: &[StateIndex],
+    is_goal: impl Fn(StateIndex) -> bool,
+    step_of: impl Fn(StateIndex) -> Option<(&'g [StateIndex], bool)>,
+) -> (Vec<bool>, Vec<u32>) {
+    let mut preds: FxHashMap<StateIndex, Vec<StateIndex>> = FxHashMap::default();
+    for &s in nodes {
+        if let Some((succ, _)) = step_of(s) {
+            for &c in succ {
+                preds.entry(c).or_default().push(s);
+            }
+        }
+    }
+    let mut y: FxHashSet<StateIndex> = nodes
+        .iter()
+        .copied()
+        .filter(|&s| is_goal(s) || step_of(s).is_some())
+        .collect();
+    loop {
+        let mut rank = vec![u32::MAX; n];
+        let mut x: FxHashSet<StateIndex> = FxHashSet::default();
+        let mut remaining: FxHashMap<StateIndex, usize> = FxHashMap::default();
+        let mut queue = std::collections::VecDeque::new();
+        for &s in nodes {
+            if is_goal(s) {
+                x.insert(s);
+                rank[s as usize] = 0;
+                queue.push_back(s);
+            }
+        }
+        while let Some(s) = queue.pop_front() {
+            for &q in preds.get(&s).map(Vec::as_slice).unwrap_or(&[]) {
+                if x.contains(&q) || !y.contains(&q) {
+                    continue;
+                }
+                let (succ, fair) = step_of(q).expect("policy nodes have a step");
+                if !succ.iter().all(|c| y.contains(c)) {
+                    continue;
+                }
+                let progress = if fair && succ.len() > 1 {
+                    true
+                } else {
+                    let r = remaining.entry(q).or_insert(succ.len());
+                    *r -= 1;
+                    *r == 0
+                };
+                if progress {
+                    x.insert(q);
+                    rank[q as usize] = rank[s as usize] + 1;
+                    queue.push_back(q);
+                }
+            }
+        }
+        if x == y {
+            let mut solved = vec![false; n];
+            for &s in &x {
+                solved[s as usize] = true;
+            }
+            return (solved, rank);
+        }
+        y = x;
     }
 }

@@ -1,0 +1,157 @@
+//! At-most-one groups of fluents: a small invariant synthesis on the ground task.
+//!
+//! A candidate group is every grounding of one predicate that agrees on all arguments but one
+//! (`(vehicle-at ?l)`, `(truck-at t1 ?l)`). It is an invariant when at most one member holds
+//! initially and every outcome that adds a member requires another member and deletes it (or
+//! requires the member it adds): a *balanced* group in the sense of Fast Downward's invariant
+//! synthesis, checked on ground actions instead of lifted schemas. Rules, conditional effects on
+//! members and unknown members rule a candidate out.
+//!
+//! The planner uses the groups only where every reachable state is fully known, so that a state
+//! knowing one member true knows every other member false.
+
+use epicycle_task::{FluentId, Literal, Task};
+use rustc_hash::FxHashMap;
+
+/// The at-most-one groups found in a task.
+#[derive(Clone, Debug, Default)]
+pub struct MutexGroups {
+    /// The group of each fluent, if it is in one (the first found, when in several).
+    group_of: Vec<Option<u32>>,
+    /// Number of groups.
+    count: usize,
+}
+
+impl MutexGroups {
+    /// Finds the balanced groups of `task`.
+    pub fn new(task: &Task) -> Self {
+        // Candidate groups by (predicate, free position, the other arguments).
+        let mut candidates: FxHashMap<(String, usize, Vec<String>), Vec<FluentId>> =
+            FxHashMap::default();
+        for (i, f) in task.fluents.iter().enumerate() {
+            if f.hidden {
+                continue;
+            }
+            let words: Vec<&str> = f
+                .name
+                .trim_start_matches('(')
+                .trim_end_matches(')')
+                .split_whitespace()
+                .collect();
+            let Some((predicate, args)) = words.split_first() else {
+                continue;
+            };
+            for free in 0..args.len() {
+                let others = args
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, _)| j != free)
+                    .map(|(_, a)| a.to_string())
+                    .collect();
+                candidates
+                    .entry((predicate.to_string(), free, others))
+                    .or_default()
+                    .push(FluentId(i as u32));
+            }
+        }
+        let mut member: Vec<Option<u32>> = vec![None; task.fluent_count()];
+        let mut group_of: Vec<Option<u32>> = vec![None; task.fluent_count()];
+        let mut count = 0u32;
+        let mut keys: Vec<_> = candidates
+            .into_iter()
+            .filter(|(_, g)| g.len() > 1)
+            .collect();
+        keys.sort(); // deterministic group numbers
+        for (_, fluents) in keys {
+            for &f in &fluents {
+                member[f.index()] = Some(count);
+            }
+            if is_balanced(task, &fluents, &member, count) {
+                for &f in &fluents {
+                    group_of[f.index()].get_or_insert(count);
+                }
+                count += 1;
+            }
+            for &f in &fluents {
+                member[f.index()] = None;
+            }
+        }
+        MutexGroups {
+            group_of,
+            count: count as usize,
+        }
+    }
+
+    /// Returns the group of `fluent`, if any.
+    pub fn group(&self, fluent: FluentId) -> Option<u32> {
+        self.group_of.get(fluent.index()).copied().flatten()
+    }
+
+    /// Returns the number of groups.
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    /// Returns whether no group was found.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+}
+
+/// Whether the candidate `fluents` (marked `g` in `member`) is an at-most-one invariant.
+fn is_balanced(task: &Task, fluents: &[FluentId], member: &[Option<u32>], g: u32) -> bool {
+    let in_group = |l: &Literal| member[l.fluent.index()] == Some(g);
+    let initially_true = fluents
+        .iter()
+        .filter(|&&f| task.initial.knows(Literal::pos(f)))
+        .count();
+    if initially_true > 1 || fluents.iter().any(|&f| task.initial.is_unknown(f)) {
+        return false;
+    }
+    if task
+        .rules
+        .iter()
+        .any(|r| r.literals.iter().any(|l| l.positive && in_group(l)))
+    {
+        return false;
+    }
+    let outcomes = task
+        .actions
+        .iter()
+        .map(|a| (&a.precondition, &a.outcomes))
+        .chain(task.events.iter().map(|e| (&e.precondition, &e.outcomes)));
+    for (pre, outs) in outcomes {
+        for o in outs {
+            let mut added = None;
+            let mut deleted: Vec<FluentId> = Vec::new();
+            for e in &o.effects {
+                for l in e.literals.iter().filter(|l| in_group(l)) {
+                    if !e.condition.is_empty() && l.positive {
+                        return false;
+                    }
+                    if l.positive {
+                        if added.is_some_and(|a| a != l.fluent) {
+                            return false;
+                        }
+                        added = Some(l.fluent);
+                    } else if e.condition.is_empty() {
+                        deleted.push(l.fluent);
+                    }
+                }
+            }
+            let Some(added) = added else {
+                continue;
+            };
+            // Every way of applying it must hold a member that it deletes (or the one it adds).
+            let balanced = pre.disjuncts.iter().all(|d| {
+                d.literals.iter().any(|l| {
+                    l.positive && in_group(l) && (l.fluent == added || deleted.contains(&l.fluent))
+                })
+            });
+            if !balanced {
+                return false;
+            }
+        }
+    }
+    true
+}
