@@ -163,7 +163,9 @@ struct Search<'a> {
     /// `None`, is never taken). Only where every reachable state is fully known, so that not
     /// knowing a literal's complement means knowing the literal.
     required: Vec<(ActionId, Option<epicycle_task::Literal>)>,
-    /// Whether learned forbidden pairs are compiled into the relaxation (see `required`).
+    /// Whether every reachable state is fully known (see [`states_fully_known`]): then learned
+    /// forbidden pairs are compiled into the relaxation (see `required`) and partial-state
+    /// policies apply.
     compile_forbidden: bool,
     /// At-most-one groups, for dead-end generalisation where states are fully known.
     mutex: Option<crate::heuristics::MutexGroups>,

@@ -185,10 +185,12 @@ enum Target {
 }
 
 impl Search<'_> {
-    /// Whether partial-state policies apply: the forget transition of non-inertial fluents has
-    /// no regression here, so tasks with non-inertial fluents keep full states.
+    /// Whether partial-state policies apply: to tasks whose states are all fully known (FOND
+    /// tasks). The forget transition of non-inertial fluents has no regression here; and with
+    /// sensing, a node that forgets what it sensed may sense it again in a loop of its own
+    /// (contingent doors), which this search does not yet avoid.
     pub(super) fn partial_states_apply(&self) -> bool {
-        self.config.partial_states && self.task.non_inertial_mask().iter().all(|&w| w == 0)
+        self.config.partial_states && self.compile_forbidden
     }
 
     /// Runs the policy search with partial-state nodes; on success returns the plan.
@@ -452,12 +454,21 @@ impl Search<'_> {
         if r != w && !self.graph.states[r as usize].is_entailed_by(&self.graph.states[w as usize]) {
             r = w;
         }
-        if ps.policy.contains_key(&r) {
-            return r;
-        }
         let step: Box<[ActionId]> = self.graph.info[w as usize].transitions[wt as usize]
             .step
             .clone();
+        if let Some(&t) = ps.policy.get(&r) {
+            // A node that knows the same but takes another step would take it here too, and
+            // its plan need not fit what follows (a sensing node would sense again): keep to
+            // the witness then.
+            if r == w || *self.graph.info[r as usize].transitions[t as usize].step == *step {
+                return r;
+            }
+            r = w;
+            if ps.policy.contains_key(&w) {
+                return w;
+            }
+        }
         let mut t = if r == w {
             Some(wt)
         } else {
