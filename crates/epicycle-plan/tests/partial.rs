@@ -156,7 +156,7 @@ fn the_relaxation_respects_learned_forbidden_steps() {
         .iter()
         .enumerate()
         .filter(|(_, a)| a.name.starts_with("(move-car") && a.name.ends_with(" l-1-2)"))
-        .map(|(i, _)| (epicycle_task::ActionId(i as u32), None))
+        .map(|(i, _)| (epicycle_task::ActionId(i as u32), Vec::new()))
         .collect();
     assert!(!into_l12.is_empty());
     let mut around = AdditiveHeuristic::restricted(&task, &into_l12);
@@ -168,7 +168,7 @@ fn the_relaxation_respects_learned_forbidden_steps() {
     // A required literal that holds all along changes nothing.
     let needs_spare: Vec<_> = into_l12
         .iter()
-        .map(|&(a, _)| (a, Some(literal(&task, "(spare-in l-2-1)"))))
+        .map(|(a, _)| (*a, vec![literal(&task, "(spare-in l-2-1)")]))
         .collect();
     let mut also = AdditiveHeuristic::restricted(&task, &needs_spare);
     assert_eq!(also.evaluate(&task.initial), direct);

@@ -50,7 +50,9 @@ pub struct AdditiveHeuristic {
     /// Whether each fact is a precondition of some operator or part of the goal: a fact that is
     /// neither enables nothing in the relaxation.
     relevant: Vec<bool>,
+    /// Number of facts: two per fluent, then the auxiliary ones.
     facts: usize,
+    fluents: usize,
     // Scratch space, reused between calls.
     cost: Vec<u32>,
     unsat: Vec<u32>,
@@ -88,20 +90,38 @@ impl AdditiveHeuristic {
         Self::restricted(task, &[])
     }
 
-    /// Builds the relaxed operators of `task` with extra preconditions: for each `(a, Some(l))`
-    /// action `a` needs `l`, and `(a, None)` leaves `a` out. The planner uses this for steps it
-    /// has learned to avoid (generalised forbidden state–action pairs), so that the relaxation
-    /// routes around them.
-    pub fn restricted(task: &Task, required: &[(ActionId, Option<Literal>)]) -> Self {
+    /// Builds the relaxed operators of `task` with extra preconditions: for each `(a, ls)`
+    /// action `a` needs one of the literals `ls`, and leaves `a` out when `ls` is empty. The
+    /// planner uses this for steps it has learned to avoid (generalised forbidden state–action
+    /// pairs), so that the relaxation routes around them. A choice of several literals is an
+    /// auxiliary fact, made true for free by each of them.
+    pub fn restricted(task: &Task, required: &[(ActionId, Vec<Literal>)]) -> Self {
+        let fluent_facts = task.fluent_count() * 2;
+        let mut facts = fluent_facts;
+        let mut ops = Vec::new();
         let mut extra: Vec<Option<Vec<u32>>> = vec![Some(Vec::new()); task.actions.len()];
-        for &(a, l) in required {
-            match (l, &mut extra[a.index()]) {
-                (Some(l), Some(pre)) => pre.push(fact(l)),
-                (None, slot) => *slot = None,
-                (Some(_), None) => {}
+        for (a, ls) in required {
+            let Some(pre) = &mut extra[a.index()] else {
+                continue;
+            };
+            match ls.as_slice() {
+                [] => extra[a.index()] = None,
+                [l] => pre.push(fact(*l)),
+                ls => {
+                    let aux = facts as u32;
+                    facts += 1;
+                    pre.push(aux);
+                    for &l in ls {
+                        ops.push(Operator {
+                            pre: vec![fact(l)],
+                            eff: vec![aux],
+                            cost: 0,
+                            action: NO_ACTION,
+                        });
+                    }
+                }
             }
         }
-        let mut ops = Vec::new();
         for (ai, a) in task.actions.iter().enumerate() {
             let action = ai as u32;
             let Some(extra) = &extra[ai] else {
@@ -195,7 +215,6 @@ impl AdditiveHeuristic {
             op.pre.sort_unstable();
             op.pre.dedup();
         }
-        let facts = task.fluent_count() * 2;
         let mut pre_count = Vec::with_capacity(ops.len());
         let mut base_cost = Vec::with_capacity(ops.len());
         let mut eff_start = vec![0u32];
@@ -261,6 +280,7 @@ impl AdditiveHeuristic {
             goal,
             relevant,
             facts,
+            fluents: task.fluent_count(),
             cost: vec![INFINITE; facts],
             unsat: vec![0; n_ops],
             op_cost: vec![0; n_ops],
@@ -370,7 +390,7 @@ impl AdditiveHeuristic {
         state: &KnowledgeState,
         mutex: Option<&MutexGroups>,
     ) -> Option<KnowledgeState> {
-        let fluents = self.facts / 2;
+        let fluents = self.fluents;
         let mut start: Vec<u32> = Vec::new();
         for v in 0..fluents {
             let fluent = FluentId(v as u32);
@@ -404,16 +424,33 @@ impl AdditiveHeuristic {
                 }
             }
         }
+        // Literals a group's true member implies: forgotten together when the goal stays out of
+        // reach, else kept through the member (one exploration per group).
+        let mut by_group: Vec<(u32, Vec<Literal>)> = Vec::new();
+        let mut rest = Vec::with_capacity(candidates.len());
         for l in candidates {
-            if !l.positive {
-                let implied = mutex
-                    .and_then(|m| m.group(l.fluent))
-                    .and_then(|g| true_member.get(&g));
-                if let Some(&member) = implied {
-                    kept.set(Literal::pos(member));
-                    continue;
-                }
+            let implied = mutex
+                .filter(|_| !l.positive)
+                .and_then(|m| m.group(l.fluent))
+                .filter(|g| true_member.contains_key(g));
+            match implied {
+                Some(g) => match by_group.iter_mut().find(|(h, _)| *h == g) {
+                    Some((_, ls)) => ls.push(l),
+                    None => by_group.push((g, vec![l])),
+                },
+                None => rest.push(l),
             }
+        }
+        for (g, ls) in by_group {
+            let before = start.len();
+            start.extend(ls.iter().map(|l| fact(l.negated())));
+            self.explore_facts(start.iter().copied());
+            if self.best_goal().is_some() {
+                start.truncate(before);
+                kept.set(Literal::pos(true_member[&g]));
+            }
+        }
+        for l in rest {
             start.push(fact(l.negated()));
             self.explore_facts(start.iter().copied());
             if self.best_goal().is_some() {

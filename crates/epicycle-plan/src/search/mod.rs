@@ -159,10 +159,10 @@ struct Search<'a> {
     /// Helpful actions of the states evaluated by the policy search, sorted.
     helpful: rustc_hash::FxHashMap<StateIndex, Box<[ActionId]>>,
     helpful_scratch: Vec<ActionId>,
-    /// Learned forbidden pairs the relaxation respects: the action needs the literal (or, with
-    /// `None`, is never taken). Only where every reachable state is fully known, so that not
+    /// Learned forbidden pairs the relaxation respects: the action needs one of the literals
+    /// (with none, it is never taken). Only where every reachable state is fully known, so that not
     /// knowing a literal's complement means knowing the literal.
-    required: Vec<(ActionId, Option<epicycle_task::Literal>)>,
+    required: Vec<(ActionId, Vec<epicycle_task::Literal>)>,
     /// Whether every reachable state is fully known (see [`states_fully_known`]): then learned
     /// forbidden pairs are compiled into the relaxation (see `required`) and partial-state
     /// policies apply.

@@ -521,16 +521,14 @@ impl Search<'_> {
         let known = ps.generalized.entry(a).or_default();
         if !known.iter().any(|p| p.is_entailed_by(&regressed)) {
             known.retain(|p| !regressed.is_entailed_by(p));
-            let single = match regressed.known_count() {
-                0 => Some(None),
-                1 => regressed.literals().next().map(|l| Some(l.negated())),
-                _ => None,
-            };
+            // The relaxation learns it too, so that heuristic values route around it: the
+            // action needs the complement of one of the literals (a state that does not know
+            // all of them knows such a complement, as every state is fully known here).
+            let alternatives: Vec<_> = regressed.literals().map(|l| l.negated()).collect();
             known.push(regressed);
             self.stats.forbidden_pairs += 1;
-            if let (true, Some(required)) = (self.compile_forbidden, single) {
-                // The relaxation learns it too, so that heuristic values route around it.
-                self.required.push((a, required));
+            if self.compile_forbidden {
+                self.required.push((a, alternatives));
                 self.heuristic = AdditiveHeuristic::restricted(self.task, &self.required);
             }
         }
