@@ -298,10 +298,13 @@ impl<'a> Search<'a> {
                     plan.guarantee = Guarantee::Strong;
                 } else if self.config.request == Request::Auto {
                     // A strong plan is preferred: look for one in the whole reachable graph, if
-                    // it can be built in about the time the policy took (20 000 expansions at
-                    // most), so that small problems get a proof and large ones stay fast.
-                    let deadline =
-                        Instant::now() + self.start.elapsed().max(Duration::from_millis(50));
+                    // it can be built in a quarter of the time the policy took (at least 50 ms,
+                    // at most 2 s and 20 000 expansions), so that small problems get a proof
+                    // and large ones stay fast. (With the time the policy took, the wide
+                    // first-responders states doubled the run and filled 4 GiB.)
+                    let spend = (self.start.elapsed() / 4)
+                        .clamp(Duration::from_millis(50), Duration::from_secs(2));
+                    let deadline = Instant::now() + spend;
                     let complete = self.expand_reachable(init, 20_000, deadline);
                     self.stats.labellings += 1;
                     let strong = label::strong(&self.graph);
