@@ -21,7 +21,7 @@ pub mod search;
 mod verify;
 
 pub use plan::{
-    dot_to_svg, Guarantee, NodeId, Plan, PlanEdge, PlanFormatError, PlanNode, SvgError,
+    dot_to_svg, Guarantee, NodeId, Plan, PlanEdge, PlanFormatError, PlanNode, Reasoning, SvgError,
 };
 pub use search::{solve, Progress, Request, SearchConfig, SearchStats, SolveOutcome, SolveResult};
 pub use verify::{verify, Verdict, Violation};

@@ -56,6 +56,36 @@ impl std::fmt::Display for Guarantee {
     }
 }
 
+/// How the robot reasons in a plan's nodes: what a node's knowledge state means, and so how the
+/// plan is verified.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Reasoning {
+    /// Each node is a knowledge state and each edge's target is entailed by the 3-valued
+    /// successor of its source: the verifier re-derives the successors.
+    #[default]
+    Knowledge,
+    /// Each node stands for a set of possible worlds (reasoning by cases) and is labelled with
+    /// what holds in all of them; the 3-valued successor of a label need not entail the next
+    /// label, so the verifier simulates the plan in every initial world instead. Only for
+    /// deterministic tasks.
+    Cases,
+}
+
+impl Reasoning {
+    /// Returns the name used by the JSON format.
+    pub fn name(self) -> &'static str {
+        match self {
+            Reasoning::Knowledge => "knowledge",
+            Reasoning::Cases => "cases",
+        }
+    }
+
+    fn is_knowledge(&self) -> bool {
+        *self == Reasoning::Knowledge
+    }
+}
+
 /// An edge: after the node's step, this outcome leads to `to`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct PlanEdge {
@@ -83,6 +113,8 @@ pub struct PlanNode {
 pub struct Plan {
     /// The guarantee the planner claims (the verifier checks it).
     pub guarantee: Guarantee,
+    /// What the nodes' knowledge states mean.
+    pub reasoning: Reasoning,
     /// The node to start from.
     pub initial: NodeId,
     /// The nodes; `NodeId(i)` is `nodes[i]`.
@@ -218,6 +250,7 @@ impl Plan {
             format: "epicycle-plan/1".into(),
             task: task.name.clone(),
             guarantee: self.guarantee,
+            reasoning: self.reasoning,
             initial: self.initial.0,
             nodes,
         })
@@ -295,6 +328,7 @@ impl Plan {
         }
         Ok(Plan {
             guarantee: raw.guarantee,
+            reasoning: raw.reasoning,
             initial: NodeId(raw.initial),
             nodes,
         })
@@ -319,6 +353,9 @@ struct PlanJson {
     #[serde(default)]
     task: String,
     guarantee: Guarantee,
+    /// Absent in plans written before reasoning by cases existed.
+    #[serde(default, skip_serializing_if = "Reasoning::is_knowledge")]
+    reasoning: Reasoning,
     initial: u32,
     nodes: Vec<PlanNodeJson>,
 }

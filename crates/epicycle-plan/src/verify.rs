@@ -1,8 +1,10 @@
 //! An independent plan verifier: it re-derives every successor from the task semantics and
 //! shares no code with the search.
 
-use crate::plan::{Guarantee, NodeId, Plan};
-use epicycle_task::{KnowledgeState, NotApplicable, StepOutcome, Task};
+use crate::plan::{Guarantee, NodeId, Plan, Reasoning};
+use epicycle_task::{
+    ClauseKind, FluentId, KnowledgeState, Literal, NotApplicable, StepOutcome, Task, Truth,
+};
 
 /// Why a plan does not have the guarantee it claims.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -77,6 +79,22 @@ pub enum Violation {
         /// The node.
         node: NodeId,
     },
+    /// A plan by cases for a task where a world may have several successors (a `oneof`
+    /// outcome, an event, a causal rule or a non-inertial fluent), or with too many initial
+    /// worlds to simulate.
+    CasesNotApplicable {
+        /// Why.
+        reason: String,
+    },
+    /// A plan by cases goes wrong in one initial world.
+    WorldFails {
+        /// The initial world: the values of the fluents the initial state leaves unknown.
+        world: String,
+        /// The node where it goes wrong.
+        node: NodeId,
+        /// What goes wrong.
+        reason: String,
+    },
 }
 
 impl std::fmt::Display for Violation {
@@ -111,6 +129,12 @@ impl std::fmt::Display for Violation {
                 "node {}: on a loop that can only be left through sensing a fluent nothing can change",
                 node.0
             ),
+            Violation::CasesNotApplicable { reason } => {
+                write!(f, "the plan reasons by cases, which this task does not allow: {reason}")
+            }
+            Violation::WorldFails { world, node, reason } => {
+                write!(f, "node {}: in the initial world {world}: {reason}", node.0)
+            }
         }
     }
 }
@@ -129,9 +153,14 @@ pub struct Verdict {
 }
 
 /// Checks that `plan` has the guarantee it claims for `task`.
+///
+/// A plan by cases ([`Reasoning::Cases`]) is checked by running it in every initial world.
 pub fn verify(task: &Task, plan: &Plan) -> Result<Verdict, Violation> {
     if plan.nodes.is_empty() || plan.initial.index() >= plan.nodes.len() {
         return Err(Violation::GoalUnreachable { node: plan.initial });
+    }
+    if plan.reasoning == Reasoning::Cases {
+        return verify_cases(task, plan);
     }
     let init = &plan.node(plan.initial).state;
     if !init.is_entailed_by(&task.initial) {
@@ -363,5 +392,250 @@ fn fair_solved(plan: &Plan, fair: &[bool]) -> Vec<bool> {
             return x;
         }
         y = x;
+    }
+}
+
+/// The verifier simulates at most this many initial worlds.
+const MAX_SIMULATED_WORLDS: usize = 1 << 16;
+
+/// Checks a plan by cases by running it in every initial world.
+///
+/// Sound for deterministic tasks: the worlds that reach a node are exactly those the robot
+/// cannot tell apart there, so a plan that reaches a goal node, with every node's literals and
+/// every step's precondition holding on the way, in every initial world is a plan. The robot
+/// needs nothing but the node it is at and what it observes: the observed values select the
+/// edge.
+fn verify_cases(task: &Task, plan: &Plan) -> Result<Verdict, Violation> {
+    let not_applicable = |reason: &str| Violation::CasesNotApplicable {
+        reason: reason.to_string(),
+    };
+    if task.actions.iter().any(|a| a.outcomes.len() != 1) {
+        return Err(not_applicable("an action has several outcomes"));
+    }
+    if !task.events.is_empty() {
+        return Err(not_applicable("the task has exogenous events"));
+    }
+    if !task.rules.is_empty() {
+        return Err(not_applicable("the task has causal rules"));
+    }
+    if !task.non_inertial.is_empty() {
+        return Err(not_applicable("the task has non-inertial fluents"));
+    }
+    let worlds = enumerate_worlds(task).ok_or_else(|| {
+        not_applicable(&format!(
+            "more than {MAX_SIMULATED_WORLDS} initial worlds to simulate"
+        ))
+    })?;
+    let reachable = reachable(plan);
+    if plan.guarantee == Guarantee::Strong {
+        if let Some(node) = find_cycle(plan, &reachable) {
+            return Err(Violation::Cycle { node });
+        }
+    }
+    for world in &worlds {
+        run_world(task, plan, world)?;
+    }
+    let strongest = if find_cycle(plan, &reachable).is_none() {
+        Guarantee::Strong
+    } else {
+        Guarantee::StrongCyclic
+    };
+    Ok(Verdict {
+        guarantee: plan.guarantee,
+        strongest,
+        reachable_nodes: reachable.len(),
+    })
+}
+
+/// Returns the full assignments that keep what the initial state knows and satisfy the
+/// `:init` constraints, built breadth-first one unknown fluent at a time; `None` when there
+/// are too many.
+fn enumerate_worlds(task: &Task) -> Option<Vec<Vec<bool>>> {
+    let n = task.fluent_count();
+    let mut start = vec![false; n];
+    let mut unknown = Vec::new();
+    for (f, value) in start.iter_mut().enumerate() {
+        match task.initial.truth(FluentId(f as u32)) {
+            Truth::True => *value = true,
+            Truth::False => {}
+            Truth::Unknown => unknown.push(f),
+        }
+    }
+    let mut decided = vec![true; n];
+    for &f in &unknown {
+        decided[f] = false;
+    }
+    // Can the clause still hold once the undecided fluents get values?
+    let possible = |w: &[bool], decided: &[bool]| {
+        task.clauses.iter().all(|c| {
+            if c.validity
+                .is_some_and(|v| !task.initial.knows(Literal::pos(v)))
+            {
+                return true;
+            }
+            let yes = c
+                .literals
+                .iter()
+                .filter(|l| decided[l.fluent.index()] && w[l.fluent.index()] == l.positive)
+                .count();
+            let open = c
+                .literals
+                .iter()
+                .filter(|l| !decided[l.fluent.index()])
+                .count();
+            match c.kind {
+                ClauseKind::ExactlyOne => yes == 1 || (yes == 0 && open > 0),
+                ClauseKind::AtLeastOne => yes > 0 || open > 0,
+            }
+        })
+    };
+    let mut layer = vec![start];
+    for &f in &unknown {
+        decided[f] = true;
+        let mut next = Vec::with_capacity(2 * layer.len());
+        for w in layer {
+            let mut t = w.clone();
+            t[f] = true;
+            if possible(&t, &decided) {
+                next.push(t);
+            }
+            let mut e = w;
+            e[f] = false;
+            if possible(&e, &decided) {
+                next.push(e);
+            }
+        }
+        if next.len() > MAX_SIMULATED_WORLDS {
+            return None;
+        }
+        layer = next;
+    }
+    Some(layer)
+}
+
+/// Runs `plan` in the initial world `world` to a goal node.
+fn run_world(task: &Task, plan: &Plan, world: &[bool]) -> Result<(), Violation> {
+    let name = {
+        let parts: Vec<String> = (0..task.fluent_count())
+            .map(|f| FluentId(f as u32))
+            .filter(|&f| task.initial.is_unknown(f))
+            .map(|f| {
+                task.literal_name(Literal {
+                    fluent: f,
+                    positive: world[f.index()],
+                })
+            })
+            .collect();
+        format!("{{{}}}", parts.join(" "))
+    };
+    let fails = |node: NodeId, reason: String| Violation::WorldFails {
+        world: name.clone(),
+        node,
+        reason,
+    };
+    let holds = |w: &[bool], l: Literal| w[l.fluent.index()] == l.positive;
+    let mut w = world.to_vec();
+    let mut at = plan.initial;
+    let mut seen: std::collections::HashSet<(NodeId, Vec<bool>)> = Default::default();
+    loop {
+        let node = plan.node(at);
+        if let Some(l) = node.state.literals().find(|&l| !holds(&w, l)) {
+            let reason = format!(
+                "the node assumes {}, which does not hold",
+                task.literal_name(l)
+            );
+            return Err(fails(at, reason));
+        }
+        if node.goal {
+            let goal = task
+                .goal
+                .disjuncts
+                .iter()
+                .any(|c| c.literals.iter().all(|&l| holds(&w, l)));
+            if !goal {
+                return Err(fails(at, "marked goal, but the goal does not hold".into()));
+            }
+            return Ok(());
+        }
+        if node.step.is_empty() {
+            return Err(Violation::NoStep { node: at });
+        }
+        let too_long = plan.guarantee == Guarantee::Strong && seen.len() >= plan.nodes.len();
+        if !seen.insert((at, w.clone())) || too_long {
+            return Err(fails(
+                at,
+                "the run loops: it never reaches a goal node".into(),
+            ));
+        }
+        for (i, &a) in node.step.iter().enumerate() {
+            for &b in &node.step[i + 1..] {
+                if !task.compatible(a, b) {
+                    return Err(Violation::IncompatibleStep {
+                        node: at,
+                        actions: (task.action(a).name.clone(), task.action(b).name.clone()),
+                    });
+                }
+            }
+        }
+        // Effects are decided in the world before the step: deletes, then adds, per action.
+        let before = w.clone();
+        let mut observed: Vec<FluentId> = Vec::new();
+        for &a in &node.step {
+            let action = task.action(a);
+            let pre = action
+                .precondition
+                .disjuncts
+                .iter()
+                .any(|c| c.literals.iter().all(|&l| holds(&before, l)));
+            if !pre {
+                let reason = format!("the precondition of {} does not hold", action.name);
+                return Err(fails(at, reason));
+            }
+            for positive in [false, true] {
+                for e in &action.outcomes[0].effects {
+                    if e.condition.iter().all(|&l| holds(&before, l)) {
+                        for l in e.literals.iter().filter(|l| l.positive == positive) {
+                            w[l.fluent.index()] = l.positive;
+                        }
+                    }
+                }
+            }
+            observed.extend(action.observes.iter().copied());
+        }
+        let mut next = None;
+        for e in &node.edges {
+            let foreign = e
+                .outcome
+                .observed
+                .iter()
+                .any(|l| !observed.contains(&l.fluent));
+            if foreign || e.outcome.choices.iter().any(|&c| c != 0) {
+                return Err(Violation::UnknownOutcome {
+                    node: at,
+                    outcome: Plan::outcome_label(task, &e.outcome),
+                });
+            }
+            if e.outcome.observed.iter().all(|&l| holds(&w, l)) {
+                if next.is_some() {
+                    let reason = "two edges match what the step observes".to_string();
+                    return Err(fails(at, reason));
+                }
+                next = Some(e.to);
+            }
+        }
+        let Some(to) = next else {
+            let seen: Vec<String> = observed
+                .iter()
+                .map(|&f| {
+                    task.literal_name(Literal {
+                        fluent: f,
+                        positive: w[f.index()],
+                    })
+                })
+                .collect();
+            let reason = format!("no edge for what the step observes ({})", seen.join(" "));
+            return Err(fails(at, reason));
+        };
+        at = to;
     }
 }

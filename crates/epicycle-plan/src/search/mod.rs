@@ -8,6 +8,7 @@
 //! is solved for the requested guarantee; under `auto` it keeps looking for a strong plan for a
 //! while after finding a strong cyclic one.
 
+pub mod cases;
 pub mod graph;
 pub mod label;
 mod policy;
@@ -116,6 +117,8 @@ pub struct SearchStats {
     pub elapsed: Duration,
     /// Whether the search proved that no strong plan exists (only meaningful for `auto`).
     pub strong_impossible: bool,
+    /// The by-cases search's counters, when it ran (see [`cases`]).
+    pub cases: Option<cases::CasesStats>,
 }
 
 /// The result of [`solve`].
@@ -128,8 +131,44 @@ pub struct SolveResult {
 }
 
 /// Searches `task` for a plan.
+///
+/// The knowledge-level search runs first. When it finds no plan and the initial state leaves
+/// fluents unknown, its answer may be no proof (a plan may need reasoning by cases): a
+/// deterministic task with few initial worlds goes to the by-cases search ([`cases`]) for the
+/// time left; for any other, `Unsolvable` becomes `Incomplete` unless the knowledge level is
+/// exact for it ([`cases::knowledge_is_exact`]).
 pub fn solve(task: &Task, config: &SearchConfig) -> SolveResult {
-    Search::new(task, config).run()
+    let mut result = Search::new(task, config).run();
+    let no_plan = matches!(
+        result.outcome,
+        SolveOutcome::Unsolvable | SolveOutcome::Incomplete
+    );
+    if !no_plan || !cases::has_unknowns(task) {
+        return result;
+    }
+    match cases::qualify(task) {
+        Ok(worlds) => {
+            let budget = config
+                .time_limit
+                .map(|l| l.saturating_sub(result.stats.elapsed));
+            let (outcome, stats) = cases::solve(task, config, worlds, budget);
+            let s = &mut result.stats;
+            s.expanded += stats.expanded;
+            s.states += stats.beliefs;
+            s.dead_ends += stats.dead_ends;
+            s.elapsed += stats.elapsed;
+            s.strong_impossible = matches!(outcome, SolveOutcome::Unsolvable);
+            s.cases = Some(stats);
+            result.outcome = outcome;
+        }
+        Err(_) if !cases::knowledge_is_exact(task) => {
+            if let SolveOutcome::Unsolvable = result.outcome {
+                result.outcome = SolveOutcome::Incomplete;
+            }
+        }
+        Err(_) => {}
+    }
+    result
 }
 
 struct Search<'a> {
@@ -682,6 +721,7 @@ impl<'a> Search<'a> {
         }
         Plan {
             guarantee,
+            reasoning: crate::plan::Reasoning::Knowledge,
             initial: root,
             nodes,
         }
