@@ -160,13 +160,23 @@ pub fn solve(args: SolveArgs) -> Exit {
             "dead_ends": stats.dead_ends,
             "restarts": stats.restarts,
             "forbidden_pairs": stats.forbidden_pairs,
+            "worlds": stats.cases.as_ref().map(|c| c.worlds),
+            "beliefs": stats.cases.as_ref().map(|c| c.beliefs),
             "seconds": stats.elapsed.as_secs_f64(),
             "peak_memory_bytes": peak,
         });
         eprintln!("{v}");
     } else {
+        // The by-cases search's states are beliefs: say so, with how many worlds it began from.
+        let (by_cases, states) = match &stats.cases {
+            Some(c) => (
+                format!(" by cases ({} initial worlds)", c.worlds),
+                "states and beliefs",
+            ),
+            None => (String::new(), "states"),
+        };
         eprintln!(
-            "{outcome}{}{note}: {nodes} plan nodes, {} states expanded ({} generated), {:.3} s, peak memory {}",
+            "{outcome}{}{note}{by_cases}: {nodes} plan nodes, {} {states} expanded ({} generated), {:.3} s, peak memory {}",
             guarantee.map(|g| format!(" {g}")).unwrap_or_default(),
             stats.expanded,
             stats.states,
@@ -241,17 +251,24 @@ pub fn verify(args: VerifyArgs) -> Exit {
     match (args.format, &verdict) {
         (TextOrJson::Json, Ok(v)) => println!(
             "{}",
-            serde_json::json!({"valid": true, "guarantee": v.guarantee.name(), "strongest": v.strongest.name(), "reachable_nodes": v.reachable_nodes})
+            serde_json::json!({"valid": true, "guarantee": v.guarantee.name(), "strongest": v.strongest.name(), "reasoning": plan.reasoning.name(), "reachable_nodes": v.reachable_nodes, "simulated_worlds": v.simulated_worlds})
         ),
         (TextOrJson::Json, Err(e)) => println!(
             "{}",
             serde_json::json!({"valid": false, "violation": e.to_string()})
         ),
         (TextOrJson::Text, Ok(v)) => {
-            println!(
-                "valid: {} plan ({} reachable nodes)",
-                v.guarantee, v.reachable_nodes
-            );
+            if plan.reasoning == epicycle_plan::Reasoning::Cases {
+                println!(
+                    "valid: {} plan by cases ({} reachable nodes, run in each of {} initial worlds)",
+                    v.guarantee, v.reachable_nodes, v.simulated_worlds
+                );
+            } else {
+                println!(
+                    "valid: {} plan ({} reachable nodes)",
+                    v.guarantee, v.reachable_nodes
+                );
+            }
             if v.strongest != v.guarantee {
                 println!("note: the plan is also {}", v.strongest);
             }

@@ -211,3 +211,66 @@ pub fn tireworld(spare_at_b: bool) -> Task {
     .goal(&["at-c"])
     .build()
 }
+
+/// Diagnosis by cases, the CLG benchmarks' medpks in small: the patient has exactly one of the
+/// illnesses `0..=n` (0 is health); staining colours stain `k` for illness `k`, inspecting a
+/// stain senses it, and medicating illness `k ≥ 1` needs knowing it. The colour depends on the
+/// unknown illness, so only reasoning by cases ties a stain to its illness: the knowledge-level
+/// search finds no plan, the by-cases search does.
+pub fn diagnosis(n: usize) -> Task {
+    let names: Vec<String> = (0..=n)
+        .map(|k| format!("(ill {k})"))
+        .chain((0..=n).map(|k| format!("(stain {k})")))
+        .collect();
+    let mut task = Task::new(format!("diagnosis-{n}"), names);
+    let ill = |k: usize| FluentId(k as u32);
+    let stain = |k: usize| FluentId((n + 1 + k) as u32);
+    for k in 0..=n {
+        task.initial.set(Literal::neg(stain(k)));
+    }
+    task.clauses.push(epicycle_task::Clause {
+        literals: (0..=n).map(|k| Literal::pos(ill(k))).collect(),
+        kind: epicycle_task::ClauseKind::ExactlyOne,
+        validity: None,
+    });
+    task.actions.push(Action {
+        name: "(stain)".into(),
+        precondition: Condition::always(),
+        outcomes: vec![Outcome {
+            effects: (0..=n)
+                .map(|k| ConditionalEffect {
+                    condition: vec![Literal::pos(ill(k))],
+                    literals: vec![Literal::pos(stain(k))],
+                })
+                .collect(),
+        }],
+        observes: vec![],
+        resources: vec![],
+    });
+    for k in 0..=n {
+        task.actions.push(Action {
+            name: format!("(inspect {k})"),
+            precondition: Condition::always(),
+            outcomes: vec![Outcome::default()],
+            observes: vec![stain(k)],
+            resources: vec![],
+        });
+    }
+    for k in 1..=n {
+        task.actions.push(Action {
+            name: format!("(medicate {k})"),
+            precondition: Condition::all(vec![Literal::pos(ill(k))]),
+            outcomes: vec![Outcome {
+                effects: vec![ConditionalEffect {
+                    condition: vec![],
+                    literals: vec![Literal::pos(ill(0)), Literal::neg(ill(k))],
+                }],
+            }],
+            observes: vec![],
+            resources: vec![],
+        });
+    }
+    task.goal = Condition::all(vec![Literal::pos(ill(0))]);
+    task.finalize().expect("consistent");
+    task
+}

@@ -1,6 +1,6 @@
 //! Plans as text (a readable program) and as Graphviz DOT.
 
-use crate::plan::{NodeId, Plan};
+use crate::plan::{NodeId, Plan, Reasoning};
 use epicycle_task::Task;
 use std::fmt::Write;
 
@@ -27,8 +27,9 @@ impl Plan {
         let mut out = String::new();
         let _ = writeln!(
             out,
-            "; {} plan, {} steps, {} nodes",
+            "; {} plan{}, {} steps, {} nodes",
             self.guarantee,
+            self.reasoning_note(),
             self.step_count(),
             self.nodes.len()
         );
@@ -63,6 +64,14 @@ impl Plan {
         out
     }
 
+    /// Returns ` by cases` for a plan by cases (its nodes stand for sets of worlds), else "".
+    fn reasoning_note(&self) -> &'static str {
+        match self.reasoning {
+            Reasoning::Knowledge => "",
+            Reasoning::Cases => " by cases",
+        }
+    }
+
     /// Returns the plan as a Graphviz digraph. Sensing branches are dashed and labelled with
     /// the observed literal; edges back to an earlier node (loops) are red and bold.
     pub fn to_dot(&self, task: &Task) -> String {
@@ -76,8 +85,9 @@ impl Plan {
         let _ = writeln!(out, "  rankdir=TB; node [shape=box, style=rounded, fontname=\"Helvetica\", fontsize=10]; edge [fontname=\"Helvetica\", fontsize=9];");
         let _ = writeln!(
             out,
-            "  label=\"{} plan for {}\"; labelloc=t;",
+            "  label=\"{} plan{} for {}\"; labelloc=t;",
             self.guarantee,
+            self.reasoning_note(),
             escape(&task.name)
         );
         for &id in &order {

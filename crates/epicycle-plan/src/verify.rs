@@ -150,6 +150,8 @@ pub struct Verdict {
     pub strongest: Guarantee,
     /// Nodes reachable from the initial node.
     pub reachable_nodes: usize,
+    /// For a plan by cases, the initial worlds it was run in (0 for a knowledge-level plan).
+    pub simulated_worlds: usize,
 }
 
 /// Checks that `plan` has the guarantee it claims for `task`.
@@ -293,6 +295,7 @@ pub fn verify(task: &Task, plan: &Plan) -> Result<Verdict, Violation> {
         guarantee: plan.guarantee,
         strongest,
         reachable_nodes: reachable.len(),
+        simulated_worlds: 0,
     })
 }
 
@@ -444,6 +447,7 @@ fn verify_cases(task: &Task, plan: &Plan) -> Result<Verdict, Violation> {
         guarantee: plan.guarantee,
         strongest,
         reachable_nodes: reachable.len(),
+        simulated_worlds: worlds.len(),
     })
 }
 

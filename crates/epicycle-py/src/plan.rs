@@ -203,6 +203,13 @@ impl Plan {
         self.plan.guarantee.name()
     }
 
+    /// `knowledge`, or `cases` when the nodes stand for sets of possible worlds (reasoning by
+    /// cases; `verify` then runs the plan in every initial world).
+    #[getter]
+    fn reasoning(&self) -> &'static str {
+        self.plan.reasoning.name()
+    }
+
     /// The id of the node execution starts from.
     #[getter]
     fn initial(&self) -> u32 {
@@ -398,6 +405,8 @@ fn solve(
         "dead_ends": s.dead_ends,
         "restarts": s.restarts,
         "forbidden_pairs": s.forbidden_pairs,
+        "worlds": s.cases.as_ref().map(|c| c.worlds),
+        "beliefs": s.cases.as_ref().map(|c| c.beliefs),
         "labellings": s.labellings,
         "graph_bytes": s.graph_bytes,
         "seconds": s.elapsed.as_secs_f64(),
