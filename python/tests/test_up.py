@@ -420,8 +420,8 @@ def test_unsolvable_contingent_problem_is_a_status_not_an_exception():
         blind.add_goal(g)
     with ups.OneshotPlanner(name="epicycle") as planner:
         result = planner.solve(blind)
-    # Proven only for epicycle's knowledge-level semantics, hence "incompletely".
-    assert result.status == Status.UNSOLVABLE_INCOMPLETELY
+    # Proven by cases: in none of the four initial worlds can the robot know a door is open.
+    assert result.status == Status.UNSOLVABLE_PROVEN
     assert result.plan is None
 
 
@@ -539,6 +539,9 @@ def test_upstream_depot_pddl_solves_and_validates():
         ("doors/clg-kreplanner/doors5", "d.pddl", "p.pddl", 25),
         ("ebtcs/clg-kreplanner/ebtcs-10", "d.pddl", "p.pddl", None),
         ("unix/clg-kreplanner/unix1", "d.pddl", "p.pddl", None),
+        # Reasoning by cases: the robot's cell is a oneof of 8, the illness a oneof of 11.
+        ("localize/clg-kreplanner/localize3", "d.pddl", "p.pddl", 8),
+        ("medpks/clg-kreplanner/medpks010", "d.pddl", "p.pddl", 11),
     ],
 )
 def test_benchmark_contingent_problem_read_with_pddl_reader_solves(

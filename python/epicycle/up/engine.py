@@ -277,17 +277,18 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):  # type: ignore[misc]
         metrics: dict[str, str],
     ) -> EpicyclePlanGenerationResult:
         if status == "unsolvable":
-            if translation.uncertain:
-                # epicycle's proof holds for its knowledge-level semantics, which does no
-                # reasoning by cases (docs/language.md): UP's semantics may still have a plan.
-                log.append(
-                    LogMessage(
-                        LogLevel.INFO,
-                        "no plan under epicycle's knowledge-level semantics (no reasoning by cases)",
-                    )
-                )
-                return self._result(Status.UNSOLVABLE_INCOMPLETELY, log, None, metrics)
+            # epicycle says unsolvable only with a proof for the possible-worlds reading too:
+            # over knowledge states where that level is exact, else by exhausting the sets of
+            # possible worlds (reasoning by cases); otherwise it says incomplete.
             return self._result(Status.UNSOLVABLE_PROVEN, log, None, metrics)
+        if status == "incomplete" and translation.uncertain:
+            log.append(
+                LogMessage(
+                    LogLevel.INFO,
+                    "no plan over knowledge states, and reasoning by cases does not apply "
+                    "(a nondeterministic task or too many initial worlds): no proof",
+                )
+            )
         mapped = {
             "timeout": Status.TIMEOUT,
             "memory-limit": Status.MEMOUT,
