@@ -404,6 +404,45 @@ def test_or_constraint_is_written_and_respected():
     )  # 3 door states x 2
 
 
+def diagnosis() -> ContingentProblem:
+    """One of three illnesses (oneof); staining colours the stain of the illness the patient
+    has (conditional effects), inspecting a stain senses it, medicating needs the illness known:
+    only reasoning by cases ties a stain to its illness."""
+    Illness = ups.UserType("Illness")
+    ill = ups.Fluent("ill", ups.BoolType(), i=Illness)
+    stained = ups.Fluent("stained", ups.BoolType(), i=Illness)
+    cured = ups.Fluent("cured")
+    problem = ContingentProblem(
+        "diagnosis", initial_defaults={ups.BoolType(): ups.FALSE()}
+    )
+    for fluent in (ill, stained, cured):
+        problem.add_fluent(fluent)
+    illnesses = [ups.Object(f"i{k}", Illness) for k in range(1, 4)]
+    problem.add_objects(illnesses)
+    stain = ups.InstantaneousAction("stain")
+    for i in illnesses:
+        stain.add_effect(stained(i), True, condition=ill(i))
+    inspect = SensingAction("inspect", i=Illness)
+    inspect.add_observed_fluent(stained(inspect.i))
+    medicate = ups.InstantaneousAction("medicate", i=Illness)
+    medicate.add_precondition(ill(medicate.i))
+    medicate.add_effect(cured(), True)
+    problem.add_actions([stain, inspect, medicate])
+    problem.add_oneof_initial_constraint([ill(i) for i in illnesses])
+    problem.add_goal(cured())
+    return problem
+
+
+def test_a_problem_needing_reasoning_by_cases_is_solved_in_every_world():
+    problem = diagnosis()
+    with ups.OneshotPlanner(name="epicycle") as planner:
+        result = planner.solve(problem)
+    assert result.status == Status.SOLVED_SATISFICING, result.log_messages
+    assert result.native_plan.reasoning == "cases"
+    assert epicycle.verify(result.native_task, result.native_plan).ok
+    assert assert_plan_solves_every_world(problem, result.plan) == 3
+
+
 def test_unsolvable_contingent_problem_is_a_status_not_an_exception():
     problem = errand()
     # Without sensing the door cannot be known open: no plan.
@@ -539,9 +578,6 @@ def test_upstream_depot_pddl_solves_and_validates():
         ("doors/clg-kreplanner/doors5", "d.pddl", "p.pddl", 25),
         ("ebtcs/clg-kreplanner/ebtcs-10", "d.pddl", "p.pddl", None),
         ("unix/clg-kreplanner/unix1", "d.pddl", "p.pddl", None),
-        # Reasoning by cases: the robot's cell is a oneof of 8, the illness a oneof of 11.
-        ("localize/clg-kreplanner/localize3", "d.pddl", "p.pddl", 8),
-        ("medpks/clg-kreplanner/medpks010", "d.pddl", "p.pddl", 11),
     ],
 )
 def test_benchmark_contingent_problem_read_with_pddl_reader_solves(

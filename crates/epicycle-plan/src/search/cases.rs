@@ -301,7 +301,10 @@ enum Answer {
 }
 
 /// Paths deeper than this are cut (and the search reports no proof of unsolvability).
-const MAX_DEPTH: u32 = 200_000;
+const MAX_DEPTH: u32 = 100_000;
+/// The search thread's stack: over 2 KiB per level of `MAX_DEPTH` (a level takes a few hundred
+/// bytes; only the pages used are touched).
+const STACK_BYTES: usize = 256 << 20;
 /// The heuristic's extra cost per world beyond the first.
 const WORLD_BONUS: u32 = 2;
 
@@ -344,7 +347,13 @@ pub fn solve(
     budget: Option<Duration>,
 ) -> (SolveOutcome, CasesStats) {
     // The search recurses once per step of the plan's longest branch: give it a large stack.
+    let slot = std::sync::Mutex::new(Some(worlds));
     let run = || {
+        let worlds = slot
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take()
+            .unwrap_or_default();
         let mut search = Cases::new(task, config, budget);
         let outcome = search.run(worlds);
         search.stats.elapsed = search.start.elapsed();
@@ -353,13 +362,17 @@ pub fn solve(
         (outcome, search.stats)
     };
     std::thread::scope(|s| {
-        std::thread::Builder::new()
+        match std::thread::Builder::new()
             .name("by-cases".into())
-            .stack_size(1 << 30)
+            .stack_size(STACK_BYTES)
             .spawn_scoped(s, run)
-            .expect("the by-cases search thread starts")
-            .join()
-            .expect("the by-cases search does not panic")
+        {
+            Ok(thread) => thread
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+            // No thread to be had: search on this one's stack (a very deep path may overflow).
+            Err(_) => run(),
+        }
     })
 }
 
@@ -471,6 +484,10 @@ impl<'a> Cases<'a> {
         let h = self.belief_h[b as usize];
         if h != NOT_EVALUATED {
             return h;
+        }
+        if matches!(self.status[b as usize], Status::Goal) {
+            self.belief_h[b as usize] = 0;
+            return 0;
         }
         let mut h = 0u32;
         for k in 0..self.beliefs[b as usize].len() {
@@ -659,6 +676,7 @@ impl<'a> Cases<'a> {
             if let Some(cb) = &self.config.progress {
                 if self.last_progress.elapsed() >= Duration::from_secs(1) {
                     self.last_progress = Instant::now();
+                    // Beliefs for states; the depth-first search's path stands for the frontier.
                     cb(Progress {
                         expanded: self.stats.expanded,
                         states: self.beliefs.len(),
