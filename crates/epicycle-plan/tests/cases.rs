@@ -2,8 +2,10 @@
 //! initial world (it must accept the plans found and reject mutated ones), world enumeration,
 //! and which tasks go to the by-cases search.
 
-use epicycle_plan::examples::{diagnosis, two_doors};
-use epicycle_plan::search::cases::{initial_worlds, qualify, Unfit, MAX_WORLDS};
+use epicycle_plan::examples::{diagnosis, goalkeeper, locked_door, two_doors};
+use epicycle_plan::search::cases::{
+    initial_worlds, knowledge_is_exact, qualify, Unfit, MAX_WORLDS,
+};
 use epicycle_plan::{
     solve, verify, Guarantee, Plan, Reasoning, SearchConfig, SolveOutcome, SolveResult, Violation,
 };
@@ -267,4 +269,25 @@ fn no_time_left_stops_the_by_cases_search() {
     let (outcome, stats) = epicycle_plan::search::cases::solve(&task, &config, worlds, None);
     assert!(matches!(outcome, SolveOutcome::Solved(_)), "{outcome:?}");
     assert!(stats.expanded > 0 && stats.beliefs > stats.expanded);
+}
+
+#[test]
+fn the_knowledge_level_is_exact_only_without_correlations() {
+    // Independent unknowns: a sensed static door, a non-inertial area.
+    assert!(knowledge_is_exact(&locked_door()));
+    assert!(knowledge_is_exact(&goalkeeper()));
+    // A oneof, conditional effects: cases matter.
+    assert!(!knowledge_is_exact(&diagnosis(2)));
+    assert!(!knowledge_is_exact(&two_doors()));
+    // The PDDL goalkeeper: two events flip the area either way, so it stays independent.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/goalkeeper");
+    let loaded = epicycle_lang::load(&dir.join("domain.pddl"), &dir.join("problem.pddl")).unwrap();
+    let mut task = loaded.task;
+    assert_eq!(task.events.len(), 2);
+    assert!(knowledge_is_exact(&task));
+    // With only the event that frees the area, a free area stays free: knowing it would
+    // persist in every world, which forgetting it does not capture.
+    task.events.retain(|e| e.name.contains("leaves"));
+    assert_eq!(task.events.len(), 1);
+    assert!(!knowledge_is_exact(&task));
 }
