@@ -291,3 +291,219 @@ fn the_knowledge_level_is_exact_only_without_correlations() {
     assert_eq!(task.events.len(), 1);
     assert!(!knowledge_is_exact(&task));
 }
+
+/// Random deterministic tasks over 5 fluents: a oneof over f0–f2, f3 and f4 false initially;
+/// actions with conditional effects and sensing; a goal of one or two literals.
+mod random {
+    use super::*;
+    use epicycle_task::{Action, Condition, ConditionalEffect};
+    use proptest::prelude::*;
+
+    const N: usize = 5;
+
+    fn literal() -> impl Strategy<Value = Literal> {
+        (0..N as u32, any::<bool>()).prop_map(|(f, positive)| Literal {
+            fluent: FluentId(f),
+            positive,
+        })
+    }
+
+    /// A literal over `fluents`, mostly positive.
+    fn literal_in(fluents: std::ops::Range<u32>) -> impl Strategy<Value = Literal> {
+        (fluents, prop::bool::weighted(0.8)).prop_map(|(f, positive)| Literal {
+            fluent: FluentId(f),
+            positive,
+        })
+    }
+
+    fn action() -> impl Strategy<Value = Action> {
+        // Conditions mostly on the oneof's fluents, effects mostly on f3 and f4: the pattern
+        // that needs reasoning by cases.
+        let condition = prop_oneof![3 => literal_in(0..3), 1 => literal()];
+        let effect_literal = prop_oneof![3 => literal_in(3..N as u32), 1 => literal()];
+        let effect = (
+            prop::collection::vec(condition, 0..2),
+            prop::collection::vec(effect_literal, 1..2),
+        )
+            .prop_map(|(condition, literals)| ConditionalEffect {
+                condition,
+                literals,
+            });
+        (
+            prop::collection::vec(literal(), 0..3),
+            prop::collection::vec(effect, 0..5),
+            prop::option::weighted(0.5, 0..N as u32),
+        )
+            .prop_map(|(pre, effects, sensed)| Action {
+                name: String::new(),
+                precondition: Condition::all(pre),
+                outcomes: vec![Outcome { effects }],
+                observes: sensed.map(FluentId).into_iter().collect(),
+                resources: vec![],
+            })
+    }
+
+    pub fn task() -> impl Strategy<Value = Task> {
+        // Goals on f3 and f4, false initially, so that most tasks need steps.
+        let goal = (3..N as u32, prop::bool::weighted(0.8)).prop_map(|(f, positive)| Literal {
+            fluent: FluentId(f),
+            positive,
+        });
+        (
+            prop::collection::vec(action(), 1..7),
+            prop::collection::vec(goal, 1..3),
+        )
+            .prop_map(|(actions, goal)| {
+                let mut task = Task::new("random", (0..N).map(|i| format!("(f{i})")).collect());
+                task.initial.set(Literal::neg(FluentId(3)));
+                task.initial.set(Literal::neg(FluentId(4)));
+                task.clauses.push(Clause {
+                    literals: (0..3).map(|f| Literal::pos(FluentId(f))).collect(),
+                    kind: ClauseKind::ExactlyOne,
+                    validity: None,
+                });
+                for (k, mut a) in actions.into_iter().enumerate() {
+                    a.name = format!("(a{k})");
+                    task.actions.push(a);
+                }
+                task.goal = Condition::all(goal);
+                task
+            })
+            // An action that may both add and delete a fluent is left out: the knowledge level
+            // lets a certain delete override a possible add, where PDDL's add-after-delete
+            // keeps the fluent in the worlds where the add fires (a known difference, outside
+            // planning by cases).
+            .prop_filter("no add and delete of one fluent", |task| {
+                task.actions.iter().all(|a| {
+                    let lits: Vec<Literal> = a.outcomes[0]
+                        .effects
+                        .iter()
+                        .flat_map(|e| e.literals.iter().copied())
+                        .collect();
+                    lits.iter().all(|l| !lits.contains(&l.negated()))
+                })
+            })
+            .prop_filter_map("consistent", |mut task| task.finalize().ok().map(|_| task))
+    }
+
+    /// Whether a strong plan by cases exists: the least fixpoint of "goal, or some step
+    /// applicable in every world with every child solved" over the reachable beliefs, with
+    /// worlds as bitmasks. Shares no code with the search or the verifier.
+    pub fn solvable(task: &Task) -> bool {
+        let n = task.fluent_count();
+        let holds = |w: u64, l: Literal| (w >> l.fluent.0 & 1 == 1) == l.positive;
+        let sat = |w: u64, c: &Condition| {
+            c.disjuncts
+                .iter()
+                .any(|d| d.literals.iter().all(|&l| holds(w, l)))
+        };
+        let clause_ok = |w: u64| {
+            task.clauses.iter().all(|c| {
+                let yes = c.literals.iter().filter(|&&l| holds(w, l)).count();
+                let valid = c.validity.is_none_or(|v| holds(w, Literal::pos(v)));
+                !valid
+                    || match c.kind {
+                        ClauseKind::ExactlyOne => yes == 1,
+                        ClauseKind::AtLeastOne => yes >= 1,
+                    }
+            })
+        };
+        let init: Vec<u64> = (0..1u64 << n)
+            .filter(|&w| task.initial.literals().all(|l| holds(w, l)) && clause_ok(w))
+            .collect();
+        let step = |w: u64, a: &Action| -> Option<u64> {
+            if !sat(w, &a.precondition) {
+                return None;
+            }
+            let mut next = w;
+            for positive in [false, true] {
+                for e in &a.outcomes[0].effects {
+                    if e.condition.iter().all(|&l| holds(w, l)) {
+                        for l in e.literals.iter().filter(|l| l.positive == positive) {
+                            next =
+                                (next & !(1 << l.fluent.0)) | (u64::from(positive) << l.fluent.0);
+                        }
+                    }
+                }
+            }
+            Some(next)
+        };
+        // Reachable beliefs and, per belief and action, its children.
+        let mut beliefs: Vec<Vec<u64>> = vec![init];
+        let mut edges: Vec<Vec<Vec<usize>>> = Vec::new();
+        let mut k = 0;
+        while k < beliefs.len() {
+            let b = beliefs[k].clone();
+            let mut per_action = Vec::new();
+            for a in &task.actions {
+                let Some(succ) = b.iter().map(|&w| step(w, a)).collect::<Option<Vec<u64>>>() else {
+                    continue;
+                };
+                let mut parts: std::collections::BTreeMap<Vec<bool>, Vec<u64>> = Default::default();
+                for &w in &succ {
+                    let key = a.observes.iter().map(|f| w >> f.0 & 1 == 1).collect();
+                    parts.entry(key).or_default().push(w);
+                }
+                let mut children = Vec::new();
+                for (_, mut ws) in parts {
+                    ws.sort_unstable();
+                    ws.dedup();
+                    let i = match beliefs.iter().position(|x| *x == ws) {
+                        Some(i) => i,
+                        None => {
+                            beliefs.push(ws);
+                            beliefs.len() - 1
+                        }
+                    };
+                    children.push(i);
+                }
+                per_action.push(children);
+            }
+            edges.push(per_action);
+            k += 1;
+        }
+        let mut solved: Vec<bool> = beliefs
+            .iter()
+            .map(|b| b.iter().all(|&w| sat(w, &task.goal)))
+            .collect();
+        loop {
+            let mut changed = false;
+            for i in 0..beliefs.len() {
+                if !solved[i] && edges[i].iter().any(|c| c.iter().all(|&j| solved[j])) {
+                    solved[i] = true;
+                    changed = true;
+                }
+            }
+            if !changed {
+                return solved[0];
+            }
+        }
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3000))]
+
+    /// On random deterministic tasks, a plan is found exactly when one exists by cases, the
+    /// verifier accepts it, and `unsolvable` is never claimed for a solvable task. (About one
+    /// task in 200 needs cases; most are unsolvable, each a proof by the by-cases search.)
+    #[test]
+    fn by_cases_agrees_with_an_exhaustive_oracle(task in random::task()) {
+        let exists = random::solvable(&task);
+        let result = solve(&task, &SearchConfig::default());
+        match &result.outcome {
+            SolveOutcome::Solved(plan) => {
+                proptest::prop_assert!(
+                    exists,
+                    "a plan where the oracle finds none: goal {:?}\n{}",
+                    task.goal,
+                    plan.to_text(&task)
+                );
+                let v = verify(&task, plan);
+                proptest::prop_assert!(v.is_ok(), "{v:?}\n{}", plan.to_text(&task));
+            }
+            SolveOutcome::Unsolvable => proptest::prop_assert!(!exists, "unsolvable, but a plan exists"),
+            other => proptest::prop_assert!(false, "{other:?}"),
+        }
+    }
+}
