@@ -18,6 +18,8 @@
 //!
 //! The heuristic is the largest h-FF of the belief's worlds (each evaluated once, as a fully
 //! known state) plus a bonus per extra world, so that steps that tell worlds apart come first.
+//!
+//! It runs only when the knowledge-level search found no plan ([`super::solve`]).
 
 use super::{Progress, SearchConfig, SolveOutcome};
 use crate::heuristics::{AdditiveHeuristic, INFINITE};
@@ -45,6 +47,8 @@ pub struct CasesStats {
     pub expanded: usize,
     /// Beliefs proved dead ends (memoised failures and relaxation dead ends).
     pub dead_ends: usize,
+    /// Heuristic evaluations (one per world reached by a belief that was scored).
+    pub evaluations: usize,
     /// Wall-clock time.
     pub elapsed: Duration,
 }

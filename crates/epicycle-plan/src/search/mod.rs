@@ -156,6 +156,7 @@ pub fn solve(task: &Task, config: &SearchConfig) -> SolveResult {
             s.expanded += stats.expanded;
             s.states += stats.beliefs;
             s.dead_ends += stats.dead_ends;
+            s.evaluations += stats.evaluations;
             s.elapsed += stats.elapsed;
             s.strong_impossible = matches!(outcome, SolveOutcome::Unsolvable);
             s.cases = Some(stats);
