@@ -178,6 +178,17 @@ fn without_sensing_the_by_cases_search_proves_there_is_no_plan() {
     );
     assert!(result.stats.strong_impossible);
     assert_eq!(result.stats.cases.expect("it ran").worlds, 3);
+    // With parallel steps allowed the search of single steps proves nothing.
+    let parallel = SearchConfig {
+        max_parallel: 2,
+        ..SearchConfig::default()
+    };
+    let result = solve(&task, &parallel);
+    assert!(
+        matches!(result.outcome, SolveOutcome::Incomplete),
+        "{:?}",
+        result.outcome
+    );
 }
 
 /// A task over `n` fluents, all unknown, with `clauses` over fluent indexes.

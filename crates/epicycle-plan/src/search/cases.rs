@@ -419,9 +419,12 @@ impl<'a> Cases<'a> {
             Answer::Stopped if self.out_of_memory => SolveOutcome::OutOfMemory,
             Answer::Stopped => SolveOutcome::Timeout,
             // Every world's run is deterministic, so a loop never helps: no strong plan means no
-            // strong cyclic plan either. A weak plan was not looked for.
+            // strong cyclic plan either. A weak plan was not looked for, nor were parallel steps
+            // (whose effects' conditions all see the state before the step).
             Answer::Failed { .. }
-                if self.cut || self.config.request == super::Request::Exactly(Guarantee::Weak) =>
+                if self.cut
+                    || self.config.request == super::Request::Exactly(Guarantee::Weak)
+                    || self.config.max_parallel > 1 =>
             {
                 SolveOutcome::Incomplete
             }
