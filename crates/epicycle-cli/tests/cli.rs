@@ -181,3 +181,71 @@ fn demo_runs() {
     );
     assert!(String::from_utf8_lossy(&o.stdout).contains("verified: strong-cyclic"));
 }
+
+#[test]
+fn a_plan_by_cases_is_solved_written_and_verified_in_every_world() {
+    let dir = tempdir();
+    let (d, p) = (dir.join("d.pddl"), dir.join("p.pddl"));
+    std::fs::write(
+        &d,
+        "(define (domain medpks3)
+           (:constants i0 i1 i2 i3 s1 s2 s3)
+           (:predicates (stain ?s) (ill ?i))
+           (:action inspect-stain :parameters (?s) :observe (stain ?s))
+           (:action medicate1 :precondition (ill i1) :effect (ill i0))
+           (:action medicate2 :precondition (ill i2) :effect (ill i0))
+           (:action medicate3 :precondition (ill i3) :effect (ill i0))
+           (:action do-stain :effect (and (when (ill i1) (stain s1)) (when (ill i2) (stain s2))
+                                          (when (ill i3) (stain s3)))))",
+    )
+    .unwrap();
+    std::fs::write(
+        &p,
+        "(define (problem p) (:domain medpks3)
+           (:init (oneof (ill i0) (ill i1) (ill i2) (ill i3))) (:goal (ill i0)))",
+    )
+    .unwrap();
+    let (d, p) = (d.to_str().unwrap(), p.to_str().unwrap());
+    let out = dir.join("plan.json");
+    let o = epicycle(&[
+        "solve",
+        d,
+        p,
+        "--format",
+        "json",
+        "--out",
+        out.to_str().unwrap(),
+        "--json-summary",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stderr}");
+    let summary: serde_json::Value = stderr
+        .lines()
+        .find(|l| l.starts_with('{'))
+        .map(|l| serde_json::from_str(l).unwrap())
+        .expect("a JSON summary");
+    assert_eq!(summary["worlds"], 4, "{summary}");
+    let mut plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(plan["reasoning"], "cases");
+    let o = epicycle(&["verify", d, p, out.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}");
+    assert!(
+        stdout.contains("by cases") && stdout.contains("4 initial worlds"),
+        "{stdout}"
+    );
+    // Drop one branch of a sensing node: the worlds that take it have no edge.
+    let nodes = plan["nodes"].as_array_mut().unwrap();
+    let branch = nodes
+        .iter_mut()
+        .find(|n| n["edges"].as_array().unwrap().len() == 2)
+        .expect("a sensing node");
+    branch["edges"].as_array_mut().unwrap().pop();
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, plan.to_string()).unwrap();
+    let o = epicycle(&["verify", d, p, bad.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("in the initial world"), "{stdout}");
+}
