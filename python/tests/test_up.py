@@ -404,6 +404,45 @@ def test_or_constraint_is_written_and_respected():
     )  # 3 door states x 2
 
 
+def diagnosis() -> ContingentProblem:
+    """One of three illnesses (oneof); staining colours the stain of the illness the patient
+    has (conditional effects), inspecting a stain senses it, medicating needs the illness known:
+    only reasoning by cases ties a stain to its illness."""
+    Illness = ups.UserType("Illness")
+    ill = ups.Fluent("ill", ups.BoolType(), i=Illness)
+    stained = ups.Fluent("stained", ups.BoolType(), i=Illness)
+    cured = ups.Fluent("cured")
+    problem = ContingentProblem(
+        "diagnosis", initial_defaults={ups.BoolType(): ups.FALSE()}
+    )
+    for fluent in (ill, stained, cured):
+        problem.add_fluent(fluent)
+    illnesses = [ups.Object(f"i{k}", Illness) for k in range(1, 4)]
+    problem.add_objects(illnesses)
+    stain = ups.InstantaneousAction("stain")
+    for i in illnesses:
+        stain.add_effect(stained(i), True, condition=ill(i))
+    inspect = SensingAction("inspect", i=Illness)
+    inspect.add_observed_fluent(stained(inspect.i))
+    medicate = ups.InstantaneousAction("medicate", i=Illness)
+    medicate.add_precondition(ill(medicate.i))
+    medicate.add_effect(cured(), True)
+    problem.add_actions([stain, inspect, medicate])
+    problem.add_oneof_initial_constraint([ill(i) for i in illnesses])
+    problem.add_goal(cured())
+    return problem
+
+
+def test_a_problem_needing_reasoning_by_cases_is_solved_in_every_world():
+    problem = diagnosis()
+    with ups.OneshotPlanner(name="epicycle") as planner:
+        result = planner.solve(problem)
+    assert result.status == Status.SOLVED_SATISFICING, result.log_messages
+    assert result.native_plan.reasoning == "cases"
+    assert epicycle.verify(result.native_task, result.native_plan).ok
+    assert assert_plan_solves_every_world(problem, result.plan) == 3
+
+
 def test_unsolvable_contingent_problem_is_a_status_not_an_exception():
     problem = errand()
     # Without sensing the door cannot be known open: no plan.
@@ -420,8 +459,8 @@ def test_unsolvable_contingent_problem_is_a_status_not_an_exception():
         blind.add_goal(g)
     with ups.OneshotPlanner(name="epicycle") as planner:
         result = planner.solve(blind)
-    # Proven only for epicycle's knowledge-level semantics, hence "incompletely".
-    assert result.status == Status.UNSOLVABLE_INCOMPLETELY
+    # Proven by cases: in none of the four initial worlds can the robot know a door is open.
+    assert result.status == Status.UNSOLVABLE_PROVEN
     assert result.plan is None
 
 
