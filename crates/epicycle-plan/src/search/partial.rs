@@ -769,6 +769,7 @@ impl Search<'_> {
             guarantee: Guarantee::StrongCyclic,
             initial: id_of[&root],
             nodes,
+            reasoning: crate::plan::Reasoning::Knowledge,
         };
         if plan.is_acyclic() {
             plan.guarantee = Guarantee::Strong;
