@@ -10,7 +10,7 @@
 //! The planner uses the groups only where every reachable state is fully known, so that a state
 //! knowing one member true knows every other member false.
 
-use epicycle_task::{FluentId, Literal, Task};
+use epicycle_task::{Condition, FluentId, Literal, Outcome, Task};
 use rustc_hash::FxHashMap;
 
 /// The at-most-one groups found in a task.
@@ -54,6 +54,38 @@ impl MutexGroups {
                     .push(FluentId(i as u32));
             }
         }
+        // What adds each fluent: the (source, outcome) pairs of actions and events, and rules.
+        let sources: Vec<(&Condition, &[Outcome])> = task
+            .actions
+            .iter()
+            .map(|a| (&a.precondition, a.outcomes.as_slice()))
+            .chain(
+                task.events
+                    .iter()
+                    .map(|e| (&e.precondition, e.outcomes.as_slice())),
+            )
+            .collect();
+        let mut adders: Vec<Vec<(u32, u32)>> = vec![Vec::new(); task.fluent_count()];
+        for (si, (_, outs)) in sources.iter().enumerate() {
+            for (oi, o) in outs.iter().enumerate() {
+                for l in o.effects.iter().flat_map(|e| &e.literals) {
+                    if l.positive {
+                        adders[l.fluent.index()].push((si as u32, oi as u32));
+                    }
+                }
+            }
+        }
+        let mut rule_adds = vec![false; task.fluent_count()];
+        for l in task.rules.iter().flat_map(|r| &r.literals) {
+            if l.positive {
+                rule_adds[l.fluent.index()] = true;
+            }
+        }
+        let index = Adders {
+            sources,
+            adders,
+            rule_adds,
+        };
         let mut member: Vec<Option<u32>> = vec![None; task.fluent_count()];
         let mut group_of: Vec<Option<u32>> = vec![None; task.fluent_count()];
         let mut count = 0u32;
@@ -66,7 +98,7 @@ impl MutexGroups {
             for &f in &fluents {
                 member[f.index()] = Some(count);
             }
-            if is_balanced(task, &fluents, &member, count) {
+            if is_balanced(task, &index, &fluents, &member, count) {
                 for &f in &fluents {
                     group_of[f.index()].get_or_insert(count);
                 }
@@ -98,8 +130,23 @@ impl MutexGroups {
     }
 }
 
+/// What adds each fluent, so that a candidate looks only at the outcomes that add a member.
+struct Adders<'t> {
+    sources: Vec<(&'t Condition, &'t [Outcome])>,
+    /// For each fluent, the (source, outcome) pairs with an effect adding it.
+    adders: Vec<Vec<(u32, u32)>>,
+    /// Whether a causal rule adds the fluent.
+    rule_adds: Vec<bool>,
+}
+
 /// Whether the candidate `fluents` (marked `g` in `member`) is an at-most-one invariant.
-fn is_balanced(task: &Task, fluents: &[FluentId], member: &[Option<u32>], g: u32) -> bool {
+fn is_balanced(
+    task: &Task,
+    index: &Adders<'_>,
+    fluents: &[FluentId],
+    member: &[Option<u32>],
+    g: u32,
+) -> bool {
     let in_group = |l: &Literal| member[l.fluent.index()] == Some(g);
     let initially_true = fluents
         .iter()
@@ -108,20 +155,19 @@ fn is_balanced(task: &Task, fluents: &[FluentId], member: &[Option<u32>], g: u32
     if initially_true > 1 || fluents.iter().any(|&f| task.initial.is_unknown(f)) {
         return false;
     }
-    if task
-        .rules
-        .iter()
-        .any(|r| r.literals.iter().any(|l| l.positive && in_group(l)))
-    {
+    if fluents.iter().any(|f| index.rule_adds[f.index()]) {
         return false;
     }
-    let outcomes = task
-        .actions
+    let mut outcomes: Vec<(u32, u32)> = fluents
         .iter()
-        .map(|a| (&a.precondition, &a.outcomes))
-        .chain(task.events.iter().map(|e| (&e.precondition, &e.outcomes)));
-    for (pre, outs) in outcomes {
-        for o in outs {
+        .flat_map(|f| index.adders[f.index()].iter().copied())
+        .collect();
+    outcomes.sort_unstable();
+    outcomes.dedup();
+    for (si, oi) in outcomes {
+        let (pre, outs) = index.sources[si as usize];
+        {
+            let o = &outs[oi as usize];
             let mut added = None;
             let mut deleted: Vec<FluentId> = Vec::new();
             for e in &o.effects {
