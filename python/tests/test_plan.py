@@ -199,9 +199,13 @@ def test_limits_stop_the_search_with_a_status() -> None:
     assert epicycle.solve(task, memory_limit_mb=0).status == "memory-limit"
 
 
+# A search that takes a few tenths of a second (doors p11 now takes milliseconds).
+SLOW = BENCHMARKS / "fond" / "triangle-tireworld"
+
+
 @needs_benchmarks
 def test_the_gil_is_released_during_search() -> None:
-    task = epicycle.ground(MID / "domain.pddl", MID / "p11.pddl")
+    task = epicycle.ground(SLOW / "domain.pddl", SLOW / "p21.pddl")
     results: list = []
     worker = threading.Thread(target=lambda: results.append(epicycle.solve(task)))
     spins = 0
