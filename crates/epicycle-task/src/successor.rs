@@ -257,6 +257,23 @@ impl Task {
                     }
                 }
             }
+            // An add that may fire beats a delete that does (adds come after deletes), so
+            // where it fires the fluent holds: after both, it is unknown.
+            for eff in effs {
+                let known = eff.condition.iter().all(|&l| state.knows(l));
+                let impossible = eff.condition.iter().any(|&l| state.knows(l.negated()));
+                if known || impossible {
+                    continue;
+                }
+                for &l in eff.literals.iter().filter(|l| l.positive) {
+                    if next.knows(l.negated()) {
+                        next.forget(l.fluent);
+                        if let Some(firm) = firm.as_mut() {
+                            firm.forget(l.fluent);
+                        }
+                    }
+                }
+            }
         }
         let closed = match firm.as_mut() {
             Some(firm) => self.close(&mut next, Some(firm)),

@@ -159,6 +159,32 @@ proptest! {
         }
     }
 
+    /// The knowledge level is sound: in every world the state allows, the world's successor
+    /// knows all of a knowledge-level successor of the same outcome (PDDL's add-after-delete:
+    /// an add that may fire over a delete that does leaves the fluent unknown).
+    #[test]
+    fn every_world_knows_what_its_knowledge_successor_knows((task, state) in task_and_state(), which in 0usize..4) {
+        let a = ActionId((which % task.actions.len()) as u32);
+        let Ok(succ) = task.successors(&state, &[a]) else { return Ok(()) };
+        let unknown: Vec<FluentId> = (0..FLUENTS).map(FluentId).filter(|&f| state.is_unknown(f)).collect();
+        for bits in 0u32..(1 << unknown.len()) {
+            let mut world = state.clone();
+            for (i, &f) in unknown.iter().enumerate() {
+                world.set(Literal { fluent: f, positive: bits >> i & 1 == 1 });
+            }
+            let Ok(after) = task.successors(&world, &[a]) else {
+                prop_assert!(false, "applicable in the state but not in the world {:?}", world);
+                unreachable!()
+            };
+            for w in &after.items {
+                prop_assert!(
+                    succ.items.iter().any(|k| k.outcome.choices == w.outcome.choices && k.state.is_entailed_by(&w.state)),
+                    "world {:?} goes to {:?}, which knows none of {:?}", world, w.state, succ.items
+                );
+            }
+        }
+    }
+
     /// Every successor is consistent (no fluent both known true and known false) and its
     /// observations hold in it.
     #[test]
