@@ -6,7 +6,8 @@
 //! 1. **frame**: σ without its non-inertial fluents;
 //! 2. **effects**: an effect whose condition is known fires; one whose condition is neither known
 //!    nor known false *may* fire, so its fluents become unknown unless already known to have the
-//!    effect's value; fired effects override (deletes before adds within an action);
+//!    effect's value; fired effects override (deletes before adds within an action), except
+//!    that a fired delete does not override an add of the same action that may fire;
 //! 3. **closure**: causal rules and `:init` constraints to a fixpoint; a rule may override a
 //!    persisted literal, but a contradiction with an effect makes the outcome impossible;
 //! 4. **observation**: one successor per value of each observed fluent that is still unknown,
