@@ -225,6 +225,7 @@ const MAX_STEPS_PER_STATE: usize = 100_000;
 
 impl<'a> Search<'a> {
     fn new(task: &'a Task, config: &'a SearchConfig) -> Self {
+        let fully_known = states_fully_known(task);
         Search {
             task,
             config,
@@ -242,8 +243,8 @@ impl<'a> Search<'a> {
             helpful: Default::default(),
             helpful_scratch: Vec::new(),
             required: Vec::new(),
-            compile_forbidden: states_fully_known(task),
-            mutex: states_fully_known(task).then(|| crate::heuristics::MutexGroups::new(task)),
+            compile_forbidden: fully_known,
+            mutex: fully_known.then(|| crate::heuristics::MutexGroups::new(task)),
         }
     }
 

@@ -63,17 +63,6 @@ pub(super) struct Nodes {
 }
 
 impl Nodes {
-    /// Returns the node that handles interned state `c` under `bound` (see
-    /// [`PolicySearch::bound`]).
-    pub(super) fn handler(
-        &self,
-        graph: &SearchGraph,
-        c: StateIndex,
-        bound: Option<u32>,
-    ) -> Option<StateIndex> {
-        self.find(graph, &graph.states[c as usize], bound)
-    }
-
     /// Returns the node closest to the goal among those `state` knows all of, and nearer the goal
     /// than `bound` steps.
     pub(super) fn find(
@@ -282,7 +271,7 @@ impl Search<'_> {
         ps.nodes
             .as_ref()
             .expect("partial mode")
-            .handler(&self.graph, c, ps.bound)
+            .find(&self.graph, &self.graph.states[c as usize], ps.bound)
             .map(Target::Node)
     }
 

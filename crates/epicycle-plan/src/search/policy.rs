@@ -124,17 +124,21 @@ impl PolicySearch {
     /// `c` knows all of a node.
     pub(super) fn handles(&self, graph: &SearchGraph, c: StateIndex) -> bool {
         match &self.nodes {
-            Some(nodes) => nodes.handler(graph, c, self.bound).is_some(),
+            Some(nodes) => nodes
+                .find(graph, &graph.states[c as usize], self.bound)
+                .is_some(),
             None => self.policy.contains_key(&c),
         }
     }
 
-    /// Returns whether a node of the partial-state policy handles `state` (which need not be
-    /// interned); always false outside partial-state mode.
+    /// [`handles`](Self::handles) for a state that need not be interned.
     pub(super) fn handles_state(&self, graph: &SearchGraph, state: &KnowledgeState) -> bool {
-        self.nodes
-            .as_ref()
-            .is_some_and(|n| n.find(graph, state, self.bound).is_some())
+        match &self.nodes {
+            Some(nodes) => nodes.find(graph, state, self.bound).is_some(),
+            None => graph
+                .find(state)
+                .is_some_and(|c| self.policy.contains_key(&c)),
+        }
     }
 
     pub fn new() -> Self {
@@ -412,9 +416,7 @@ impl Search<'_> {
                 };
                 self.stats.successors += succ.items.len();
                 if succ.items.iter().any(|item| {
-                    self.task.is_goal(&item.state)
-                        || self.graph.find(&item.state).is_some_and(&handled)
-                        || ps.handles_state(&self.graph, &item.state)
+                    self.task.is_goal(&item.state) || ps.handles_state(&self.graph, &item.state)
                 }) {
                     hit = Some(k);
                     break;
