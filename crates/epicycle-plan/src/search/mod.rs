@@ -9,6 +9,7 @@
 //! while after finding a strong cyclic one.
 
 pub mod cases;
+mod contingent;
 pub mod graph;
 pub mod label;
 mod partial;
@@ -326,6 +327,8 @@ impl<'a> Search<'a> {
         let mut ps = policy::PolicySearch::new();
         let found = if self.partial_states_apply() {
             self.run_partial_policy(init, &mut ps)
+        } else if self.and_or_applies() {
+            self.run_and_or(init)
         } else {
             self.run_policy(init, &mut ps)
                 .map(|labels| self.extract(init, Guarantee::StrongCyclic, &labels))

@@ -153,6 +153,18 @@ impl Nodes {
         self.info.insert(r, info);
     }
 
+    /// Files node `r` (its own witness) at `dist` steps from the goal.
+    pub(super) fn add(&mut self, graph: &SearchGraph, r: StateIndex, dist: u32) {
+        let state = graph.states[r as usize].clone();
+        let info = NodeInfo {
+            key: None,
+            dist,
+            witness: r,
+            witness_t: 0,
+        };
+        self.insert(graph, &state, r, info);
+    }
+
     fn remove(&mut self, r: StateIndex) {
         let Some(info) = self.info.remove(&r) else {
             return;
@@ -168,7 +180,7 @@ impl Nodes {
 
 /// What a weak plan or an outcome ends at: a goal state or a node.
 #[derive(Clone, Copy, Debug)]
-enum Target {
+pub(super) enum Target {
     Goal(StateIndex),
     Node(StateIndex),
 }
@@ -295,7 +307,7 @@ impl Search<'_> {
     }
 
     /// The knowledge a target asks for: a node's partial state, or the goal's literals.
-    fn target_state(&self, target: Target) -> KnowledgeState {
+    pub(super) fn target_state(&self, target: Target) -> KnowledgeState {
         match target {
             Target::Node(r) => self.graph.states[r as usize].clone(),
             Target::Goal(c) => self.goal_literals(c),
@@ -303,7 +315,7 @@ impl Search<'_> {
     }
 
     /// The literals of the first goal disjunct goal state `c` knows.
-    fn goal_literals(&self, c: StateIndex) -> KnowledgeState {
+    pub(super) fn goal_literals(&self, c: StateIndex) -> KnowledgeState {
         let state = &self.graph.states[c as usize];
         let mut out = KnowledgeState::unknown(self.task.fluent_count());
         if let Some(d) = self
@@ -364,7 +376,13 @@ impl Search<'_> {
 
     /// Regresses `target` through outcome `j` of transition `t` of `x`: what a state must know,
     /// of what `x` knows, for the step to be applicable and for that outcome to know `target`.
-    fn regress(&self, target: &KnowledgeState, x: StateIndex, t: u32, j: usize) -> KnowledgeState {
+    pub(super) fn regress(
+        &self,
+        target: &KnowledgeState,
+        x: StateIndex,
+        t: u32,
+        j: usize,
+    ) -> KnowledgeState {
         let xs = &self.graph.states[x as usize];
         let tr = &self.graph.info[x as usize].transitions[t as usize];
         let outcome = &tr.outcomes[j];
@@ -517,7 +535,7 @@ impl Search<'_> {
     }
 
     /// The transition of `step` at `s`, generating it if needed.
-    fn transition_for(&mut self, s: StateIndex, step: &[ActionId]) -> Option<u32> {
+    pub(super) fn transition_for(&mut self, s: StateIndex, step: &[ActionId]) -> Option<u32> {
         self.expand_lazily(s);
         let info = &self.graph.info[s as usize];
         if let Some(t) = info.transitions.iter().position(|tr| *tr.step == *step) {
