@@ -14,6 +14,7 @@ pub mod graph;
 pub mod label;
 mod partial;
 mod policy;
+mod symmetry;
 
 use crate::heuristics::AdditiveHeuristic;
 use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode};
@@ -210,6 +211,8 @@ struct Search<'a> {
     compile_forbidden: bool,
     /// At-most-one groups, for dead-end generalisation where states are fully known.
     mutex: Option<crate::heuristics::MutexGroups>,
+    /// Classes of interchangeable objects, for the weak searches.
+    symmetry: Option<symmetry::Symmetry>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -246,6 +249,7 @@ impl<'a> Search<'a> {
             required: Vec::new(),
             compile_forbidden: fully_known,
             mutex: fully_known.then(|| crate::heuristics::MutexGroups::new(task)),
+            symmetry: symmetry::Symmetry::new(task),
         }
     }
 

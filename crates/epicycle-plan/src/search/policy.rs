@@ -305,6 +305,12 @@ impl Search<'_> {
         let mut open = OpenLists::default();
         let mut best = INFINITE;
         self.visit(ps, s, round);
+        // Canonical forms of the states visited, with interchangeable objects (see
+        // `symmetry.rs`): a state some permutation of which was visited is not searched again.
+        let mut canonical: FxHashSet<Box<[u64]>> = FxHashSet::default();
+        if let Some(sym) = &self.symmetry {
+            canonical.insert(sym.canonical(&self.graph.states[s as usize]));
+        }
         let hs = self.evaluate(s);
         if hs == INFINITE {
             return None;
@@ -359,7 +365,12 @@ impl Search<'_> {
                 if ci.goal || ps.handles(&self.graph, c) {
                     return Some(path_to(&parent, s, c));
                 }
-                let hc = ci.h;
+                if let Some(sym) = &self.symmetry {
+                    if !canonical.insert(sym.canonical(&self.graph.states[c as usize])) {
+                        continue;
+                    }
+                }
+                let hc = self.graph.info[c as usize].h;
                 if hc < best {
                     best = hc;
                     open.boost();

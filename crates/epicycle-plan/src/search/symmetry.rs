@@ -1,0 +1,371 @@
+//! Interchangeable objects: classes of objects that every part of the task treats alike (the
+//! twelve spare tyres of tireworld-truck), so that states differing only by a permutation of a
+//! class are the same for reaching the goal.
+//!
+//! A class is found on the ground task: swapping two of its objects in every fluent and action
+//! name must map fluents to fluents and actions to actions with the same precondition and
+//! effects, and keep the initial state and the goal. When every adjacent pair of a class swaps
+//! so, every permutation of the class does. The weak searches then skip a state when a
+//! permutation of it was visited (the goal is invariant, so the goal is reached from one iff
+//! from the other), which turns the exhaustive search that proves a dead end over 4^12 tyre
+//! placements into one over their 455 multisets.
+//!
+//! Only classes whose objects never occur together in one fluent are kept, so that a state's
+//! canonical form is its fluents outside the classes plus, per class, the sorted list of what
+//! each object's fluents are.
+
+use epicycle_task::{ActionId, Condition, FluentId, KnowledgeState, Literal, Task};
+use rustc_hash::FxHashMap;
+
+/// The interchangeable classes of a task.
+pub(super) struct Symmetry {
+    /// Per class, per object, its fluents in template order (the same templates for every
+    /// object of the class).
+    classes: Vec<Vec<Vec<FluentId>>>,
+    /// The fluents outside every class, as a bit mask over a state's words.
+    outside: Vec<u64>,
+}
+
+/// Splits a ground name `(head a b c)` into its head and arguments.
+fn split(name: &str) -> (&str, Vec<&str>) {
+    let mut tokens = name
+        .trim_start_matches('(')
+        .trim_end_matches(')')
+        .split_whitespace();
+    let head = tokens.next().unwrap_or("");
+    (head, tokens.collect())
+}
+
+fn swapped(name: &str, a: &str, b: &str) -> String {
+    let (head, args) = split(name);
+    let mut out = format!("({head}");
+    for arg in args {
+        out.push(' ');
+        out.push_str(if arg == a {
+            b
+        } else if arg == b {
+            a
+        } else {
+            arg
+        });
+    }
+    out.push(')');
+    out
+}
+
+/// Name indexes of a task, for mapping swapped names back to ids.
+struct Names<'t> {
+    fluent_of: FxHashMap<&'t str, FluentId>,
+    action_of: FxHashMap<&'t str, ActionId>,
+    /// The fluents that mention each object.
+    fluents_with: FxHashMap<&'t str, Vec<FluentId>>,
+}
+
+/// Whether swapping `a` and `b` is a symmetry of `task`.
+fn is_symmetry(task: &'_ Task, a: &str, b: &str, names: &Names<'_>) -> bool {
+    let mut fmap: Vec<FluentId> = (0..task.fluent_count() as u32).map(FluentId).collect();
+    for object in [a, b] {
+        for &f in names.fluents_with.get(object).into_iter().flatten() {
+            match names.fluent_of.get(swapped(&task.fluents[f.index()].name, a, b).as_str()) {
+                Some(&g) => fmap[f.index()] = g,
+                None => return false,
+            }
+        }
+    }
+    let lit = |l: Literal| Literal {
+        fluent: fmap[l.fluent.index()],
+        positive: l.positive,
+    };
+    let sorted = |ls: &mut dyn Iterator<Item = Literal>| {
+        let mut v: Vec<Literal> = ls.collect();
+        v.sort();
+        v
+    };
+    let condition = |c: &Condition, mapped: bool| {
+        let mut ds: Vec<Vec<Literal>> = c
+            .disjuncts
+            .iter()
+            .map(|d| {
+                sorted(&mut d.literals.iter().map(|&l| if mapped { lit(l) } else { l }))
+            })
+            .collect();
+        ds.sort();
+        ds
+    };
+    let state_ok = (0..task.fluent_count()).all(|i| {
+        let (f, g) = (FluentId(i as u32), fmap[i]);
+        task.initial.knows(Literal::pos(f)) == task.initial.knows(Literal::pos(g))
+            && task.initial.knows(Literal::neg(f)) == task.initial.knows(Literal::neg(g))
+    });
+    if !state_ok || condition(&task.goal, true) != condition(&task.goal, false) {
+        return false;
+    }
+    task.actions.iter().all(|act| {
+        let (_, args) = split(&act.name);
+        let other = if args.contains(&a) || args.contains(&b) {
+            match names.action_of.get(swapped(&act.name, a, b).as_str()) {
+                Some(&other) => other,
+                None => return false,
+            }
+        } else {
+            names.action_of[act.name.as_str()]
+        };
+        let other = task.action(other);
+        if condition(&act.precondition, true) != condition(&other.precondition, false)
+            || act.outcomes.len() != other.outcomes.len()
+        {
+            return false;
+        }
+        let effects = |o: &epicycle_task::Outcome, mapped: bool| {
+            let m = |l: Literal| if mapped { lit(l) } else { l };
+            let mut es: Vec<(Vec<Literal>, Vec<Literal>)> = o
+                .effects
+                .iter()
+                .map(|e| {
+                    (
+                        sorted(&mut e.condition.iter().map(|&l| m(l))),
+                        sorted(&mut e.literals.iter().map(|&l| m(l))),
+                    )
+                })
+                .collect();
+            es.sort();
+            es
+        };
+        let mut mine: Vec<_> = act.outcomes.iter().map(|o| effects(o, true)).collect();
+        let mut theirs: Vec<_> = other.outcomes.iter().map(|o| effects(o, false)).collect();
+        mine.sort();
+        theirs.sort();
+        let mut obs: Vec<FluentId> = act.observes.iter().map(|f| fmap[f.index()]).collect();
+        let mut other_obs = other.observes.clone();
+        obs.sort();
+        other_obs.sort();
+        mine == theirs && obs == other_obs
+    })
+}
+
+impl Symmetry {
+    /// Finds the interchangeable classes of `task`; `None` when there are none (or the task
+    /// has rules, constraints or events, which this does not map).
+    pub(super) fn new(task: &Task) -> Option<Self> {
+        if !task.rules.is_empty() || !task.clauses.is_empty() || !task.events.is_empty() {
+            return None;
+        }
+        let mut names = Names {
+            fluent_of: FxHashMap::default(),
+            action_of: FxHashMap::default(),
+            fluents_with: FxHashMap::default(),
+        };
+        for (i, f) in task.fluents.iter().enumerate() {
+            names.fluent_of.insert(f.name.as_str(), FluentId(i as u32));
+            for arg in split(&f.name).1 {
+                names.fluents_with.entry(arg).or_default().push(FluentId(i as u32));
+            }
+        }
+        for (i, a) in task.actions.iter().enumerate() {
+            names.action_of.insert(a.name.as_str(), ActionId(i as u32));
+        }
+        // Objects by where they occur: (head, position) of every fluent and action mentioning
+        // them. Only objects with the same profile can be interchangeable.
+        let mut profile: FxHashMap<&str, Vec<(&str, usize)>> = FxHashMap::default();
+        for name in task
+            .fluents
+            .iter()
+            .map(|f| f.name.as_str())
+            .chain(task.actions.iter().map(|a| a.name.as_str()))
+        {
+            let (head, args) = split(name);
+            for (i, arg) in args.into_iter().enumerate() {
+                profile.entry(arg).or_default().push((head, i));
+            }
+        }
+        let mut groups: FxHashMap<Vec<(&str, usize)>, Vec<&str>> = FxHashMap::default();
+        for (object, mut p) in profile {
+            p.sort();
+            groups.entry(p).or_default().push(object);
+        }
+        let mut classes = Vec::new();
+        let mut in_class = vec![false; task.fluent_count()];
+        let mut groups: Vec<Vec<&str>> = groups.into_values().filter(|g| g.len() > 1).collect();
+        groups.sort();
+        // Each object joins the first class whose first object it swaps with (the swaps of one
+        // object with each of the others generate every permutation of the class). The checks
+        // stop after about `BUDGET` action comparisons.
+        const BUDGET: usize = 20_000_000;
+        let mut work = 0usize;
+        let mut found: Vec<Vec<&str>> = Vec::new();
+        for mut group in groups {
+            group.sort();
+            let mut here: Vec<Vec<&str>> = Vec::new();
+            for o in group {
+                let joined = here.iter_mut().find(|c| {
+                    work += task.actions.len();
+                    work < BUDGET && is_symmetry(task, c[0], o, &names)
+                });
+                match joined {
+                    Some(c) => c.push(o),
+                    None => here.push(vec![o]),
+                }
+            }
+            found.extend(here.into_iter().filter(|c| c.len() > 1));
+        }
+        for group in found {
+            // Each object's fluents, ordered by their template (the name with the object
+            // replaced by `*`).
+            let mut objects: Vec<Vec<(String, FluentId)>> = vec![Vec::new(); group.len()];
+            let mut clash = false;
+            for (i, f) in task.fluents.iter().enumerate() {
+                let (_, args) = split(&f.name);
+                let members: Vec<usize> = group
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, o)| args.contains(o))
+                    .map(|(k, _)| k)
+                    .collect();
+                match members.as_slice() {
+                    [] => {}
+                    [k] => {
+                        objects[*k].push((swapped(&f.name, group[*k], "*"), FluentId(i as u32)))
+                    }
+                    _ => clash = true,
+                }
+            }
+            if clash || objects.iter().any(|o| o.len() != objects[0].len()) {
+                continue;
+            }
+            let class: Vec<Vec<FluentId>> = objects
+                .into_iter()
+                .map(|mut o| {
+                    o.sort();
+                    o.into_iter().map(|(_, f)| f).collect()
+                })
+                .collect();
+            for o in &class {
+                for f in o {
+                    in_class[f.index()] = true;
+                }
+            }
+            classes.push(class);
+        }
+        if classes.is_empty() {
+            return None;
+        }
+        let words = task.initial.words().len() / 2;
+        let mut outside = vec![0u64; words];
+        for (i, &c) in in_class.iter().enumerate() {
+            if !c {
+                outside[i / 64] |= 1 << (i % 64);
+            }
+        }
+        Some(Symmetry { classes, outside })
+    }
+
+    /// Returns the number of classes.
+    #[cfg(test)]
+    pub(super) fn class_sizes(&self) -> Vec<usize> {
+        self.classes.iter().map(Vec::len).collect()
+    }
+
+    /// The canonical form of `state`: equal for two states iff a permutation of the classes
+    /// maps one to the other.
+    pub(super) fn canonical(&self, state: &KnowledgeState) -> Box<[u64]> {
+        let words = state.words();
+        let half = words.len() / 2;
+        let mut key: Vec<u64> = Vec::with_capacity(words.len() + 8);
+        for (w, m) in self.outside.iter().enumerate() {
+            key.push(words[w] & m);
+            key.push(words[half + w] & m);
+        }
+        let mut signatures: Vec<Vec<u64>> = Vec::new();
+        for class in &self.classes {
+            signatures.clear();
+            for object in class {
+                let mut sig = vec![0u64; (2 * object.len()).div_ceil(64)];
+                for (i, &f) in object.iter().enumerate() {
+                    let bits = u64::from(state.knows(Literal::pos(f)))
+                        | u64::from(state.knows(Literal::neg(f))) << 1;
+                    sig[2 * i / 64] |= bits << (2 * i % 64);
+                }
+                signatures.push(sig);
+            }
+            signatures.sort_unstable();
+            for sig in &signatures {
+                key.extend_from_slice(sig);
+            }
+        }
+        key.into_boxed_slice()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DOMAIN: &str = "
+    (define (domain tyres)
+      (:requirements :typing :strips)
+      (:types loc tyre)
+      (:predicates (at ?l - loc) (tyre-at ?t - tyre ?l - loc) (loaded ?t - tyre) (road ?a ?b - loc))
+      (:action move :parameters (?a ?b - loc) :precondition (and (at ?a) (road ?a ?b))
+        :effect (and (at ?b) (not (at ?a))))
+      (:action load :parameters (?t - tyre ?l - loc) :precondition (and (at ?l) (tyre-at ?t ?l))
+        :effect (and (loaded ?t) (not (tyre-at ?t ?l))))
+      (:action drop :parameters (?t - tyre ?l - loc) :precondition (and (at ?l) (loaded ?t))
+        :effect (and (tyre-at ?t ?l) (not (loaded ?t)))))";
+
+    fn task(problem: &str) -> Task {
+        epicycle_lang::load_str(DOMAIN, "d.pddl", problem, "p.pddl")
+            .expect("loads")
+            .task
+    }
+
+    #[test]
+    fn tyres_in_the_same_place_are_interchangeable() {
+        let t = task(
+            "(define (problem p) (:domain tyres) (:objects a b c - loc t1 t2 t3 - tyre)
+               (:init (at a) (road a b) (road b c) (road b a) (road c b)
+                      (tyre-at t1 a) (tyre-at t2 a) (tyre-at t3 a))
+               (:goal (at c)))",
+        );
+        let sym = Symmetry::new(&t).expect("a class");
+        assert_eq!(sym.class_sizes(), vec![3]);
+        // Loading t1 or loading t2 gives states with the same canonical form; loading one
+        // and loading two do not.
+        let load = |names: &[&str]| {
+            let mut s = t.initial.clone();
+            for n in names {
+                let a = t.action_by_name(n).expect("an action");
+                s = t.successors(&s, &[a]).expect("applies").items[0].state.clone();
+            }
+            sym.canonical(&s)
+        };
+        assert_eq!(load(&["(load t1 a)"]), load(&["(load t2 a)"]));
+        assert_ne!(load(&["(load t1 a)"]), load(&["(load t1 a)", "(load t2 a)"]));
+        assert_eq!(
+            load(&["(load t1 a)", "(load t3 a)"]),
+            load(&["(load t2 a)", "(load t3 a)"])
+        );
+    }
+
+    #[test]
+    fn a_tyre_the_goal_names_is_not_interchangeable() {
+        let t = task(
+            "(define (problem p) (:domain tyres) (:objects a b c - loc t1 t2 t3 - tyre)
+               (:init (at a) (road a b) (road b c) (road b a) (road c b)
+                      (tyre-at t1 a) (tyre-at t2 a) (tyre-at t3 a))
+               (:goal (and (at c) (tyre-at t1 c))))",
+        );
+        let sym = Symmetry::new(&t).expect("t2 and t3 still are");
+        assert_eq!(sym.class_sizes(), vec![2]);
+    }
+
+    #[test]
+    fn tyres_in_different_places_are_not() {
+        let t = task(
+            "(define (problem p) (:domain tyres) (:objects a b c - loc t1 t2 - tyre)
+               (:init (at a) (road a b) (road b c) (road b a) (road c b)
+                      (tyre-at t1 a) (tyre-at t2 b))
+               (:goal (at c)))",
+        );
+        assert!(Symmetry::new(&t).is_none());
+    }
+}
