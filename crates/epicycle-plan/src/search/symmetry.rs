@@ -59,6 +59,24 @@ struct Names<'t> {
     action_of: FxHashMap<&'t str, ActionId>,
     /// The fluents that mention each object.
     fluents_with: FxHashMap<&'t str, Vec<FluentId>>,
+    /// The actions whose precondition, effects or observations mention each fluent.
+    actions_on: Vec<Vec<ActionId>>,
+}
+
+impl Names<'_> {
+    /// The actions a swap of `a` and `b` can change: those that mention a fluent of either.
+    /// (An action whose name mentions one has a fluent of it among its own, or it would not
+    /// differ from its image.)
+    fn actions_touching(&self, a: &str, b: &str) -> Vec<ActionId> {
+        let mut out: Vec<ActionId> = [a, b]
+            .iter()
+            .flat_map(|o| self.fluents_with.get(o).into_iter().flatten())
+            .flat_map(|f| self.actions_on[f.index()].iter().copied())
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
 }
 
 /// Whether swapping `a` and `b` is a symmetry of `task`.
@@ -66,7 +84,10 @@ fn is_symmetry(task: &'_ Task, a: &str, b: &str, names: &Names<'_>) -> bool {
     let mut fmap: Vec<FluentId> = (0..task.fluent_count() as u32).map(FluentId).collect();
     for object in [a, b] {
         for &f in names.fluents_with.get(object).into_iter().flatten() {
-            match names.fluent_of.get(swapped(&task.fluents[f.index()].name, a, b).as_str()) {
+            match names
+                .fluent_of
+                .get(swapped(&task.fluents[f.index()].name, a, b).as_str())
+            {
                 Some(&g) => fmap[f.index()] = g,
                 None => return false,
             }
@@ -85,9 +106,7 @@ fn is_symmetry(task: &'_ Task, a: &str, b: &str, names: &Names<'_>) -> bool {
         let mut ds: Vec<Vec<Literal>> = c
             .disjuncts
             .iter()
-            .map(|d| {
-                sorted(&mut d.literals.iter().map(|&l| if mapped { lit(l) } else { l }))
-            })
+            .map(|d| sorted(&mut d.literals.iter().map(|&l| if mapped { lit(l) } else { l })))
             .collect();
         ds.sort();
         ds
@@ -100,7 +119,8 @@ fn is_symmetry(task: &'_ Task, a: &str, b: &str, names: &Names<'_>) -> bool {
     if !state_ok || condition(&task.goal, true) != condition(&task.goal, false) {
         return false;
     }
-    task.actions.iter().all(|act| {
+    names.actions_touching(a, b).into_iter().all(|id| {
+        let act = task.action(id);
         let (_, args) = split(&act.name);
         let other = if args.contains(&a) || args.contains(&b) {
             match names.action_of.get(swapped(&act.name, a, b).as_str()) {
@@ -154,15 +174,38 @@ impl Symmetry {
             fluent_of: FxHashMap::default(),
             action_of: FxHashMap::default(),
             fluents_with: FxHashMap::default(),
+            actions_on: vec![Vec::new(); task.fluent_count()],
         };
         for (i, f) in task.fluents.iter().enumerate() {
             names.fluent_of.insert(f.name.as_str(), FluentId(i as u32));
             for arg in split(&f.name).1 {
-                names.fluents_with.entry(arg).or_default().push(FluentId(i as u32));
+                names
+                    .fluents_with
+                    .entry(arg)
+                    .or_default()
+                    .push(FluentId(i as u32));
             }
         }
         for (i, a) in task.actions.iter().enumerate() {
-            names.action_of.insert(a.name.as_str(), ActionId(i as u32));
+            let id = ActionId(i as u32);
+            names.action_of.insert(a.name.as_str(), id);
+            let mut touched: Vec<FluentId> = a
+                .precondition
+                .literals()
+                .chain(a.outcomes.iter().flat_map(|o| {
+                    o.effects
+                        .iter()
+                        .flat_map(|e| e.condition.iter().chain(e.literals.iter()))
+                        .copied()
+                }))
+                .map(|l| l.fluent)
+                .chain(a.observes.iter().copied())
+                .collect();
+            touched.sort_unstable();
+            touched.dedup();
+            for f in touched {
+                names.actions_on[f.index()].push(id);
+            }
         }
         // Objects by where they occur: (head, position) of every fluent and action mentioning
         // them. Only objects with the same profile can be interchangeable.
@@ -190,7 +233,7 @@ impl Symmetry {
         // Each object joins the first class whose first object it swaps with (the swaps of one
         // object with each of the others generate every permutation of the class). The checks
         // stop after about `BUDGET` action comparisons.
-        const BUDGET: usize = 20_000_000;
+        const BUDGET: usize = 5_000_000;
         let mut work = 0usize;
         let mut found: Vec<Vec<&str>> = Vec::new();
         for mut group in groups {
@@ -198,7 +241,8 @@ impl Symmetry {
             let mut here: Vec<Vec<&str>> = Vec::new();
             for o in group {
                 let joined = here.iter_mut().find(|c| {
-                    work += task.actions.len();
+                    work += names.fluents_with.get(c[0]).map_or(0, Vec::len)
+                        + names.fluents_with.get(o).map_or(0, Vec::len);
                     work < BUDGET && is_symmetry(task, c[0], o, &names)
                 });
                 match joined {
@@ -223,9 +267,7 @@ impl Symmetry {
                     .collect();
                 match members.as_slice() {
                     [] => {}
-                    [k] => {
-                        objects[*k].push((swapped(&f.name, group[*k], "*"), FluentId(i as u32)))
-                    }
+                    [k] => objects[*k].push((swapped(&f.name, group[*k], "*"), FluentId(i as u32))),
                     _ => clash = true,
                 }
             }
@@ -334,12 +376,17 @@ mod tests {
             let mut s = t.initial.clone();
             for n in names {
                 let a = t.action_by_name(n).expect("an action");
-                s = t.successors(&s, &[a]).expect("applies").items[0].state.clone();
+                s = t.successors(&s, &[a]).expect("applies").items[0]
+                    .state
+                    .clone();
             }
             sym.canonical(&s)
         };
         assert_eq!(load(&["(load t1 a)"]), load(&["(load t2 a)"]));
-        assert_ne!(load(&["(load t1 a)"]), load(&["(load t1 a)", "(load t2 a)"]));
+        assert_ne!(
+            load(&["(load t1 a)"]),
+            load(&["(load t1 a)", "(load t2 a)"])
+        );
         assert_eq!(
             load(&["(load t1 a)", "(load t3 a)"]),
             load(&["(load t2 a)", "(load t3 a)"])
