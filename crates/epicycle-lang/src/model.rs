@@ -197,6 +197,8 @@ pub struct Model {
     pub hidden: Vec<Vec<String>>,
     /// Whether `:partial-observability` is required.
     pub partial_observability: bool,
+    /// Whether a sensing model was approximated (see [`epicycle_task::Task::approximate`]).
+    pub approximate_sensing: bool,
 }
 
 impl Model {

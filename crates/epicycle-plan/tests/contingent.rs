@@ -165,3 +165,24 @@ fn the_door_left_unsensed_is_known_open_by_the_constraint() {
         "no node senses a door of row 2 knowing three closed"
     );
 }
+
+#[test]
+fn no_plan_for_an_approximated_sensing_model_is_no_proof() {
+    // The observation `(free)` holds where `(at a)` does; the approximation observes `(at a)`
+    // instead, and never learns `(free)`.
+    let domain = "
+    (define (domain mv) (:requirements :strips :typing)
+      (:types pos) (:constants a b - pos)
+      (:predicates (at ?p - pos) (free) (done))
+      (:variable position (forall (?p - pos) (at ?p)))
+      (:obs-variable s (free))
+      (:default-sensing-model (when (at a) (free)))
+      (:action look :effect (and))
+      (:action go :precondition (free) :effect (done)))";
+    let problem = "(define (problem p) (:domain mv) (:init) (:goal (done)))";
+    let loaded = epicycle_lang::load_str(domain, "d.pddl", problem, "p.pddl").expect("loads");
+    assert!(loaded.diagnostics.iter().any(|d| d.code.id() == "W0004"));
+    assert!(loaded.task.approximate);
+    let outcome = solve(&loaded.task, &SearchConfig::default()).outcome;
+    assert!(matches!(outcome, SolveOutcome::Incomplete), "{outcome:?}");
+}

@@ -179,24 +179,24 @@ impl Task {
                 }
                 continue;
             }
-            for bits in 0u64..(1u64 << observed.len()) {
-                let mut t = s.clone();
-                let lits: Vec<Literal> = observed
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &f)| Literal {
-                        fluent: f,
-                        positive: bits >> i & 1 == 1,
-                    })
-                    .collect();
-                let mut consistent = true;
-                for &l in &lits {
-                    if t.knows(l.negated()) {
-                        consistent = false;
-                    }
-                    t.set(l);
+            // Split on one observed fluent at a time, closing in between: a value the
+            // constraints then imply is no split of its own (observing which of k places a
+            // `oneof` puts the robot in gives k outcomes, not 2^k). The last fluent is split
+            // first and false comes before true, so outcomes come in the order of counting in
+            // binary with the first fluent as the lowest bit.
+            let mut open = vec![(s, observed.len())];
+            while let Some((t, mut i)) = open.pop() {
+                while i > 0 && !t.is_unknown(observed[i - 1]) {
+                    i -= 1;
                 }
-                if consistent && self.close(&mut t, None) {
+                if i == 0 {
+                    let lits = observed
+                        .iter()
+                        .map(|&f| Literal {
+                            fluent: f,
+                            positive: t.knows(Literal::pos(f)),
+                        })
+                        .collect();
                     items.push(Successor {
                         outcome: StepOutcome {
                             choices: choices.clone(),
@@ -204,6 +204,18 @@ impl Task {
                         },
                         state: t,
                     });
+                    continue;
+                }
+                let f = observed[i - 1];
+                for positive in [true, false] {
+                    let mut u = t.clone();
+                    u.set(Literal {
+                        fluent: f,
+                        positive,
+                    });
+                    if self.close(&mut u, None) {
+                        open.push((u, i - 1));
+                    }
                 }
             }
         }

@@ -183,6 +183,10 @@ pub struct Task {
     pub non_inertial: Vec<FluentId>,
     /// When true, `oneof` outcomes are not observed.
     pub partial_observability: bool,
+    /// When true, the task only approximates its source (a multi-valued sensing model read as
+    /// observing the fluents of its conditions): a plan assumes what the approximation senses,
+    /// and finding no plan proves nothing.
+    pub approximate: bool,
     /// What is known initially.
     pub initial: KnowledgeState,
     /// The goal; plans end where it is known to hold.
@@ -238,6 +242,7 @@ impl Task {
             events: Vec::new(),
             non_inertial: Vec::new(),
             partial_observability: false,
+            approximate: false,
             initial: KnowledgeState::unknown(n),
             goal: Condition::always(),
             non_inertial_mask: Vec::new(),

@@ -558,6 +558,7 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
     task.clauses = clauses;
     task.non_inertial = non_inertial;
     task.partial_observability = model.partial_observability;
+    task.approximate = model.approximate_sensing;
     task.goal = Grounder::condition(goal);
     if let Err(e) = task.finalize() {
         diagnostics.push(

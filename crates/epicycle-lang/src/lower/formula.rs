@@ -4,6 +4,7 @@ use super::{suggest, Lowerer};
 use crate::ast::{self, Domain, Effect, Formula, Name};
 use crate::diagnostic::{Code, Diagnostic};
 use crate::model::{MAtom, MEffect, MFormula, MTerm, MVariable, RuleSchema, Scope, VarInfo};
+use crate::source::Span;
 
 fn disjoint(a: &[u32], b: &[u32]) -> bool {
     let (mut i, mut j) = (0, 0);
@@ -17,7 +18,39 @@ fn disjoint(a: &[u32], b: &[u32]) -> bool {
     true
 }
 
+/// The first `when` of an effect.
+fn first_when(e: &Effect) -> Option<Span> {
+    match e {
+        Effect::When(_, _, span) => Some(*span),
+        Effect::And(es, _) | Effect::OneOf(es, _) => es.iter().find_map(first_when),
+        Effect::Forall(_, body, _) => first_when(body),
+        Effect::Probabilistic(bs, _) => bs.iter().find_map(|(_, e)| first_when(e)),
+        Effect::Literal(..) | Effect::Ignored(_) => None,
+    }
+}
+
 impl Lowerer<'_> {
+    /// Warns that a sensing model that produces observations under conditions is approximated
+    /// (the action observes the fluents of the conditions), and marks the task approximate.
+    pub(crate) fn approximate_sensing_model(&mut self, e: &Effect) {
+        let Some(span) = first_when(e) else {
+            return; // it names state atoms only: observing them is exact
+        };
+        self.model.approximate_sensing = true;
+        self.diagnostics.push(
+            Diagnostic::new(
+                Code::Approximated,
+                span,
+                "sensing model approximated: the action observes the fluents of this condition",
+            )
+            .label("not the observation it produces")
+            .help(
+                "plans may assume more than the robot senses, and finding no plan proves \
+                 nothing (the planner says `incomplete`)",
+            ),
+        );
+    }
+
     /// Resolves a predicate name and checks the arity.
     pub(crate) fn predicate(&mut self, a: &ast::Atom) -> Option<u32> {
         let Some(&id) = self.predicate_ids.get(&a.predicate.text) else {
@@ -366,6 +399,7 @@ impl Lowerer<'_> {
         if let Some(e) = &d.default_sensing_model {
             let mut scope = Scope::default();
             let mut bound = Vec::new();
+            self.approximate_sensing_model(e);
             let eff = self.effect(e, &mut scope, &mut bound);
             self.model.default_sensing_model = Some((scope, eff));
         }

@@ -319,6 +319,9 @@ impl Lowerer<'_> {
                 .iter()
                 .map(|f| self.formula(f, &mut scope, &mut bound, "`:observe`"))
                 .collect();
+            if let Some(e) = &op.sensing_model {
+                self.approximate_sensing_model(e);
+            }
             let sensing_model = op
                 .sensing_model
                 .as_ref()

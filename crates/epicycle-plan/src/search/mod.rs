@@ -148,6 +148,18 @@ pub struct SolveResult {
 /// time left; for any other, `Unsolvable` becomes `Incomplete` unless the knowledge level is
 /// exact for it ([`cases::knowledge_is_exact`]).
 pub fn solve(task: &Task, config: &SearchConfig) -> SolveResult {
+    let mut result = solve_task(task, config);
+    if task.approximate {
+        // No plan for an approximation is no proof for the task it approximates.
+        if let SolveOutcome::Unsolvable = result.outcome {
+            result.outcome = SolveOutcome::Incomplete;
+        }
+        result.stats.strong_impossible = false;
+    }
+    result
+}
+
+fn solve_task(task: &Task, config: &SearchConfig) -> SolveResult {
     let mut result = Search::new(task, config).run();
     let no_plan = matches!(
         result.outcome,
