@@ -190,6 +190,7 @@ def solve(
     memory_limit_mb: Optional[int] = None,
     optimal: bool = False,
     max_parallel: int = 1,
+    partial_states: bool = True,
 ) -> SolveResult: ...
 def verify(task: Task, plan: Plan) -> Verification: ...
 

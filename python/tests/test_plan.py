@@ -226,3 +226,15 @@ def test_nodes_and_edges_are_built_once(goalkeeper_plan: epicycle.Plan) -> None:
     edges = goalkeeper_plan.edges
     assert [e for n in goalkeeper_plan.nodes for e in n.edges] == edges
     assert all(a is b for a, b in zip((e for n in goalkeeper_plan.nodes for e in n.edges), edges))
+
+
+@needs_benchmarks
+def test_partial_states_can_be_turned_off() -> None:
+    # Triangle-tireworld p1: regressed nodes serve many states (8 nodes); over full knowledge
+    # states the plan has one node per state it reaches (38).
+    task = epicycle.ground(SLOW / "domain.pddl", SLOW / "p1.pddl")
+    partial = epicycle.solve(task)
+    full = epicycle.solve(task, partial_states=False)
+    assert partial.plan is not None and full.plan is not None
+    assert epicycle.verify(task, partial.plan).ok and epicycle.verify(task, full.plan).ok
+    assert len(partial.plan.nodes) < len(full.plan.nodes)

@@ -380,20 +380,6 @@ mod random {
                 task.goal = Condition::all(goal);
                 task
             })
-            // An action that may both add and delete a fluent is left out: the knowledge level
-            // lets a certain delete override a possible add, where PDDL's add-after-delete
-            // keeps the fluent in the worlds where the add fires (a known difference, outside
-            // planning by cases).
-            .prop_filter("no add and delete of one fluent", |task| {
-                task.actions.iter().all(|a| {
-                    let lits: Vec<Literal> = a.outcomes[0]
-                        .effects
-                        .iter()
-                        .flat_map(|e| e.literals.iter().copied())
-                        .collect();
-                    lits.iter().all(|l| !lits.contains(&l.negated()))
-                })
-            })
             .prop_filter_map("consistent", |mut task| task.finalize().ok().map(|_| task))
     }
 

@@ -339,9 +339,10 @@ impl SolveResult {
     }
 }
 
-/// Searches `task` for a plan; the GIL is released while it runs.
+/// Searches `task` for a plan; the GIL is released while it runs. `partial_states=False`
+/// plans over full knowledge states (the CLI's `--full-states`).
 #[pyfunction]
-#[pyo3(signature = (task, guarantee = "auto", *, time_limit = None, memory_limit_mb = None, optimal = false, max_parallel = 1))]
+#[pyo3(signature = (task, guarantee = "auto", *, time_limit = None, memory_limit_mb = None, optimal = false, max_parallel = 1, partial_states = true))]
 fn solve(
     py: Python<'_>,
     task: &Task,
@@ -350,6 +351,7 @@ fn solve(
     memory_limit_mb: Option<u64>,
     optimal: bool,
     max_parallel: usize,
+    partial_states: bool,
 ) -> PyResult<SolveResult> {
     let request = match guarantee {
         "auto" => Request::Auto,
@@ -382,6 +384,7 @@ fn solve(
         time_limit,
         memory_limit: memory_limit_mb.map(|mb| (mb as usize).saturating_mul(1024 * 1024)),
         progress: None,
+        partial_states,
         ..SearchConfig::default()
     };
     let rust_task = task.task.clone();
