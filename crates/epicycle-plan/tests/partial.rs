@@ -173,3 +173,21 @@ fn the_relaxation_respects_learned_forbidden_steps() {
     let mut also = AdditiveHeuristic::restricted(&task, &needs_spare);
     assert_eq!(also.evaluate(&task.initial), direct);
 }
+
+#[test]
+fn sensing_in_a_fully_known_task_keeps_partial_states() {
+    // With every state fully known, a sensing action observes nothing (as in myND's
+    // blocksworld-nd-sense): the task is FOND all the same, and gets partial states.
+    let sensing = DOMAIN.replace(
+        "  (:action changetire",
+        "  (:action look :parameters (?loc - location) :observe (spare-in ?loc))\n  (:action changetire",
+    );
+    let task = epicycle_lang::load_str(&sensing, "domain.pddl", PROBLEM, "p2.pddl")
+        .expect("loads")
+        .task;
+    assert!(task.actions.iter().any(|a| a.is_sensing()));
+    let with_sensing = plan(&task, true);
+    let without = plan(&triangle(), true);
+    assert!(verify(&task, &with_sensing).is_ok());
+    assert_eq!(with_sensing.nodes.len(), without.nodes.len());
+}

@@ -785,11 +785,11 @@ fn sort_edges(edges: &mut [PlanEdge]) {
     });
 }
 
-/// Whether every state reachable in `task` knows every fluent: a fully known initial state, no
-/// sensing, observed `oneof` outcomes, no non-inertial fluents (FOND tasks).
+/// Whether every reachable state is fully known: the initial state is, outcomes are observed
+/// and knowledge never lapses. (Sensing actions may exist: in a fully known state they observe
+/// nothing and give no transition, as in myND's blocksworld-nd-sense.)
 fn states_fully_known(task: &Task) -> bool {
     task.initial.known_count() == task.fluent_count()
         && !task.partial_observability
-        && task.actions.iter().all(|a| !a.is_sensing())
         && task.non_inertial_mask().iter().all(|&w| w == 0)
 }
