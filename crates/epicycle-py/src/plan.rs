@@ -343,6 +343,7 @@ impl SolveResult {
 /// plans over full knowledge states (the CLI's `--full-states`).
 #[pyfunction]
 #[pyo3(signature = (task, guarantee = "auto", *, time_limit = None, memory_limit_mb = None, optimal = false, max_parallel = 1, partial_states = true))]
+#[allow(clippy::too_many_arguments)] // the keyword arguments of the Python function
 fn solve(
     py: Python<'_>,
     task: &Task,
@@ -385,7 +386,6 @@ fn solve(
         memory_limit: memory_limit_mb.map(|mb| (mb as usize).saturating_mul(1024 * 1024)),
         progress: None,
         partial_states,
-        ..SearchConfig::default()
     };
     let rust_task = task.task.clone();
     let result = py.detach(|| epicycle_plan::solve(&rust_task, &config));
