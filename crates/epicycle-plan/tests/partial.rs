@@ -186,6 +186,10 @@ fn sensing_in_a_fully_known_task_keeps_partial_states() {
         .expect("loads")
         .task;
     assert!(task.actions.iter().any(|a| a.is_sensing()));
+    // The relaxation does not let the sensing action make the goal known.
+    let h = |t: &Task| AdditiveHeuristic::new(t).evaluate(&t.initial);
+    assert_eq!(h(&task), h(&triangle()));
+    assert!(h(&task) > 0);
     let with_sensing = plan(&task, true);
     let without = plan(&triangle(), true);
     assert!(verify(&task, &with_sensing).is_ok());

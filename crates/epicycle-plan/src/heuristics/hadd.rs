@@ -96,6 +96,7 @@ impl AdditiveHeuristic {
     /// pairs), so that the relaxation routes around them. A choice of several literals is an
     /// auxiliary fact, made true for free by each of them.
     pub fn restricted(task: &Task, required: &[(ActionId, Vec<Literal>)]) -> Self {
+        let fully_known = crate::search::states_fully_known(task);
         let fluent_facts = task.fluent_count() * 2;
         let mut facts = fluent_facts;
         let mut ops = Vec::new();
@@ -150,11 +151,15 @@ impl AdditiveHeuristic {
                         }
                     }
                 }
-                plain.extend(
-                    a.observes
-                        .iter()
-                        .flat_map(|&f| [fact(Literal::pos(f)), fact(Literal::neg(f))]),
-                );
+                // Sensing makes a fluent known either way; where every state is fully known it
+                // observes nothing (and would make every goal fluent known for free).
+                if !fully_known {
+                    plain.extend(
+                        a.observes
+                            .iter()
+                            .flat_map(|&f| [fact(Literal::pos(f)), fact(Literal::neg(f))]),
+                    );
+                }
                 plain.sort_unstable();
                 plain.dedup();
                 if !plain.is_empty() {

@@ -788,7 +788,7 @@ fn sort_edges(edges: &mut [PlanEdge]) {
 /// Whether every reachable state is fully known: the initial state is, outcomes are observed
 /// and knowledge never lapses. (Sensing actions may exist: in a fully known state they observe
 /// nothing and give no transition, as in myND's blocksworld-nd-sense.)
-fn states_fully_known(task: &Task) -> bool {
+pub(crate) fn states_fully_known(task: &Task) -> bool {
     task.initial.known_count() == task.fluent_count()
         && !task.partial_observability
         && task.non_inertial_mask().iter().all(|&w| w == 0)
