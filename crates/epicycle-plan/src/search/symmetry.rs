@@ -81,20 +81,24 @@ impl Names<'_> {
 
 /// Whether swapping `a` and `b` is a symmetry of `task`.
 fn is_symmetry(task: &'_ Task, a: &str, b: &str, names: &Names<'_>) -> bool {
-    let mut fmap: Vec<FluentId> = (0..task.fluent_count() as u32).map(FluentId).collect();
+    // The fluents the swap moves (every other one stays).
+    let mut fmap: FxHashMap<FluentId, FluentId> = FxHashMap::default();
     for object in [a, b] {
         for &f in names.fluents_with.get(object).into_iter().flatten() {
             match names
                 .fluent_of
                 .get(swapped(&task.fluents[f.index()].name, a, b).as_str())
             {
-                Some(&g) => fmap[f.index()] = g,
+                Some(&g) => {
+                    fmap.insert(f, g);
+                }
                 None => return false,
             }
         }
     }
+    let image = |f: FluentId| fmap.get(&f).copied().unwrap_or(f);
     let lit = |l: Literal| Literal {
-        fluent: fmap[l.fluent.index()],
+        fluent: image(l.fluent),
         positive: l.positive,
     };
     let sorted = |ls: &mut dyn Iterator<Item = Literal>| {
@@ -111,8 +115,7 @@ fn is_symmetry(task: &'_ Task, a: &str, b: &str, names: &Names<'_>) -> bool {
         ds.sort();
         ds
     };
-    let state_ok = (0..task.fluent_count()).all(|i| {
-        let (f, g) = (FluentId(i as u32), fmap[i]);
+    let state_ok = fmap.iter().all(|(&f, &g)| {
         task.initial.knows(Literal::pos(f)) == task.initial.knows(Literal::pos(g))
             && task.initial.knows(Literal::neg(f)) == task.initial.knows(Literal::neg(g))
     });
@@ -155,7 +158,7 @@ fn is_symmetry(task: &'_ Task, a: &str, b: &str, names: &Names<'_>) -> bool {
         let mut theirs: Vec<_> = other.outcomes.iter().map(|o| effects(o, false)).collect();
         mine.sort();
         theirs.sort();
-        let mut obs: Vec<FluentId> = act.observes.iter().map(|f| fmap[f.index()]).collect();
+        let mut obs: Vec<FluentId> = act.observes.iter().map(|&f| image(f)).collect();
         let mut other_obs = other.observes.clone();
         obs.sort();
         other_obs.sort();
@@ -232,8 +235,8 @@ impl Symmetry {
         groups.sort();
         // Each object joins the first class whose first object it swaps with (the swaps of one
         // object with each of the others generate every permutation of the class). The checks
-        // stop after about `BUDGET` action comparisons.
-        const BUDGET: usize = 5_000_000;
+        // stop after a budget of about `BUDGET` fluents looked at (each test counts 64 more).
+        const BUDGET: usize = 1_000_000;
         let mut work = 0usize;
         let mut found: Vec<Vec<&str>> = Vec::new();
         for mut group in groups {
@@ -241,7 +244,8 @@ impl Symmetry {
             let mut here: Vec<Vec<&str>> = Vec::new();
             for o in group {
                 let joined = here.iter_mut().find(|c| {
-                    work += names.fluents_with.get(c[0]).map_or(0, Vec::len)
+                    work += 64
+                        + names.fluents_with.get(c[0]).map_or(0, Vec::len)
                         + names.fluents_with.get(o).map_or(0, Vec::len);
                     work < BUDGET && is_symmetry(task, c[0], o, &names)
                 });
@@ -403,6 +407,22 @@ mod tests {
         );
         let sym = Symmetry::new(&t).expect("t2 and t3 still are");
         assert_eq!(sym.class_sizes(), vec![2]);
+    }
+
+    #[test]
+    fn places_along_a_road_are_not() {
+        // Every inner place of the road occurs alike in the names (a candidate class of 58),
+        // but no two swap: each has its own neighbours.
+        let places: Vec<String> = (0..60).map(|i| format!("l{i}")).collect();
+        let roads: String = (0..59)
+            .map(|i| format!("(road l{i} l{}) ", i + 1))
+            .collect();
+        let t = task(&format!(
+            "(define (problem p) (:domain tyres) (:objects {} - loc t1 - tyre)
+               (:init (at l0) {roads} (tyre-at t1 l0)) (:goal (at l59)))",
+            places.join(" ")
+        ));
+        assert!(Symmetry::new(&t).is_none());
     }
 
     #[test]
