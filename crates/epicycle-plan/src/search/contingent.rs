@@ -106,7 +106,8 @@ fn same_outcome(a: &StepOutcome, b: &StepOutcome) -> bool {
 
 impl Search<'_> {
     /// Whether the depth-first AND-OR search applies: partial states are on and the task has
-    /// sensing, deterministic actions and only inertial fluents, with outcomes observed.
+    /// sensing, deterministic actions and only inertial fluents, with outcomes observed. (The
+    /// solver asks only when not every state is fully known: those tasks are FOND ones.)
     pub(super) fn and_or_applies(&self) -> bool {
         let task = self.task;
         self.config.partial_states
@@ -195,6 +196,8 @@ impl Search<'_> {
         }
     }
 
+    /// What stands for `c` before it is searched: the goal, a solved node it knows all of, a
+    /// remembered failure, an ancestor (a loop, cut: no proof) or a relaxed dead end.
     fn status(
         &mut self,
         c: StateIndex,
