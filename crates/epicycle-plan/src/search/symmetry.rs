@@ -79,8 +79,20 @@ impl Names<'_> {
     }
 }
 
-/// Whether swapping `a` and `b` is a symmetry of `task`.
-fn is_symmetry(task: &'_ Task, a: &str, b: &str, names: &Names<'_>) -> bool {
+/// Whether swapping `a` and `b` is a symmetry of `task`. Each fluent, goal literal and action
+/// looked at costs one unit of `budget`; when it runs out the answer is no.
+fn is_symmetry(task: &'_ Task, a: &str, b: &str, names: &Names<'_>, budget: &mut usize) -> bool {
+    let mut spend = |units: usize| -> bool {
+        *budget = budget.saturating_sub(units);
+        *budget > 0
+    };
+    let moved = [a, b]
+        .iter()
+        .map(|o| names.fluents_with.get(o).map_or(0, Vec::len))
+        .sum::<usize>();
+    if !spend(moved + task.goal.literals().count()) {
+        return false;
+    }
     // The fluents the swap moves (every other one stays).
     let mut fmap: FxHashMap<FluentId, FluentId> = FxHashMap::default();
     for object in [a, b] {
@@ -122,7 +134,11 @@ fn is_symmetry(task: &'_ Task, a: &str, b: &str, names: &Names<'_>) -> bool {
     if !state_ok || condition(&task.goal, true) != condition(&task.goal, false) {
         return false;
     }
-    names.actions_touching(a, b).into_iter().all(|id| {
+    let touching = names.actions_touching(a, b);
+    if !spend(touching.len()) {
+        return false;
+    }
+    touching.into_iter().all(|id| {
         let act = task.action(id);
         let (_, args) = split(&act.name);
         let other = if args.contains(&a) || args.contains(&b) {
@@ -210,21 +226,18 @@ impl Symmetry {
                 names.actions_on[f.index()].push(id);
             }
         }
-        // Objects by where they occur: (head, position) of every fluent and action mentioning
-        // them. Only objects with the same profile can be interchangeable.
-        let mut profile: FxHashMap<&str, Vec<(&str, usize)>> = FxHashMap::default();
-        for name in task
-            .fluents
-            .iter()
-            .map(|f| f.name.as_str())
-            .chain(task.actions.iter().map(|a| a.name.as_str()))
-        {
-            let (head, args) = split(name);
-            for (i, arg) in args.into_iter().enumerate() {
-                profile.entry(arg).or_default().push((head, i));
+        // Objects by where they occur in the fluents: (predicate, position) of every fluent
+        // mentioning them, and whether it holds initially. Only objects with the same profile
+        // can be interchangeable (the actions are compared by the swap test).
+        let mut profile: FxHashMap<&str, Vec<(&str, usize, bool)>> = FxHashMap::default();
+        for (i, f) in task.fluents.iter().enumerate() {
+            let (head, args) = split(&f.name);
+            let holds = task.initial.knows(Literal::pos(FluentId(i as u32)));
+            for (k, arg) in args.into_iter().enumerate() {
+                profile.entry(arg).or_default().push((head, k, holds));
             }
         }
-        let mut groups: FxHashMap<Vec<(&str, usize)>, Vec<&str>> = FxHashMap::default();
+        let mut groups: FxHashMap<Vec<(&str, usize, bool)>, Vec<&str>> = FxHashMap::default();
         for (object, mut p) in profile {
             p.sort();
             groups.entry(p).or_default().push(object);
@@ -234,21 +247,17 @@ impl Symmetry {
         let mut groups: Vec<Vec<&str>> = groups.into_values().filter(|g| g.len() > 1).collect();
         groups.sort();
         // Each object joins the first class whose first object it swaps with (the swaps of one
-        // object with each of the others generate every permutation of the class). The checks
-        // stop after a budget of about `BUDGET` fluents looked at (each test counts 64 more).
-        const BUDGET: usize = 1_000_000;
-        let mut work = 0usize;
+        // object with each of the others generate every permutation of the class). The tests
+        // stop after looking at about 300 000 fluents and actions in all.
+        let mut budget: usize = 300_000;
         let mut found: Vec<Vec<&str>> = Vec::new();
         for mut group in groups {
             group.sort();
             let mut here: Vec<Vec<&str>> = Vec::new();
             for o in group {
-                let joined = here.iter_mut().find(|c| {
-                    work += 64
-                        + names.fluents_with.get(c[0]).map_or(0, Vec::len)
-                        + names.fluents_with.get(o).map_or(0, Vec::len);
-                    work < BUDGET && is_symmetry(task, c[0], o, &names)
-                });
+                let joined = here
+                    .iter_mut()
+                    .find(|c| budget > 0 && is_symmetry(task, c[0], o, &names, &mut budget));
                 match joined {
                     Some(c) => c.push(o),
                     None => here.push(vec![o]),
