@@ -10,8 +10,10 @@
 //!    that a fired delete does not override an add of the same action that may fire;
 //! 3. **closure**: causal rules and `:init` constraints to a fixpoint; a rule may override a
 //!    persisted literal, but a contradiction with an effect makes the outcome impossible;
-//! 4. **observation**: one successor per value of each observed fluent that is still unknown,
-//!    closed again; here every known literal is firm, so sensing never changes a known fluent.
+//! 4. **observation**: one successor per consistent combination of values of the observed
+//!    fluents still unknown, split one fluent at a time and closed in between (a value the
+//!    closure then implies is no split of its own); here every known literal is firm, so
+//!    sensing never changes a known fluent.
 //!
 //! `oneof` outcomes give one successor each, unless the task has partial observability, in which
 //! case the outcomes are merged (only what holds after all of them is known).
