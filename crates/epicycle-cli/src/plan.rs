@@ -50,7 +50,8 @@ pub struct SolveArgs {
     /// Explore the whole reachable graph for a plan with the fewest worst-case steps.
     #[arg(long)]
     pub optimal: bool,
-    /// Plan over full knowledge states: no regression of weak plans to partial states.
+    /// Plan over full knowledge states: no regression of weak plans (FOND) or of solved states
+    /// (contingent) to partial states.
     #[arg(long)]
     pub full_states: bool,
     /// At most this many compatible actions per step.
