@@ -48,7 +48,6 @@ struct Frame {
 struct Solved {
     ps: PolicySearch,
     plan: FxHashMap<StateIndex, (u32, Vec<Target>)>,
-    dist: FxHashMap<StateIndex, u32>,
     /// The transition a weak plan through a state took there: tried first.
     suggest: FxHashMap<StateIndex, u32>,
 }
@@ -125,7 +124,6 @@ impl Search<'_> {
         let mut solved = Solved {
             ps,
             plan: FxHashMap::default(),
-            dist: FxHashMap::default(),
             suggest: FxHashMap::default(),
         };
         let mut failed: FxHashSet<StateIndex> = FxHashSet::default();
@@ -314,7 +312,7 @@ impl Search<'_> {
             .iter()
             .map(|c| match c {
                 Target::Goal(_) => 0,
-                Target::Node(r) => solved.dist[r],
+                Target::Node(r) => solved.lookup().dist(*r),
             })
             .max()
             .unwrap_or(0);
@@ -352,7 +350,6 @@ impl Search<'_> {
             }
             if missing.is_empty() && edges.len() == xtr.succ.len() {
                 solved.plan.insert(r, (rt, edges));
-                solved.dist.insert(r, dist);
                 let graph = &self.graph;
                 solved.lookup().add(graph, r, dist);
                 return Target::Node(r);
@@ -381,7 +378,6 @@ impl Search<'_> {
         // The state itself, with the transition as it is.
         let r = x;
         solved.plan.insert(r, (t, children.to_vec()));
-        solved.dist.insert(r, dist);
         let graph = &self.graph;
         solved.lookup().add(graph, r, dist);
         Target::Node(r)

@@ -102,6 +102,11 @@ impl Nodes {
         best.map(|(_, r)| r).filter(|&r| r != StateIndex::MAX)
     }
 
+    /// Steps from node `r` to the goal, as filed.
+    pub(super) fn dist(&self, r: StateIndex) -> u32 {
+        self.info[&r].dist
+    }
+
     /// Number of live nodes.
     pub(super) fn len(&self) -> usize {
         self.info.len()

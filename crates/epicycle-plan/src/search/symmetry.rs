@@ -61,6 +61,24 @@ struct Names<'t> {
     fluents_with: FxHashMap<&'t str, Vec<FluentId>>,
     /// The actions whose precondition, effects or observations mention each fluent.
     actions_on: Vec<Vec<ActionId>>,
+    /// The goal's disjuncts, each sorted, sorted.
+    goal: Vec<Vec<Literal>>,
+}
+
+/// A condition's disjuncts with `map` applied to each literal, each sorted, sorted: equal for
+/// two conditions iff they are the same up to order.
+fn normal(c: &Condition, map: impl Fn(Literal) -> Literal) -> Vec<Vec<Literal>> {
+    let mut ds: Vec<Vec<Literal>> = c
+        .disjuncts
+        .iter()
+        .map(|d| {
+            let mut v: Vec<Literal> = d.literals.iter().map(|&l| map(l)).collect();
+            v.sort();
+            v
+        })
+        .collect();
+    ds.sort();
+    ds
 }
 
 impl Names<'_> {
@@ -118,20 +136,11 @@ fn is_symmetry(task: &'_ Task, a: &str, b: &str, names: &Names<'_>, budget: &mut
         v.sort();
         v
     };
-    let condition = |c: &Condition, mapped: bool| {
-        let mut ds: Vec<Vec<Literal>> = c
-            .disjuncts
-            .iter()
-            .map(|d| sorted(&mut d.literals.iter().map(|&l| if mapped { lit(l) } else { l })))
-            .collect();
-        ds.sort();
-        ds
-    };
     let state_ok = fmap.iter().all(|(&f, &g)| {
         task.initial.knows(Literal::pos(f)) == task.initial.knows(Literal::pos(g))
             && task.initial.knows(Literal::neg(f)) == task.initial.knows(Literal::neg(g))
     });
-    if !state_ok || condition(&task.goal, true) != condition(&task.goal, false) {
+    if !state_ok || normal(&task.goal, lit) != names.goal {
         return false;
     }
     let touching = names.actions_touching(a, b);
@@ -150,7 +159,7 @@ fn is_symmetry(task: &'_ Task, a: &str, b: &str, names: &Names<'_>, budget: &mut
             names.action_of[act.name.as_str()]
         };
         let other = task.action(other);
-        if condition(&act.precondition, true) != condition(&other.precondition, false)
+        if normal(&act.precondition, lit) != normal(&other.precondition, |l| l)
             || act.outcomes.len() != other.outcomes.len()
         {
             return false;
@@ -194,6 +203,7 @@ impl Symmetry {
             action_of: FxHashMap::default(),
             fluents_with: FxHashMap::default(),
             actions_on: vec![Vec::new(); task.fluent_count()],
+            goal: normal(&task.goal, |l| l),
         };
         for (i, f) in task.fluents.iter().enumerate() {
             names.fluent_of.insert(f.name.as_str(), FluentId(i as u32));
