@@ -133,7 +133,7 @@ mod tests {
         let addr = listener.local_addr().unwrap();
         let server = std::thread::spawn(move || serve_recording(&recording, &listener, Some(4)));
         assert!(get(addr, "/").contains("RECORDING_URL"));
-        assert!(get(addr, "/viewer.js").contains("requestAnimationFrame"));
+        assert!(get(addr, "/viewer.js").contains("setTimeout(tick"));
         let lines = get(addr, "/recording.jsonl");
         assert!(lines.contains("\"type\":\"header\"") && lines.contains("\"type\":\"frame\""));
         assert!(get(addr, "/nope").starts_with("HTTP/1.1 404"));

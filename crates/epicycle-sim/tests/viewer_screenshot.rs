@@ -1,5 +1,6 @@
-//! Renders the self-contained replay page in headless Chromium and checks the screenshot is
-//! not blank. Skips (passing, with a message) when Chromium is not installed.
+//! Renders the self-contained replay page in headless Chromium: the screenshot is not blank, and
+//! the replay plays (its clock advances at the default speed). Skips (passing, with a message)
+//! when Chromium is not installed.
 
 use std::path::Path;
 use std::process::Command;
@@ -80,6 +81,69 @@ fn decode_png(bytes: &[u8]) -> Vec<[u8; 3]> {
     pixels
 }
 
+/// Chromium's flags for a quiet, offline headless run with its own profile folder.
+fn chromium(profile: &Path) -> Command {
+    let mut command = Command::new(CHROMIUM);
+    command
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()));
+    command
+}
+
+/// The replay must play on its own at the default speed: after 4 s of (virtual) browser time the
+/// clock shown under the field has moved well past the first recorded frame. The viewer used to
+/// rebuild its clock from the current frame's time at every tick, and a tick is shorter than a
+/// recorded step, so the page stayed at the first frame.
+#[test]
+fn replay_clock_advances_at_default_speed() {
+    if !Path::new(CHROMIUM).exists() {
+        eprintln!("SKIPPED: {CHROMIUM} not found (apt-get install -y chromium)");
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("epicycle-viewer-clock-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let html = dir.join("demo.html");
+    let (_, recording) =
+        epicycle_sim::simulate("exchange", 1, &epicycle_sim::ScenarioOptions::default()).unwrap();
+    epicycle_sim::write_replay_html(&recording, &html).unwrap();
+    let output = chromium(&dir.join("profile"))
+        .arg("--virtual-time-budget=4000")
+        .arg("--dump-dom")
+        .arg(format!("file://{}", html.display()))
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&output.stdout);
+    let shown = dom
+        .split("<span id=\"time\">")
+        .nth(1)
+        .and_then(|rest| rest.split(" s<").next())
+        .unwrap_or_else(|| panic!("no clock in the page: {dom:.400}"));
+    let seconds: f64 = shown.parse().unwrap();
+    // The default speed is 2x: 4 s of browser time replay about 8 recorded seconds (timer
+    // granularity aside), or the whole recording when it is shorter.
+    let recorded = recording.to_json_lines();
+    let last_t = recorded
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .filter_map(|v| v.get("t").and_then(serde_json::Value::as_f64))
+        .fold(0.0_f64, f64::max);
+    let expected = f64::min(6.0, last_t - 0.5);
+    assert!(
+        seconds >= expected,
+        "the replay did not play: the clock shows {seconds} s after 4 s at 2x (expected >= {expected} s)"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn replay_page_renders_in_headless_chromium() {
     if !Path::new(CHROMIUM).exists() {
@@ -93,19 +157,7 @@ fn replay_page_renders_in_headless_chromium() {
     let (_, recording) =
         epicycle_sim::simulate("exchange", 1, &epicycle_sim::ScenarioOptions::default()).unwrap();
     epicycle_sim::write_replay_html(&recording, &html).unwrap();
-    let profile = dir.join("profile");
-    let status = Command::new(CHROMIUM)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-        ])
-        .arg(format!("--user-data-dir={}", profile.display()))
+    let status = chromium(&dir.join("profile"))
         .arg(format!("--screenshot={}", png.display()))
         .arg("--window-size=1000,700")
         .arg(format!("file://{}#t=7", html.display()))

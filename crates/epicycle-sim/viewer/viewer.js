@@ -5,7 +5,10 @@
   const ROLE_COLOURS = { attacker: "#ff6b6b", goalkeeper: "#ffd43b", defender: "#74c0fc" };
   const canvas = document.getElementById("field");
   const ctx = canvas.getContext("2d");
-  let header = null, frames = [], index = 0, playing = true, last = null;
+  // `clock` is the playback time in recorded seconds. It accumulates across timer ticks: a tick
+  // (~33 ms, times the speed) is shorter than a recorded step, so a clock rebuilt at each tick from
+  // the current recorded frame's time would never reach the next frame (the replay froze so).
+  let header = null, frames = [], index = 0, playing = true, last = null, clock = 0;
 
   function parse(text) {
     header = null; frames = [];
@@ -21,6 +24,7 @@
     const m = /t=([0-9.]+)/.exec(location.hash);
     index = 0;
     if (m) { index = frameAt(parseFloat(m[1])); playing = false; }
+    clock = frames.length ? frames[index].t : 0;
     document.getElementById("play").textContent = playing ? "pause" : "play";
     draw();
   }
@@ -124,24 +128,33 @@
 
   function esc(s) { return String(s).replace(/[&<>]/g, (ch) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;" }[ch])); }
 
-  function tick(now) {
+  // Playback runs on a timer rather than requestAnimationFrame: headless browsers (and the
+  // viewer's browser test) produce no animation frames unless something is being painted, while
+  // timers follow the clock, virtual or real. Elapsed time comes from performance.now().
+  const TICK_MS = 1000 / 30;
+  function tick() {
+    const now = performance.now();
     if (playing && frames.length && last !== null) {
       const speed = parseFloat(document.getElementById("speed").value);
-      const t = frames[index].t + ((now - last) / 1000) * speed;
-      const next = frameAt(t);
+      clock += ((now - last) / 1000) * speed;
+      const next = frameAt(clock);
       if (next !== index) { index = next; draw(); }
       if (index >= frames.length - 1) playing = false;
     }
     last = now;
-    requestAnimationFrame(tick);
+    setTimeout(tick, TICK_MS);
   }
 
   document.getElementById("play").onclick = () => {
     playing = !playing;
-    if (playing && index >= frames.length - 1) index = 0;
+    if (playing && index >= frames.length - 1) { index = 0; clock = frames.length ? frames[0].t : 0; }
     document.getElementById("play").textContent = playing ? "pause" : "play";
   };
-  document.getElementById("seek").oninput = (e) => { index = parseInt(e.target.value, 10); draw(); };
+  document.getElementById("seek").oninput = (e) => {
+    index = parseInt(e.target.value, 10);
+    clock = frames.length ? frames[index].t : 0;
+    draw();
+  };
   document.getElementById("file").onchange = (e) => {
     const file = e.target.files[0];
     if (file) file.text().then(parse);
@@ -151,5 +164,5 @@
   if (inline) parse(inline.textContent);
   else if (window.RECORDING_URL) fetch(window.RECORDING_URL).then((r) => r.text()).then(parse);
   else draw();
-  requestAnimationFrame(tick);
+  setTimeout(tick, TICK_MS);
 })();
