@@ -22,6 +22,8 @@ pub const INCOMPLETE: Exit = Exit(11);
 pub const TIMEOUT: Exit = Exit(20);
 /// The memory limit was reached.
 pub const OUT_OF_MEMORY: Exit = Exit(21);
+/// The run was interrupted (the budget was cancelled; 128 + SIGINT, the shell's convention).
+pub const INTERRUPTED: Exit = Exit(130);
 /// The input has errors (diagnostics were printed).
 pub const INPUT_ERROR: Exit = Exit(30);
 /// The input uses something epicycle does not support.

@@ -120,11 +120,23 @@ pub fn search_config(args: &SolveArgs) -> SearchConfig {
         request,
         optimal: args.optimal,
         max_parallel: args.max_parallel as usize,
-        time_limit: args.time_limit.map(Duration::from_secs_f64),
-        memory_limit: args.memory_limit.map(|mb| (mb as usize) * 1024 * 1024),
+        budget: budget(args.time_limit, args.memory_limit),
         progress: Some(progress),
         partial_states: !args.full_states,
     }
+}
+
+/// The run's budget from `--time-limit` (seconds) and `--memory-limit` (MiB).
+fn budget(time_limit: Option<f64>, memory_limit: Option<u64>) -> epicycle_task::Budget {
+    let mut budget = epicycle_task::Budget::unlimited();
+    if let Some(seconds) = time_limit {
+        budget =
+            budget.with_time_limit(Duration::try_from_secs_f64(seconds).unwrap_or(Duration::MAX));
+    }
+    if let Some(mb) = memory_limit {
+        budget = budget.with_memory_limit((mb as usize).saturating_mul(1024 * 1024));
+    }
+    budget
 }
 
 pub fn solve(args: SolveArgs) -> Exit {
@@ -145,6 +157,7 @@ pub fn solve(args: SolveArgs) -> Exit {
         SolveOutcome::Incomplete => ("incomplete", exit::INCOMPLETE, None, 0),
         SolveOutcome::Timeout => ("timeout", exit::TIMEOUT, None, 0),
         SolveOutcome::OutOfMemory => ("out-of-memory", exit::OUT_OF_MEMORY, None, 0),
+        SolveOutcome::Cancelled => ("cancelled", exit::INTERRUPTED, None, 0),
     };
     let note = match (guarantee, stats.strong_impossible) {
         (Some(Guarantee::StrongCyclic), true) => " (no strong plan exists)",

@@ -123,7 +123,7 @@ fn fault_free_strong_cyclic_plans_reach_the_goal_unless_a_loop_runs_out() {
 fn strong_plan(task: &Task) -> Option<Plan> {
     let config = SearchConfig {
         request: Request::Exactly(Guarantee::Strong),
-        time_limit: Some(Duration::from_secs(2)),
+        budget: epicycle_task::Budget::unlimited().with_time_limit(Duration::from_secs(2)),
         ..SearchConfig::default()
     };
     match solve(task, &config).outcome {

@@ -273,11 +273,18 @@ fn tasks_the_knowledge_level_solves_never_reach_the_by_cases_search() {
 fn no_time_left_stops_the_by_cases_search() {
     let task = diagnosis(3);
     let worlds = qualify(&task).unwrap();
-    let config = SearchConfig::default();
-    let zero = Some(std::time::Duration::ZERO);
-    let (outcome, _) = epicycle_plan::search::cases::solve(&task, &config, worlds.clone(), zero);
+    let zero = SearchConfig {
+        budget: epicycle_task::Budget::unlimited().with_time_limit(std::time::Duration::ZERO),
+        ..SearchConfig::default()
+    };
+    let (outcome, _) = epicycle_plan::search::cases::solve(&task, &zero, worlds.clone());
     assert!(matches!(outcome, SolveOutcome::Timeout), "{outcome:?}");
-    let (outcome, stats) = epicycle_plan::search::cases::solve(&task, &config, worlds, None);
+    let cancelled = SearchConfig::default();
+    cancelled.budget.cancel();
+    let (outcome, _) = epicycle_plan::search::cases::solve(&task, &cancelled, worlds.clone());
+    assert!(matches!(outcome, SolveOutcome::Cancelled), "{outcome:?}");
+    let config = SearchConfig::default();
+    let (outcome, stats) = epicycle_plan::search::cases::solve(&task, &config, worlds);
     assert!(matches!(outcome, SolveOutcome::Solved(_)), "{outcome:?}");
     assert!(stats.expanded > 0 && stats.beliefs > stats.expanded);
 }

@@ -282,3 +282,13 @@ fn dead_ends_learned_as_forbidden_pairs_leave_no_plan_without_a_spare() {
     let change = task.action_by_name("(change-b)").unwrap();
     assert!(plan.nodes.iter().any(|n| n.step == vec![change]));
 }
+
+#[test]
+fn a_cancelled_budget_stops_the_search_with_cancelled() {
+    for task in [tireworld(true), goalkeeper(), slippery()] {
+        let config = SearchConfig::default();
+        config.budget.cancel();
+        let outcome = solve(&task, &config).outcome;
+        assert!(matches!(outcome, SolveOutcome::Cancelled), "{outcome:?}");
+    }
+}

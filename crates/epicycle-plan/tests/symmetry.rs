@@ -18,7 +18,7 @@ fn the_flat_tyre_dead_end_is_proved_over_tyre_multisets() {
     .expect("p20 loads")
     .task;
     let config = SearchConfig {
-        time_limit: Some(Duration::from_secs(120)),
+        budget: epicycle_task::Budget::unlimited().with_time_limit(Duration::from_secs(120)),
         ..Default::default()
     };
     let result = solve(&task, &config);

@@ -376,14 +376,20 @@ fn solve(
                 "time_limit must be a non-negative number of seconds",
             ))
         }
-        t => t.map(Duration::from_secs_f64),
+        t => t.map(|t| Duration::try_from_secs_f64(t).unwrap_or(Duration::MAX)),
     };
+    let mut budget = epicycle_task::Budget::unlimited();
+    if let Some(limit) = time_limit {
+        budget = budget.with_time_limit(limit);
+    }
+    if let Some(mb) = memory_limit_mb {
+        budget = budget.with_memory_limit((mb as usize).saturating_mul(1024 * 1024));
+    }
     let config = SearchConfig {
         request,
         optimal,
         max_parallel,
-        time_limit,
-        memory_limit: memory_limit_mb.map(|mb| (mb as usize).saturating_mul(1024 * 1024)),
+        budget,
         progress: None,
         partial_states,
     };
@@ -396,6 +402,7 @@ fn solve(
         SolveOutcome::Incomplete => ("incomplete", None),
         SolveOutcome::Timeout => ("timeout", None),
         SolveOutcome::OutOfMemory => ("memory-limit", None),
+        SolveOutcome::Cancelled => ("cancelled", None),
     };
     let stats = serde_json::json!({
         "guarantee": plan.as_ref().map(|p| p.guarantee.name()),

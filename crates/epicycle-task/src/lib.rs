@@ -26,11 +26,13 @@
 //! assert!(succ.fair);              // the area can become free later
 //! ```
 
+mod budget;
 mod ids;
 mod state;
 mod successor;
 mod task;
 
+pub use budget::{memory_in_use, set_memory_probe, Budget, Exhausted};
 pub use ids::{ActionId, EventId, FluentId, Literal, Truth};
 pub use state::{words_for, KnowledgeState};
 pub use successor::{NotApplicable, StepOutcome, Successor, Successors};

@@ -25,8 +25,8 @@ use super::{Progress, SearchConfig, SolveOutcome};
 use crate::heuristics::{AdditiveHeuristic, INFINITE};
 use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode, Reasoning};
 use epicycle_task::{
-    words_for, ActionId, ClauseKind, Condition, FluentId, KnowledgeState, Literal, StepOutcome,
-    Task,
+    words_for, ActionId, ClauseKind, Condition, Exhausted, FluentId, KnowledgeState, Literal,
+    StepOutcome, Task,
 };
 use rustc_hash::FxHashMap;
 use std::time::{Duration, Instant};
@@ -327,8 +327,6 @@ struct Cases<'a> {
     status: Vec<Status>,
     belief_h: Vec<u32>,
     stats: CasesStats,
-    /// When to stop with a timeout.
-    deadline: Option<Instant>,
     /// Set when a path was cut at [`MAX_DEPTH`]: a failure at the root is then no proof.
     cut: bool,
     stopped: bool,
@@ -338,18 +336,15 @@ struct Cases<'a> {
     helpful: Vec<ActionId>,
     /// Memory-limit hit (otherwise a stop is a timeout).
     out_of_memory: bool,
+    /// Stopped because the budget was cancelled.
+    cancelled: bool,
 }
 
 const NONE: WorldId = u32::MAX;
 
 /// Searches for a strong plan by cases from `worlds`, the initial worlds of `task` (see
-/// [`qualify`]), within `budget` (the time left of the configured limit, if any).
-pub fn solve(
-    task: &Task,
-    config: &SearchConfig,
-    worlds: Vec<World>,
-    budget: Option<Duration>,
-) -> (SolveOutcome, CasesStats) {
+/// [`qualify`]), within the configured budget.
+pub fn solve(task: &Task, config: &SearchConfig, worlds: Vec<World>) -> (SolveOutcome, CasesStats) {
     // The search recurses once per step of the plan's longest branch: give it a large stack.
     let slot = std::sync::Mutex::new(Some(worlds));
     let run = || {
@@ -358,7 +353,7 @@ pub fn solve(
             .unwrap_or_else(|e| e.into_inner())
             .take()
             .unwrap_or_default();
-        let mut search = Cases::new(task, config, budget);
+        let mut search = Cases::new(task, config);
         let outcome = search.run(worlds);
         search.stats.elapsed = search.start.elapsed();
         search.stats.reached_worlds = search.worlds.len();
@@ -381,7 +376,7 @@ pub fn solve(
 }
 
 impl<'a> Cases<'a> {
-    fn new(task: &'a Task, config: &'a SearchConfig, budget: Option<Duration>) -> Self {
+    fn new(task: &'a Task, config: &'a SearchConfig) -> Self {
         let start = Instant::now();
         Cases {
             task,
@@ -397,7 +392,6 @@ impl<'a> Cases<'a> {
             status: Vec::new(),
             belief_h: Vec::new(),
             stats: CasesStats::default(),
-            deadline: budget.map(|b| start + b),
             cut: false,
             stopped: false,
             checks: 0,
@@ -405,6 +399,7 @@ impl<'a> Cases<'a> {
             bytes: 0,
             helpful: Vec::new(),
             out_of_memory: false,
+            cancelled: false,
         }
     }
 
@@ -417,6 +412,7 @@ impl<'a> Cases<'a> {
         match self.search(root, 0) {
             Answer::Solved => SolveOutcome::Solved(self.extract(root)),
             Answer::Stopped if self.out_of_memory => SolveOutcome::OutOfMemory,
+            Answer::Stopped if self.cancelled => SolveOutcome::Cancelled,
             Answer::Stopped => SolveOutcome::Timeout,
             // Every world's run is deterministic, so a loop never helps: no strong plan means no
             // strong cyclic plan either. A weak plan was not looked for, nor were parallel steps
@@ -669,11 +665,12 @@ impl<'a> Cases<'a> {
         if self.stopped {
             return true;
         }
-        if self.deadline.is_some_and(|d| Instant::now() >= d) {
+        if let Some(why) = self.config.budget.out_of_time() {
             self.stopped = true;
+            self.cancelled = why == Exhausted::Cancelled;
             return true;
         }
-        if self.config.memory_limit.is_some_and(|m| self.bytes > m) {
+        if self.config.budget.over_memory(self.bytes) {
             self.stopped = true;
             self.out_of_memory = true;
             return true;

@@ -18,7 +18,7 @@ mod symmetry;
 
 use crate::heuristics::AdditiveHeuristic;
 use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode};
-use epicycle_task::{ActionId, KnowledgeState, Task};
+use epicycle_task::{ActionId, Budget, Exhausted, KnowledgeState, Task};
 use graph::{SearchGraph, StateIndex, Transition};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -57,10 +57,11 @@ pub struct SearchConfig {
     pub optimal: bool,
     /// At most this many actions per step.
     pub max_parallel: usize,
-    /// Stop with [`SolveOutcome::Timeout`] after this long.
-    pub time_limit: Option<Duration>,
-    /// Stop with [`SolveOutcome::OutOfMemory`] when the search holds more than this many bytes.
-    pub memory_limit: Option<usize>,
+    /// The run's deadline, memory cap and cancellation flag: the search stops with
+    /// [`SolveOutcome::Timeout`], [`SolveOutcome::OutOfMemory`] or [`SolveOutcome::Cancelled`].
+    /// Memory is what the process holds when a probe is installed
+    /// ([`epicycle_task::set_memory_probe`]), otherwise the search graph's own estimate.
+    pub budget: Budget,
     /// Called about once a second.
     pub progress: Option<std::sync::Arc<dyn Fn(Progress) + Send + Sync>>,
     /// Regress weak plans to partial states, so that one plan node serves every state that
@@ -75,8 +76,7 @@ impl Default for SearchConfig {
             request: Request::Auto,
             optimal: false,
             max_parallel: 1,
-            time_limit: None,
-            memory_limit: None,
+            budget: Budget::unlimited(),
             progress: None,
             partial_states: true,
         }
@@ -96,6 +96,8 @@ pub enum SolveOutcome {
     Timeout,
     /// The memory limit was reached.
     OutOfMemory,
+    /// The budget was cancelled ([`Budget::cancel`]).
+    Cancelled,
 }
 
 /// Counters of one search.
@@ -170,10 +172,7 @@ fn solve_task(task: &Task, config: &SearchConfig) -> SolveResult {
     }
     match cases::qualify(task) {
         Ok(worlds) => {
-            let budget = config
-                .time_limit
-                .map(|l| l.saturating_sub(result.stats.elapsed));
-            let (outcome, stats) = cases::solve(task, config, worlds, budget);
+            let (outcome, stats) = cases::solve(task, config, worlds);
             let s = &mut result.stats;
             s.expanded += stats.expanded;
             s.states += stats.beliefs;
@@ -231,6 +230,7 @@ struct Search<'a> {
 enum Limit {
     Time,
     Memory,
+    Cancelled,
 }
 
 /// The heuristic value of a state not evaluated yet.
@@ -298,17 +298,18 @@ impl<'a> Search<'a> {
         if self.limit.is_some() {
             return true;
         }
-        if let Some(limit) = self.config.time_limit {
-            if self.start.elapsed() >= limit {
-                self.limit = Some(Limit::Time);
-                return true;
-            }
+        if let Some(why) = self.config.budget.out_of_time() {
+            self.limit = Some(match why {
+                Exhausted::Cancelled => Limit::Cancelled,
+                _ => Limit::Time,
+            });
+            return true;
         }
         self.budget_checks = self.budget_checks.wrapping_add(1);
         if self.budget_checks.is_multiple_of(256) {
             let bytes = self.graph.approximate_bytes();
             self.stats.graph_bytes = self.stats.graph_bytes.max(bytes);
-            if self.config.memory_limit.is_some_and(|m| bytes > m) {
+            if self.config.budget.over_memory(bytes) {
                 self.limit = Some(Limit::Memory);
                 return true;
             }
@@ -330,6 +331,7 @@ impl<'a> Search<'a> {
     fn limit_outcome(&self) -> SolveOutcome {
         match self.limit {
             Some(Limit::Memory) => SolveOutcome::OutOfMemory,
+            Some(Limit::Cancelled) => SolveOutcome::Cancelled,
             _ => SolveOutcome::Timeout,
         }
     }
