@@ -766,3 +766,34 @@ def test_a_weak_plan_keeps_only_its_branches():
     assert observation == {opened_front: problem.environment.expression_manager.TRUE()}
     assert str(child.action_instance) == "go(front, hall, street)"
     assert child.children == []
+
+
+def test_an_unexpected_failure_is_an_internal_error_not_an_exception(monkeypatch):
+    def broken(problem):
+        raise RuntimeError("a bug in the translation")
+
+    monkeypatch.setattr(_translate, "translate", broken)
+    with ups.OneshotPlanner(name="epicycle") as planner:
+        result = planner.solve(errand())
+    assert result.status == Status.INTERNAL_ERROR
+    assert any("a bug in the translation" in m.message for m in result.log_messages)
+
+
+def test_a_problem_outside_the_kind_asked_by_name_is_refused_with_its_features():
+    """By name UP only warns about the kind; the engine itself refuses (it solved this
+    problem with the action costs dropped before)."""
+    problem = ups.Problem("costly")
+    x = ups.Fluent("x")
+    problem.add_fluent(x, default_initial_value=False)
+    make = ups.InstantaneousAction("make")
+    make.add_effect(x, True)
+    problem.add_action(make)
+    problem.add_goal(x)
+    problem.add_quality_metric(ups.MinimizeActionCosts({make: 2}))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with ups.OneshotPlanner(name="epicycle") as planner:
+            result = planner.solve(problem)
+    assert result.status == Status.UNSUPPORTED_PROBLEM
+    assert result.plan is None
+    assert any("ACTIONS_COST" in m.message for m in result.log_messages)

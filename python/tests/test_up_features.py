@@ -132,6 +132,19 @@ def assignments() -> Problem:
     return problem
 
 
+def shortest() -> Problem:
+    """A plan-length metric: any plan is valid, and the status says satisficing."""
+    problem = Problem("shortest")
+    step = ups.InstantaneousAction("step")
+    here = ups.Fluent("here")
+    problem.add_fluent(here, default_initial_value=False)
+    step.add_effect(here, True)
+    problem.add_action(step)
+    problem.add_goal(here)
+    problem.add_quality_metric(ups.MinimizeSequentialPlanLength())
+    return problem
+
+
 def sensed_toggle() -> ContingentProblem:
     """Conditional effects in a contingent problem: sense, then toggle if needed."""
     lamp_on = ups.Fluent("lamp_on")
@@ -153,6 +166,7 @@ CLASSICAL: dict[str, Callable[[], Problem]] = {
     "quantified_conditions": quantified_conditions,
     "effects": effects,
     "assignments": assignments,
+    "shortest": shortest,
 }
 
 EXPECTED_FEATURES = {
@@ -164,6 +178,7 @@ EXPECTED_FEATURES = {
     },
     "effects": {"CONDITIONAL_EFFECTS", "FORALL_EFFECTS"},
     "assignments": {"FLUENTS_IN_BOOLEAN_ASSIGNMENTS"},
+    "shortest": {"PLAN_LENGTH"},
 }
 
 

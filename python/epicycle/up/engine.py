@@ -127,6 +127,8 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):  # type: ignore[misc]
         kind.set_effects_kind("FORALL_EFFECTS")
         kind.set_effects_kind("FLUENTS_IN_BOOLEAN_ASSIGNMENTS")
         kind.set_initial_state("UNDEFINED_INITIAL_SYMBOLIC")
+        # Any plan is a valid plan for a plan-length metric; the status says SATISFICING.
+        kind.set_quality_metrics("PLAN_LENGTH")
         return kind
 
     @staticmethod
@@ -153,43 +155,27 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):  # type: ignore[misc]
             log.append(
                 LogMessage(LogLevel.WARNING, "epicycle ignores the given heuristic")
             )
-        if not isinstance(problem, up.model.Problem):
-            return self._result(
-                Status.UNSUPPORTED_PROBLEM,
-                log,
-                "epicycle solves Problem and ContingentProblem only",
-            )
-        started = time.perf_counter()
         try:
-            translation = _translate.translate(problem)
-        except (UPUnsupportedProblemTypeError, up.exceptions.UPTypeError) as error:
-            return self._result(
-                Status.UNSUPPORTED_PROBLEM,
-                log,
-                f"cannot translate the problem: {error}",
-            )
-        try:
-            task = epicycle.ground_str(
-                translation.domain_text,
-                translation.problem_text,
-                domain_name="domain.pddl",
-                problem_name="problem.pddl",
-            )
-        except epicycle.UnsupportedError as error:
-            return self._result(Status.UNSUPPORTED_PROBLEM, log, f"epicycle: {error}")
-        except epicycle.EpicycleError as error:
-            codes = {_code(d) for d in getattr(error, "diagnostics", []) or []}
-            if "E0302" in codes:
-                return self._result(
-                    Status.UNSOLVABLE_PROVEN,
-                    log,
-                    "no initial state satisfies the initial constraints",
-                )
+            return self._solve_supported(problem, timeout, output_stream, log)
+        except Exception as error:  # noqa: BLE001 - UP's convention: a status, not a raise
             return self._result(
                 Status.INTERNAL_ERROR,
                 log,
-                f"epicycle rejected the translated PDDL: {error}",
+                f"epicycle failed on the problem: {type(error).__name__}: {error}",
             )
+
+    def _solve_supported(
+        self,
+        problem: up.model.AbstractProblem,
+        timeout: float | None,
+        output_stream: IO[str] | None,
+        log: list[LogMessage],
+    ) -> EpicyclePlanGenerationResult:
+        started = time.perf_counter()
+        grounded = ground(problem)
+        if isinstance(grounded, Refusal):
+            return self._result(grounded.status, log, grounded.message)
+        translation, task = grounded
         native = epicycle.solve(
             task,
             guarantee=self._guarantee,
@@ -207,6 +193,7 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):  # type: ignore[misc]
             output_stream.write(f"epicycle: {status} in {seconds:.3f} s\n")
         if status != "solved" or native.plan is None:
             return self._no_plan(status, translation, log, metrics)
+        assert isinstance(problem, up.model.Problem)  # ground() refuses the others
         result = self._with_plan(problem, native.plan, translation, log, metrics)
         result.native_task = task
         return result
@@ -307,6 +294,69 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):  # type: ignore[misc]
             level = LogLevel.ERROR if status == Status.INTERNAL_ERROR else LogLevel.INFO
             log.append(LogMessage(level, message))
         return EpicyclePlanGenerationResult(status, None, self.name, metrics, log)
+
+
+@dataclass(frozen=True)
+class Refusal:
+    """Why a problem is not solved or checked: the UP status to report and the log message."""
+
+    status: PlanGenerationResultStatus
+    message: str
+
+
+def unsupported_features(problem: up.model.AbstractProblem) -> list[str]:
+    """Returns the features of `problem`'s kind outside `EpicycleEngine.supported_kind()`."""
+    supported = set(EpicycleEngine.supported_kind().features)
+    return sorted(set(problem.kind.features) - supported)
+
+
+def ground(
+    problem: up.model.AbstractProblem,
+) -> tuple[_translate.Translation, epicycle.Task] | Refusal:
+    """Returns the translation and ground task of a supported problem, or why not.
+
+    The kind is checked first, feature by feature: a problem with any feature the
+    translation does not handle is refused as a whole, never solved with that part dropped.
+    """
+    if not isinstance(problem, up.model.Problem):
+        return Refusal(
+            Status.UNSUPPORTED_PROBLEM,
+            f"epicycle solves Problem and ContingentProblem only, not {type(problem).__name__}",
+        )
+    features = unsupported_features(problem)
+    if features:
+        return Refusal(
+            Status.UNSUPPORTED_PROBLEM,
+            "epicycle does not support these features of the problem: "
+            + ", ".join(features),
+        )
+    try:
+        translation = _translate.translate(problem)
+    except (UPUnsupportedProblemTypeError, up.exceptions.UPTypeError) as error:
+        return Refusal(Status.UNSUPPORTED_PROBLEM, f"cannot translate the problem: {error}")
+    except up.exceptions.UPProblemDefinitionError as error:
+        # PDDLWriter's word for a construct PDDL cannot express.
+        return Refusal(Status.UNSUPPORTED_PROBLEM, f"cannot write the problem: {error}")
+    try:
+        task = epicycle.ground_str(
+            translation.domain_text,
+            translation.problem_text,
+            domain_name="domain.pddl",
+            problem_name="problem.pddl",
+        )
+    except epicycle.UnsupportedError as error:
+        return Refusal(Status.UNSUPPORTED_PROBLEM, f"epicycle: {error}")
+    except epicycle.EpicycleError as error:
+        codes = {_code(d) for d in getattr(error, "diagnostics", []) or []}
+        if "E0302" in codes:
+            return Refusal(
+                Status.UNSOLVABLE_PROVEN,
+                "no initial state satisfies the initial constraints",
+            )
+        return Refusal(
+            Status.INTERNAL_ERROR, f"epicycle rejected the translated PDDL: {error}"
+        )
+    return translation, task
 
 
 def _code(diagnostic: Any) -> str | None:
