@@ -101,6 +101,9 @@ def test_every_corpus_problem_gets_a_right_status_by_name(name: str) -> None:
     if isinstance(problem, up.model.ContingentProblem):
         assert isinstance(result.plan, ContingentPlan)
         assert epicycle.verify(result.native_task, result.native_plan).ok
+        with ups.PlanValidator(name="epicycle") as validator:
+            checked = validator.validate(problem, result.plan)
+        assert checked.status.name == "VALID", checked.log_messages
     else:
         assert isinstance(result.plan, SequentialPlan)
         with ups.PlanValidator(name="sequential_plan_validator") as validator:

@@ -21,12 +21,15 @@ import unified_planning as up
 from unified_planning.engines import (
     Credits,
     Engine,
+    FailedValidationReason,
     LogLevel,
     LogMessage,
     PlanGenerationResult,
     PlanGenerationResultStatus,
+    ValidationResult,
+    ValidationResultStatus,
 )
-from unified_planning.engines.mixins import OneshotPlannerMixin
+from unified_planning.engines.mixins import OneshotPlannerMixin, PlanValidatorMixin
 from unified_planning.engines.mixins.oneshot_planner import OptimalityGuarantee
 from unified_planning.exceptions import UPUnsupportedProblemTypeError
 from unified_planning.model import ProblemKind
@@ -34,7 +37,7 @@ from unified_planning.model.problem_kind_versioning import LATEST_PROBLEM_KIND_V
 
 import epicycle
 
-from . import _plans, _translate
+from . import _plans, _translate, _validate
 
 Status = PlanGenerationResultStatus
 
@@ -71,8 +74,11 @@ class EpicyclePlanGenerationResult(PlanGenerationResult):  # type: ignore[misc]
     policy: _plans.PlanPolicy | None = field(default=None)
 
 
-class EpicycleEngine(Engine, OneshotPlannerMixin):  # type: ignore[misc]
-    """The epicycle planner behind UP's `OneshotPlanner`.
+class EpicycleEngine(Engine, OneshotPlannerMixin, PlanValidatorMixin):  # type: ignore[misc]
+    """The epicycle planner behind UP's `OneshotPlanner`, and a `PlanValidator`.
+
+    As a validator (`PlanValidator(name="epicycle")`) it runs a `ContingentPlan` or a
+    `SequentialPlan` in every initial world of a problem of the supported kind.
 
     Parameters (`OneshotPlanner(name="epicycle", params={...})`):
 
@@ -136,6 +142,13 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):  # type: ignore[misc]
         return bool(problem_kind <= EpicycleEngine.supported_kind())
 
     @staticmethod
+    def supports_plan(plan_kind: up.plans.PlanKind) -> bool:
+        return plan_kind in (
+            up.plans.PlanKind.SEQUENTIAL_PLAN,
+            up.plans.PlanKind.CONTINGENT_PLAN,
+        )
+
+    @staticmethod
     def satisfies(optimality_guarantee: OptimalityGuarantee) -> bool:
         return bool(optimality_guarantee == OptimalityGuarantee.SATISFICING)
 
@@ -197,6 +210,59 @@ class EpicycleEngine(Engine, OneshotPlannerMixin):  # type: ignore[misc]
         result = self._with_plan(problem, native.plan, translation, log, metrics)
         result.native_task = task
         return result
+
+    def _validate(
+        self, problem: up.model.AbstractProblem, plan: up.plans.Plan
+    ) -> ValidationResult:
+        """Runs `plan` in every initial world: VALID, INVALID (the log names the world and
+        the step) or UNKNOWN (a problem or plan outside what the check handles)."""
+        Valid = ValidationResultStatus
+
+        def answer(
+            status: ValidationResultStatus,
+            message: str,
+            reason: FailedValidationReason | None = None,
+            action: up.plans.ActionInstance | None = None,
+        ) -> ValidationResult:
+            level = LogLevel.INFO if status == Valid.VALID else LogLevel.WARNING
+            return ValidationResult(
+                status,
+                self.name,
+                [LogMessage(level, message)],
+                reason=reason,
+                inapplicable_action=action,
+            )
+
+        try:
+            if not self.supports_plan(plan.kind):
+                return answer(Valid.UNKNOWN, f"epicycle does not check a {plan.kind.name}")
+            grounded = ground(problem)
+            if isinstance(grounded, Refusal):
+                if grounded.status == Status.UNSOLVABLE_PROVEN:
+                    # No initial world at all: every plan holds in each of them.
+                    return answer(Valid.VALID, grounded.message)
+                return answer(Valid.UNKNOWN, grounded.message)
+            translation, task = grounded
+            assert isinstance(problem, up.model.Problem)
+            verdict = _validate.check(problem, translation, task, plan)
+        except _validate.NotCheckable as error:
+            return answer(Valid.UNKNOWN, f"epicycle cannot check this plan: {error}")
+        except Exception as error:  # noqa: BLE001 - a status, not a raise
+            return answer(
+                Valid.UNKNOWN,
+                f"epicycle failed checking the plan: {type(error).__name__}: {error}",
+            )
+        if verdict.valid:
+            return answer(Valid.VALID, verdict.message)
+        if verdict.inapplicable is not None:
+            return answer(
+                Valid.INVALID,
+                verdict.message,
+                FailedValidationReason.INAPPLICABLE_ACTION,
+                verdict.inapplicable,
+            )
+        reason = FailedValidationReason.UNSATISFIED_GOALS if verdict.goal_failed else None
+        return answer(Valid.INVALID, verdict.message, reason)
 
     def _with_plan(
         self,
