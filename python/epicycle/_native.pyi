@@ -33,7 +33,9 @@ __all__ = [
 
 __version__: str
 
-_Status: TypeAlias = Literal["solved", "unsolvable", "incomplete", "timeout", "memory-limit"]
+_Status: TypeAlias = Literal[
+    "solved", "unsolvable", "incomplete", "timeout", "memory-limit", "cancelled"
+]
 _Guarantee: TypeAlias = Literal["strong", "strong-cyclic", "weak"]
 _ExecStatus: TypeAlias = Literal["idle", "running", "succeeded", "failed", "halted"]
 
