@@ -23,7 +23,8 @@ import unified_planning.shortcuts as ups
 from epicycle.up import _translate
 from unified_planning.engines import PlanGenerationResultStatus as Status
 from unified_planning.io import PDDLReader
-from unified_planning.model import ContingentProblem, FNode, SensingAction
+from epicycle.up._compat import ContingentProblem, SensingAction
+from unified_planning.model import FNode
 from unified_planning.plans import ContingentPlan, SequentialPlan
 
 ups.get_environment().credits_stream = None

@@ -16,7 +16,8 @@ up = pytest.importorskip("unified_planning")
 import epicycle.up
 import unified_planning.shortcuts as ups
 from unified_planning.engines import PlanGenerationResultStatus as Status
-from unified_planning.model import ContingentProblem, Problem, SensingAction
+from epicycle.up._compat import ContingentProblem, SensingAction
+from unified_planning.model import Problem
 from unified_planning.plans import ContingentPlan, SequentialPlan
 
 ups.get_environment().credits_stream = None

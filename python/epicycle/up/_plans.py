@@ -25,6 +25,7 @@ from unified_planning.plans import (
     SequentialPlan,
 )
 
+from ._compat import SensingAction
 from ._translate import Translation
 
 
@@ -122,7 +123,7 @@ class PlanGraph:
             atoms: list[tuple[FNode, str]] = []
             instance = self.actions_of(action_text)
             action = instance.action
-            if isinstance(action, up.model.SensingAction):
+            if isinstance(action, SensingAction):
                 env = self.translation.problem.environment
                 mapping = {
                     env.expression_manager.ParameterExp(p): v

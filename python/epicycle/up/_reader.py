@@ -11,6 +11,7 @@ from __future__ import annotations
 import unified_planning as up
 from unified_planning.io import PDDLReader
 
+from ._compat import ContingentProblem
 from . import _sexpr
 
 
@@ -18,7 +19,7 @@ def read_contingent(
     domain_file: str,
     problem_file: str,
     environment: up.environment.Environment | None = None,
-) -> up.model.ContingentProblem:
+) -> ContingentProblem:
     """Returns the `ContingentProblem` UP's `PDDLReader` reads from the two files.
 
     The domain is given the `:contingent` requirement first if it lacks it. Raises what
@@ -32,7 +33,7 @@ def read_contingent(
     problem = PDDLReader(environment).parse_problem_string(
         with_contingent_requirement(domain_text), problem_text
     )
-    assert isinstance(problem, up.model.ContingentProblem)
+    assert isinstance(problem, ContingentProblem)
     return problem
 
 

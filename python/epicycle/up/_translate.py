@@ -31,6 +31,7 @@ from unified_planning.model import FNode
 from unified_planning.model.fluent import get_all_fluent_exp
 from unified_planning.plans import ActionInstance
 
+from ._compat import ContingentProblem, SensingAction
 from . import _sexpr
 
 
@@ -108,7 +109,7 @@ def translate(problem: up.model.Problem) -> Translation:
     hidden: set[FNode] = set()
     constraints: list[str] = []
     unknown: set[str] = set()
-    if isinstance(problem, up.model.ContingentProblem):
+    if isinstance(problem, ContingentProblem):
         for clause in problem.oneof_constraints:
             for item in clause:
                 _check_oneof_alternative(item)
@@ -263,7 +264,7 @@ def _add_observations(text: str, problem: up.model.Problem, writer: PDDLWriter) 
     inserts: list[tuple[int, str]] = []
     for action in problem.actions:
         if (
-            not isinstance(action, up.model.SensingAction)
+            not isinstance(action, SensingAction)
             or not action.observed_fluents
         ):
             continue

@@ -25,6 +25,7 @@ from unified_planning.plans import ActionInstance, ContingentPlan, SequentialPla
 
 import epicycle
 
+from ._compat import SensingAction
 from ._translate import Translation
 
 #: A step observing more fluents than this is not checked (2^k edges per step).
@@ -95,10 +96,10 @@ def check(
     verification = run_in_every_world(task, json.dumps(graph))
     if verification.ok:
         return Verdict(True, "the plan reaches the goal in every initial world")
-    error = verification.errors[0] if verification.errors else "invalid"
-    if "reasons by cases, which this task does not allow" in error:
-        raise NotCheckable(error)
-    return _explain(error, steps)
+    first = verification.errors[0] if verification.errors else "invalid"
+    if "reasons by cases, which this task does not allow" in first:
+        raise NotCheckable(first)
+    return _explain(first, steps)
 
 
 def _explain(error: str, steps: dict[int, Step]) -> Verdict:
@@ -249,7 +250,7 @@ def _observed(
 ) -> dict[FNode, str]:
     """Returns the ground fluents the step's UP action observes, with their PDDL text."""
     action = instance.action
-    if not isinstance(action, up.model.SensingAction):
+    if not isinstance(action, SensingAction):
         return {}
     env = problem.environment
     mapping = {

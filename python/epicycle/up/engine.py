@@ -37,6 +37,7 @@ from unified_planning.model.problem_kind_versioning import LATEST_PROBLEM_KIND_V
 
 import epicycle
 
+from ._compat import ContingentProblem
 from . import _plans, _translate, _validate
 
 Status = PlanGenerationResultStatus
@@ -308,7 +309,7 @@ class EpicycleEngine(Engine, OneshotPlannerMixin, PlanValidatorMixin):  # type: 
                     "guaranteed to reach the goal",
                 )
             )
-        if isinstance(problem, up.model.ContingentProblem):
+        if isinstance(problem, ContingentProblem):
             plan: up.plans.Plan = _plans.to_contingent_plan(graph)
         else:
             plan = _plans.to_sequential_plan(graph)
