@@ -798,3 +798,19 @@ def test_a_problem_outside_the_kind_asked_by_name_is_refused_with_its_features()
     assert result.status == Status.UNSUPPORTED_PROBLEM
     assert result.plan is None
     assert any("ACTIONS_COST" in m.message for m in result.log_messages)
+
+
+def test_the_documented_one_line_registration_and_credits():
+    import io
+
+    environment = up.environment.Environment()
+    stream = io.StringIO()
+    environment.credits_stream = stream
+    environment.factory.add_engine("epicycle", "epicycle.up", "EpicycleEngine")
+    with environment.factory.OneshotPlanner(name="epicycle") as planner:
+        result = planner.solve(lamp())
+    assert result.status == Status.SOLVED_SATISFICING
+    credits = epicycle.up.EpicycleEngine.get_credits()
+    assert credits.name == "epicycle" and credits.license == "MIT OR Apache-2.0"
+    printed = stream.getvalue()
+    assert "Engine name: epicycle" in printed and credits.short_description in printed
