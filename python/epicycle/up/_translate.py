@@ -104,7 +104,6 @@ def translate(problem: up.model.Problem) -> Translation:
     # (when g f) (when (not g) (not f)); with g unknown both may fire and f becomes unknown.
     writer = PDDLWriter(problem, needs_requirements=True, rewrite_bool_assignments=True)
     domain_text = writer.get_domain()
-    problem_text = writer.get_problem()
 
     hidden: set[FNode] = set()
     constraints: list[str] = []
@@ -131,10 +130,13 @@ def translate(problem: up.model.Problem) -> Translation:
             unknown.add(_formula(atom, writer))
 
     hidden_texts = {_formula(a, writer) for a in hidden}
-    problem_text = _edit_init(
-        problem_text,
-        drop=hidden_texts | unknown,
-        add=[f"(unknown {u})" for u in sorted(unknown)] + constraints,
+    drop = hidden_texts | unknown
+    add = [f"(unknown {u})" for u in sorted(unknown)] + constraints
+    fast = _problem_text(problem, writer, domain_text, drop, add)
+    problem_text = (
+        fast
+        if fast is not None
+        else _edit_init(writer.get_problem(), drop=drop, add=add)
     )
     domain_text = _add_observations(domain_text, problem, writer)
     return Translation(
@@ -145,6 +147,75 @@ def translate(problem: up.model.Problem) -> Translation:
         uncertain=bool(hidden or unknown),
         unknown_atoms=hidden_texts | unknown,
     )
+
+
+def _problem_text(
+    problem: up.model.Problem,
+    writer: PDDLWriter,
+    domain_text: str,
+    drop: set[str],
+    add: list[str],
+) -> str | None:
+    """Returns the problem text PDDLWriter would write, minus `drop`, plus `add` in `:init`.
+
+    PDDLWriter lists the initial state by asking for the value of every ground atom of every
+    fluent (51 000 on doors15: 6 s); this writes the explicitly set true atoms, and
+    enumerates only fluents whose default is true. It uses PDDLWriter's naming and
+    expression printer, so names match the domain it wrote; None (use PDDLWriter itself) if
+    this unified_planning lacks them.
+    """
+    try:
+        from unified_planning.io.pddl_writer import ConverterToPDDLString
+
+        mangle = writer._get_mangled_name
+        constants = writer.domain_objects or {}
+    except (ImportError, AttributeError):
+        return None
+    match = re.search(r"\(\s*define\s*\(\s*domain\s+([^\s()]+)\s*\)", domain_text, re.I)
+    if match is None:
+        return None
+    domain = match.group(1)
+    name = domain[: -len("-domain")] if domain.endswith("-domain") else domain
+    convert = ConverterToPDDLString(problem.environment, mangle).convert
+    out = [f"(define (problem {name}-problem)", f" (:domain {domain})"]
+    if problem.user_types:
+        out.append(" (:objects")
+        for t in problem.user_types:
+            skip = constants.get(t, set())
+            objects = [o for o in problem.all_objects if o.type == t and o not in skip]
+            if objects:
+                out.append(f"   {' '.join(mangle(o) for o in objects)} - {mangle(t)}")
+        out.append(" )")
+    drop_tokens = {tuple(_sexpr.tokens(d)) for d in drop}
+    facts = []
+    explicit = problem.explicit_initial_values
+    for atom, value in explicit.items():
+        if not value.is_bool_constant():
+            return None  # only Boolean fluents are supported; leave the rest to PDDLWriter
+        if value.is_true():
+            facts.append(convert(atom))
+    for fluent, default in problem.fluents_defaults.items():
+        if fluent.type.is_bool_type() and default.is_true():
+            for atom in get_all_fluent_exp(problem, fluent):
+                if atom not in explicit:
+                    facts.append(convert(atom))
+    init = [f for f in facts if tuple(_sexpr.tokens(f)) not in drop_tokens]
+    kind = problem.kind
+    if kind.has_actions_cost() or kind.has_plan_length():
+        init.append("(= (total-cost) 0)")
+    out.append(" (:init")
+    out.extend(f"              {f}" for f in init + add)
+    out.append(" )")
+    goals: list[str] = []
+    for goal in (g.simplify() for g in problem.goals):
+        goals.extend(map(convert, goal.args) if goal.is_and() else [convert(goal)])
+    out.append(" (:goal (and")
+    out.extend(f"           {g}" for g in goals)
+    out.append(" ))")
+    if problem.quality_metrics:
+        out.append(" (:metric minimize (total-cost))")
+    out.append(")")
+    return "\n".join(out) + "\n"
 
 
 def _undefined_atoms(problem: up.model.Problem) -> Iterable[FNode]:
