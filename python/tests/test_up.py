@@ -770,7 +770,7 @@ def test_a_weak_plan_keeps_only_its_branches():
 
 
 def test_an_unexpected_failure_is_an_internal_error_not_an_exception(monkeypatch):
-    def broken(problem):
+    def broken(*args, **kwargs):
         raise RuntimeError("a bug in the translation")
 
     monkeypatch.setattr(_translate, "translate", broken)

@@ -95,9 +95,12 @@ class Translation:
         return item
 
 
-def translate(problem: up.model.Problem) -> Translation:
+def translate(
+    problem: up.model.Problem, kind: up.model.ProblemKind | None = None
+) -> Translation:
     """Returns the epicycle PDDL domain and problem text of `problem`.
 
+    `kind` is `problem.kind` when the caller has it (UP computes it anew on each access).
     Raises `UPUnsupportedProblemTypeError` for constructs the translation does not handle.
     """
     # A Boolean assignment of a non-constant value, f := g, becomes
@@ -132,7 +135,7 @@ def translate(problem: up.model.Problem) -> Translation:
     hidden_texts = {_formula(a, writer) for a in hidden}
     drop = hidden_texts | unknown
     add = [f"(unknown {u})" for u in sorted(unknown)] + constraints
-    fast = _problem_text(problem, writer, domain_text, drop, add)
+    fast = _problem_text(problem, kind or problem.kind, writer, domain_text, drop, add)
     problem_text = (
         fast
         if fast is not None
@@ -151,6 +154,7 @@ def translate(problem: up.model.Problem) -> Translation:
 
 def _problem_text(
     problem: up.model.Problem,
+    kind: up.model.ProblemKind,
     writer: PDDLWriter,
     domain_text: str,
     drop: set[str],
@@ -200,7 +204,6 @@ def _problem_text(
                 if atom not in explicit:
                     facts.append(convert(atom))
     init = [f for f in facts if tuple(_sexpr.tokens(f)) not in drop_tokens]
-    kind = problem.kind
     if kind.has_actions_cost() or kind.has_plan_length():
         init.append("(= (total-cost) 0)")
     out.append(" (:init")

@@ -371,10 +371,12 @@ class Refusal:
     message: str
 
 
-def unsupported_features(problem: up.model.AbstractProblem) -> list[str]:
-    """Returns the features of `problem`'s kind outside `EpicycleEngine.supported_kind()`."""
+def unsupported_features(
+    problem: up.model.AbstractProblem, kind: ProblemKind | None = None
+) -> list[str]:
+    """Returns the features of `problem`'s kind (or `kind`) outside the supported kind."""
     supported = set(EpicycleEngine.supported_kind().features)
-    return sorted(set(problem.kind.features) - supported)
+    return sorted(set((kind or problem.kind).features) - supported)
 
 
 def ground(
@@ -390,7 +392,8 @@ def ground(
             Status.UNSUPPORTED_PROBLEM,
             f"epicycle solves Problem and ContingentProblem only, not {type(problem).__name__}",
         )
-    features = unsupported_features(problem)
+    kind = problem.kind
+    features = unsupported_features(problem, kind)
     if features:
         return Refusal(
             Status.UNSUPPORTED_PROBLEM,
@@ -398,7 +401,7 @@ def ground(
             + ", ".join(features),
         )
     try:
-        translation = _translate.translate(problem)
+        translation = _translate.translate(problem, kind)
     except (UPUnsupportedProblemTypeError, up.exceptions.UPTypeError) as error:
         return Refusal(Status.UNSUPPORTED_PROBLEM, f"cannot translate the problem: {error}")
     except up.exceptions.UPProblemDefinitionError as error:
