@@ -1,8 +1,9 @@
-"""`EpicycleEngine`: epicycle as a Unified Planning one-shot planner.
+"""`EpicycleEngine`: epicycle as a Unified Planning one-shot planner and plan validator.
 
-The engine translates the UP problem to PDDL (`_translate`), grounds and solves it with the
-native `epicycle.ground_str` / `epicycle.solve` (the search runs in Rust), and reads the plan
-graph back (`_plans`):
+`ground` refuses a problem outside the supported kind (feature by feature), translates the
+rest to PDDL (`_translate`) and grounds it with the native `epicycle.ground_str`; `solve`
+searches with `epicycle.solve` (in Rust) and reads the plan graph back (`_plans`); `validate`
+runs a UP plan in every initial world (`_validate`). Plans returned:
 
 * `Problem` (classical) → `SequentialPlan`;
 * `ContingentProblem` with an acyclic plan (strong, or weak) → `ContingentPlan`;
