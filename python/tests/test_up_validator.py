@@ -196,3 +196,32 @@ def test_a_problem_outside_the_kind_is_unknown():
     result = validate(case.problem, case.valid_plans[0])
     assert result.status == Valid.UNKNOWN
     assert "ACTIONS_COST" in messages(result)
+
+
+def test_an_observed_fluent_the_grounder_evaluated_away_keeps_its_initial_value():
+    """`white` never changes, so the ground task has no such fluent: the branch for its
+    initial value is the one every world takes, the other is never taken."""
+    from epicycle.up._compat import ContingentProblem, SensingAction
+
+    white, done = ups.Fluent("white"), ups.Fluent("done")
+    problem = ContingentProblem("static", initial_defaults={ups.BoolType(): ups.FALSE()})
+    problem.add_fluent(white)
+    problem.add_fluent(done)
+    problem.set_initial_value(white, True)
+    look = SensingAction("look")
+    look.add_observed_fluent(white())
+    finish = ups.InstantaneousAction("finish")
+    finish.add_effect(done, True)
+    problem.add_actions([look, finish])
+    problem.add_goal(done)
+    em = problem.environment.expression_manager
+
+    def plan(value: bool) -> ContingentPlan:
+        root = ContingentPlanNode(ActionInstance(look))
+        root.add_child({white(): em.Bool(value)}, ContingentPlanNode(ActionInstance(finish)))
+        return ContingentPlan(root, problem.environment)
+
+    assert validate(problem, plan(True)).status == Valid.VALID
+    result = validate(problem, plan(False))
+    assert result.status == Valid.INVALID
+    assert "after step 1 (look)" in messages(result)
