@@ -14,6 +14,7 @@ import pytest
 up = pytest.importorskip("unified_planning")
 import epicycle.up
 import unified_planning.shortcuts as ups
+from epicycle.up._compat import ContingentProblem, SensingAction
 from test_up import GRIPPER_DOMAIN, GRIPPER_PROBLEM, diagnosis, errand, execute, lamp, worlds
 from unified_planning.engines import FailedValidationReason
 from unified_planning.engines import ValidationResultStatus as Valid
@@ -201,8 +202,6 @@ def test_a_problem_outside_the_kind_is_unknown():
 def test_an_observed_fluent_the_grounder_evaluated_away_keeps_its_initial_value():
     """`white` never changes, so the ground task has no such fluent: the branch for its
     initial value is the one every world takes, the other is never taken."""
-    from epicycle.up._compat import ContingentProblem, SensingAction
-
     white, done = ups.Fluent("white"), ups.Fluent("done")
     problem = ContingentProblem("static", initial_defaults={ups.BoolType(): ups.FALSE()})
     problem.add_fluent(white)
@@ -225,3 +224,25 @@ def test_an_observed_fluent_the_grounder_evaluated_away_keeps_its_initial_value(
     result = validate(problem, plan(False))
     assert result.status == Valid.INVALID
     assert "after step 1 (look)" in messages(result)
+
+
+def test_every_one_action_cut_of_the_corpus_plans_agrees_with_ups_validator():
+    checked = 0
+    for name, case in sorted(get_example_problems().items()):
+        problem = case.problem
+        if not isinstance(problem, up.model.Problem) or isinstance(
+            problem, ContingentProblem
+        ):
+            continue
+        if not epicycle.up.EpicycleEngine.supports(problem.kind):
+            continue
+        actions = solve(problem).actions
+        for cut in range(len(actions)):
+            mutated = SequentialPlan(actions[:cut] + actions[cut + 1 :])
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                with ups.PlanValidator(name="sequential_plan_validator") as theirs:
+                    expected = theirs.validate(problem, mutated).status
+            assert validate(problem, mutated).status == expected, (name, cut)
+            checked += 1
+    assert checked >= 40, checked
