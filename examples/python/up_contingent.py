@@ -1,8 +1,8 @@
 """Solve a Unified Planning ContingentProblem with epicycle and print the conditional plan.
 
 A robot in the hall must reach the street; exactly one of two doors is open and it does not
-know which, so it senses a door and branches on what it sees. Then, if the shared benchmarks
-are next to the repository, a contingent problem read with UP's own PDDL reader.
+know which, so it senses a door and branches on what it sees. Then a contingent benchmark
+(doors5, vendored in benchmarks/suites/ref/) read with UP's own PDDL reader.
 
 Run: python examples/python/up_contingent.py   (needs `pip install unified-planning==1.3.0`)
 """
@@ -49,18 +49,17 @@ def main() -> None:
     print(result.plan)
 
     benchmark = (
-        Path(__file__).resolve().parents[3]
-        / "shared/benchmarks/contingent/doors/clg-kreplanner/doors5"
+        Path(__file__).resolve().parents[2]
+        / "benchmarks/suites/ref/contingent/doors/clg-kreplanner/doors5"
     )
-    if benchmark.exists():
-        doors5 = epicycle.up.read_contingent(
-            str(benchmark / "d.pddl"), str(benchmark / "p.pddl")
-        )
-        with ups.OneshotPlanner(problem_kind=doors5.kind) as planner:
-            result = planner.solve(doors5, timeout=60)
-        print(
-            f"doors5 (read with UP's PDDLReader): {result.status.name}, {result.metrics['plan_nodes']} plan nodes"
-        )
+    doors5 = epicycle.up.read_contingent(
+        str(benchmark / "d.pddl"), str(benchmark / "p.pddl")
+    )
+    with ups.OneshotPlanner(problem_kind=doors5.kind) as planner:
+        result = planner.solve(doors5, timeout=60)
+    print(
+        f"doors5 (read with UP's PDDLReader): {result.status.name}, {result.metrics['plan_nodes']} plan nodes"
+    )
 
 
 if __name__ == "__main__":

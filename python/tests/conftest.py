@@ -10,7 +10,8 @@ import epicycle
 
 ROOT = Path(__file__).resolve().parents[2]
 GOALKEEPER = ROOT / "examples" / "goalkeeper"
-BENCHMARKS = ROOT.parent / "shared" / "benchmarks"
+# The reference instances vendored as plain files (benchmarks/suites/SOURCES.md).
+BENCHMARKS = ROOT / "benchmarks" / "suites" / "ref"
 
 
 @pytest.fixture(scope="session")

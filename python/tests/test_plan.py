@@ -189,10 +189,8 @@ def test_stats_count_the_search(goalkeeper: epicycle.Task) -> None:
 
 
 MID = BENCHMARKS / "fond" / "doors"
-needs_benchmarks = pytest.mark.skipif(not (MID / "p11.pddl").exists(), reason="no ../shared/benchmarks")
 
 
-@needs_benchmarks
 def test_limits_stop_the_search_with_a_status() -> None:
     task = epicycle.ground(MID / "domain.pddl", MID / "p11.pddl")
     assert epicycle.solve(task, time_limit=0.0).status == "timeout"
@@ -203,7 +201,6 @@ def test_limits_stop_the_search_with_a_status() -> None:
 SLOW = BENCHMARKS / "fond" / "triangle-tireworld"
 
 
-@needs_benchmarks
 def test_the_gil_is_released_during_search() -> None:
     task = epicycle.ground(SLOW / "domain.pddl", SLOW / "p21.pddl")
     results: list = []
@@ -228,7 +225,6 @@ def test_nodes_and_edges_are_built_once(goalkeeper_plan: epicycle.Plan) -> None:
     assert all(a is b for a, b in zip((e for n in goalkeeper_plan.nodes for e in n.edges), edges))
 
 
-@needs_benchmarks
 def test_partial_states_can_be_turned_off() -> None:
     # Triangle-tireworld p1: regressed nodes serve many states (8 nodes); over full knowledge
     # states the plan has one node per state it reaches (38).

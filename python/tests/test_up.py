@@ -30,8 +30,9 @@ ups.get_environment().credits_stream = None
 epicycle.up.register()
 
 REPO = Path(__file__).resolve().parents[2]
+# The reference instances vendored as plain files (benchmarks/suites/SOURCES.md).
 BENCHMARKS = Path(
-    os.environ.get("EPICYCLE_BENCHMARKS", REPO.parent / "shared" / "benchmarks")
+    os.environ.get("EPICYCLE_BENCHMARKS", REPO / "benchmarks" / "suites" / "ref")
 )
 CONTINGENT = BENCHMARKS / "contingent"
 
@@ -495,8 +496,7 @@ def test_unsolvable_classical_problem_is_proven():
 
 def test_timeout_is_a_status():
     path = CONTINGENT / "ebtcs" / "clg-kreplanner" / "ebtcs-70"
-    if not path.exists():
-        pytest.skip(f"benchmarks not found at {BENCHMARKS}")
+    assert path.exists(), f"benchmarks not found at {BENCHMARKS}"
     problem = epicycle.up.read_contingent(str(path / "d.pddl"), str(path / "p.pddl"))
     with ups.OneshotPlanner(name="epicycle") as planner:
         result = planner.solve(problem, timeout=0.0)
@@ -584,8 +584,7 @@ def test_benchmark_contingent_problem_read_with_pddl_reader_solves(
     folder, domain, problem_file, worlds_expected
 ):
     path = CONTINGENT / folder
-    if not path.exists():
-        pytest.skip(f"benchmarks not found at {BENCHMARKS}")
+    assert path.exists(), f"benchmarks not found at {BENCHMARKS}"
     problem = epicycle.up.read_contingent(str(path / domain), str(path / problem_file))
     assert isinstance(problem, ContingentProblem)
     with ups.OneshotPlanner(problem_kind=problem.kind) as planner:

@@ -12,10 +12,7 @@ use std::time::Duration;
 
 fn main() {
     let filter = std::env::args().nth(1).unwrap_or_default();
-    let Some(root) = bench::benchmarks_dir() else {
-        println!("benchmarks not found beside the repository; nothing to do");
-        return;
-    };
+    let root = bench::benchmarks_dir();
     let files = bench::all_files(&root);
     let mut parse_failures = 0;
     for f in &files {

@@ -1,4 +1,4 @@
-//! Every benchmark file under `shared/benchmarks` parses, and every domain's smallest and
+//! Every benchmark file vendored in `benchmarks/suites/` parses, and every domain's smallest and
 //! largest instance grounds (the full sweep is `#[ignore]`d and in `examples/ground_all.rs`).
 
 mod common;
@@ -11,17 +11,13 @@ use std::path::PathBuf;
 /// Files in the collection that are not valid PDDL (not listed in `fond/manifest.tsv`).
 const KNOWN_INVALID: &[&str] = &["fond/puffbot_dialog/dm1_fallback.pddl"];
 
-fn root() -> Option<PathBuf> {
-    let r = bench::benchmarks_dir();
-    if r.is_none() {
-        eprintln!("shared/benchmarks not found beside the repository: skipping");
-    }
-    r
+fn root() -> PathBuf {
+    bench::benchmarks_dir()
 }
 
 #[test]
 fn every_benchmark_file_parses() {
-    let Some(root) = root() else { return };
+    let root = root();
     let files = bench::all_files(&root);
     assert!(files.len() > 2000, "only {} files found", files.len());
     let mut failures = Vec::new();
@@ -41,7 +37,7 @@ fn every_benchmark_file_parses() {
 }
 
 fn ground(pairs: &[&Pair]) {
-    let root = bench::benchmarks_dir().unwrap();
+    let root = bench::benchmarks_dir();
     let mut failures = Vec::new();
     for p in pairs {
         match load(&p.domain, &p.problem) {
@@ -104,7 +100,7 @@ fn extremes(pairs: &[Pair]) -> Vec<&Pair> {
 
 #[test]
 fn fond_extremes_ground() {
-    let Some(root) = root() else { return };
+    let root = root();
     let pairs = bench::fond_pairs(&root);
     assert!(pairs.len() > 900);
     ground(&extremes(&pairs));
@@ -112,7 +108,7 @@ fn fond_extremes_ground() {
 
 #[test]
 fn contingent_extremes_ground() {
-    let Some(root) = root() else { return };
+    let root = root();
     let pairs = bench::contingent_pairs(&root);
     assert!(pairs.len() > 300);
     ground(&extremes(&pairs));
@@ -121,7 +117,7 @@ fn contingent_extremes_ground() {
 #[test]
 #[ignore = "the full sweep takes about a minute; run with --ignored"]
 fn every_benchmark_pair_grounds() {
-    let Some(root) = root() else { return };
+    let root = root();
     let mut pairs = bench::fond_pairs(&root);
     pairs.extend(bench::contingent_pairs(&root));
     ground(&pairs.iter().collect::<Vec<_>>());

@@ -13,7 +13,8 @@ const DOMAIN: &str = "fond/blocksworld-new/domain.pddl";
 const PROBLEM: &str = "fond/blocksworld-new/p13.pddl";
 
 fn load() -> Option<Task> {
-    let bench = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/benchmarks");
+    // One of the reference instances, vendored as a plain file (benchmarks/suites/SOURCES.md).
+    let bench = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benchmarks/suites/ref");
     let loaded = epicycle_lang::load(&bench.join(DOMAIN), &bench.join(PROBLEM)).ok()?;
     Some(loaded.task)
 }
@@ -45,8 +46,7 @@ fn sample_states(task: &Task, n: usize) -> Vec<KnowledgeState> {
 
 fn successors(c: &mut Criterion) {
     let Some(task) = load() else {
-        eprintln!("skipped: ../shared/benchmarks not found");
-        return;
+        panic!("{DOMAIN} or {PROBLEM} not found or not loadable under benchmarks/suites/ref");
     };
     let states = sample_states(&task, 200);
     let mut app: Vec<ActionId> = Vec::new();

@@ -4,6 +4,7 @@
 use epicycle_lang::{ast::Ast, parse_file, SourceMap};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 /// One domain/problem pair to ground.
 pub struct Pair {
@@ -15,10 +16,62 @@ pub struct Pair {
     pub problem: PathBuf,
 }
 
-/// Returns `shared/benchmarks` beside the repository, if present.
-pub fn benchmarks_dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/benchmarks");
-    dir.is_dir().then(|| dir.canonicalize().unwrap_or(dir))
+/// The whole benchmark collection vendored in `benchmarks/suites/` (see `SOURCES.md` there),
+/// unpacked from its archives into `benchmarks/suites/unpacked/` on first use. Panics when the
+/// archives are missing or `tar` cannot unpack them: the tests need them, and a skip would hide it.
+pub fn benchmarks_dir() -> PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let suites = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benchmarks/suites");
+        let suites = suites.canonicalize().unwrap_or(suites);
+        let out = suites.join("unpacked");
+        for name in ["fond", "contingent"] {
+            unpack(&suites.join(format!("{name}.tar.xz")), &out, name);
+        }
+        out
+    })
+    .clone()
+}
+
+/// Size and FNV-1a 64 of an archive's bytes, as `benchmarks/bench_suites.py` writes them.
+fn stamp(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{} {h:016x}", bytes.len())
+}
+
+/// Unpacks `archive` (holding the folder `name`) into `out/name` unless the stamp beside it
+/// says it is already there. Unpacks beside and renames into place, so that concurrent test
+/// processes see either nothing or a complete folder.
+fn unpack(archive: &Path, out: &Path, name: &str) {
+    let bytes = std::fs::read(archive)
+        .unwrap_or_else(|e| panic!("{}: {e} (the vendored benchmarks)", archive.display()));
+    let want = stamp(&bytes);
+    let stamp_file = out.join(format!("{name}.stamp"));
+    let target = out.join(name);
+    let current = std::fs::read_to_string(&stamp_file).unwrap_or_default();
+    if target.is_dir() && current.trim() == want {
+        return;
+    }
+    eprintln!("unpacking {} into {}", archive.display(), out.display());
+    let tmp = out.join(format!(".tmp-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).expect("create the unpack folder");
+    let status = std::process::Command::new("tar")
+        .arg("-xJf")
+        .arg(archive)
+        .arg("-C")
+        .arg(&tmp)
+        .status()
+        .expect("run tar (needed to unpack the vendored benchmarks)");
+    assert!(status.success(), "tar -xJf {} failed", archive.display());
+    let _ = std::fs::remove_dir_all(&target);
+    // A concurrent process may have renamed its complete copy in first: keep that one.
+    let _ = std::fs::rename(tmp.join(name), &target);
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::write(&stamp_file, format!("{want}\n")).expect("write the unpack stamp");
 }
 
 fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
