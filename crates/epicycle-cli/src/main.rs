@@ -4,6 +4,7 @@
 //! of the requested guarantee exists; 11 search incomplete; 20 time limit; 21 memory limit;
 //! 30 input error; 31 unsupported feature; 32 internal error.
 
+mod completions;
 mod demo;
 mod exit;
 mod lang;
@@ -19,7 +20,7 @@ use std::process::ExitCode;
 
 /// Planning with sensing for robots in a changing world.
 #[derive(Parser)]
-#[command(name = "epicycle", version, about, long_about = None)]
+#[command(name = "epicycle", version = env!("EPICYCLE_VERSION"), about, long_about = None)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -43,6 +44,10 @@ enum Command {
     Sim(sim::SimArgs),
     /// Run the main job: the goalkeeper exchange, planned, verified, simulated, replayable.
     Demo,
+    /// Print shell completions: `epicycle completions bash|zsh|fish > FILE`.
+    Completions(completions::CompletionsArgs),
+    /// Print the man page (roff): `epicycle man > epicycle.1`.
+    Man,
     /// One robot process of `epicycle team --transport zenoh` (started by it, not by hand).
     #[cfg(feature = "zenoh")]
     #[command(hide = true)]
@@ -68,7 +73,7 @@ fn main() -> ExitCode {
     std::panic::set_hook(Box::new(move |info| {
         eprintln!(
             "error: internal error — please report it with this message\n  epicycle {}\n  arguments: {}\n  {info}",
-            env!("CARGO_PKG_VERSION"),
+            env!("EPICYCLE_VERSION"),
             args.join(" ")
         );
     }));
@@ -81,6 +86,8 @@ fn main() -> ExitCode {
         Command::Team(a) => team::team(a),
         Command::Sim(a) => sim::sim(a),
         Command::Demo => demo::demo(),
+        Command::Completions(a) => completions::completions(a),
+        Command::Man => completions::man(),
         #[cfg(feature = "zenoh")]
         Command::TeamRobot(a) => team_zenoh::robot(a),
     });
