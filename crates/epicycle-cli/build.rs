@@ -34,7 +34,11 @@ fn main() {
         }
     }
     let commit = commit
-        .or_else(|| std::env::var("EPICYCLE_COMMIT").ok().filter(|c| !c.is_empty()))
+        .or_else(|| {
+            std::env::var("EPICYCLE_COMMIT")
+                .ok()
+                .filter(|c| !c.is_empty())
+        })
         .map_or_else(
             || "commit unknown: built outside a git checkout".to_string(),
             |c| format!("commit {c}"),

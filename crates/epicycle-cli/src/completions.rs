@@ -119,7 +119,10 @@ mod tests {
             assert!(page.contains(&heading), "no section {heading}");
         }
         // An option of `solve`, with its documentation, in the page.
-        assert!(page.contains("time\\-limit"), "solve's --time-limit is missing");
+        assert!(
+            page.contains("time\\-limit"),
+            "solve's --time-limit is missing"
+        );
         assert!(page.starts_with(".ie") && page.contains(".TH epicycle 1"));
     }
 

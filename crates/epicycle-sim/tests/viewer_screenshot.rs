@@ -1,6 +1,6 @@
 //! Renders the self-contained replay page in headless Chromium: the screenshot is not blank, and
-//! the replay plays (its clock advances at the default speed). Skips (passing, with a message)
-//! when Chromium is not installed.
+//! the replay plays (its clock advances at the default speed). Skips (passing, with a `SKIPPED:` line)
+//! when Chromium is not installed, unless `EPICYCLE_REQUIRE` names `chromium`.
 
 use std::path::Path;
 use std::process::Command;
@@ -82,6 +82,23 @@ fn decode_png(bytes: &[u8]) -> Vec<[u8; 3]> {
 }
 
 /// Chromium's flags for a quiet, offline headless run with its own profile folder.
+/// Skips the calling test because `what` (a tool or feature) is missing: prints
+/// `SKIPPED: <test>: <reason>` straight to stderr, past libtest's capture, so that a passing run
+/// shows it and `scripts/test` counts it. When `EPICYCLE_REQUIRE` (comma-separated; `.ci/run`
+/// sets it) names `what`, the missing tool is a failure instead.
+fn skip(what: &str, reason: &str) {
+    use std::io::Write;
+    let required = std::env::var("EPICYCLE_REQUIRE").unwrap_or_default();
+    if required
+        .split(',')
+        .any(|r| r.trim().eq_ignore_ascii_case(what))
+    {
+        panic!("{reason}, and EPICYCLE_REQUIRE={required} requires {what}");
+    }
+    let test = std::thread::current().name().unwrap_or("?").to_string();
+    let _ = writeln!(std::io::stderr(), "SKIPPED: {test}: {reason}");
+}
+
 fn chromium(profile: &Path) -> Command {
     let mut command = Command::new(CHROMIUM);
     command
@@ -106,7 +123,10 @@ fn chromium(profile: &Path) -> Command {
 #[test]
 fn replay_clock_advances_at_default_speed() {
     if !Path::new(CHROMIUM).exists() {
-        eprintln!("SKIPPED: {CHROMIUM} not found (apt-get install -y chromium)");
+        skip(
+            "chromium",
+            &format!("{CHROMIUM} not found (apt-get install -y chromium)"),
+        );
         return;
     }
     let dir = std::env::temp_dir().join(format!("epicycle-viewer-clock-{}", std::process::id()));
@@ -147,7 +167,10 @@ fn replay_clock_advances_at_default_speed() {
 #[test]
 fn replay_page_renders_in_headless_chromium() {
     if !Path::new(CHROMIUM).exists() {
-        eprintln!("SKIPPED: {CHROMIUM} not found (apt-get install -y chromium)");
+        skip(
+            "chromium",
+            &format!("{CHROMIUM} not found (apt-get install -y chromium)"),
+        );
         return;
     }
     let dir = std::env::temp_dir().join(format!("epicycle-viewer-{}", std::process::id()));
