@@ -8,6 +8,12 @@ use epicycle_exec::{run_episodes, RunConfig};
 use epicycle_plan::{Plan, SearchConfig, SolveOutcome};
 use std::path::PathBuf;
 
+mod defaults;
+mod explain;
+
+/// Arguments of `epicycle run`. The execution settings left unset take the values of the
+/// `run.toml` beside the problem file, when there is one (see [`defaults`]), else the built-in
+/// defaults.
 #[derive(Args)]
 pub struct RunArgs {
     /// The domain file.
@@ -17,30 +23,80 @@ pub struct RunArgs {
     /// Execute this plan (JSON plan format) instead of planning.
     #[arg(long)]
     plan: Option<PathBuf>,
-    /// Episodes to run.
-    #[arg(long, default_value_t = 100)]
-    episodes: u32,
-    /// Seed of the first episode's world.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Probability that an action fails.
-    #[arg(long, default_value_t = 0.0)]
-    fail_prob: f64,
-    /// Probability of an exogenous event per tick.
-    #[arg(long, default_value_t = 0.0)]
-    event_prob: f64,
-    /// Report failure after this many loop iterations without progress.
-    #[arg(long, default_value_t = 50)]
-    max_loops: u32,
+    /// Episodes to run [default: run.toml's, else 100].
+    #[arg(long)]
+    episodes: Option<u32>,
+    /// Seed of the first episode's world [default: run.toml's, else 0].
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Probability that an action fails [default: run.toml's, else 0].
+    #[arg(long)]
+    fail_prob: Option<f64>,
+    /// Probability of an exogenous event per tick [default: run.toml's, else 0].
+    #[arg(long)]
+    event_prob: Option<f64>,
+    /// Report failure after this many loop iterations without progress [default: run.toml's,
+    /// else 50].
+    #[arg(long)]
+    max_loops: Option<u32>,
+    /// Settings file [default: run.toml beside the problem file, if present].
+    #[arg(long, conflicts_with = "no_defaults")]
+    defaults: Option<PathBuf>,
+    /// Ignore run.toml: only the flags and the built-in defaults.
+    #[arg(long)]
+    no_defaults: bool,
     /// Output format; with json the last line of stdout is one summary object.
     #[arg(long, value_enum, default_value_t)]
     format: TextOrJson,
 }
 
+/// Runs `epicycle run`.
 pub fn run(args: RunArgs) -> Exit {
+    let file = match &args.defaults {
+        Some(path) => Some(path.clone()),
+        None if args.no_defaults => None,
+        None => args
+            .problem
+            .parent()
+            .map(|d| d.join(defaults::FILE_NAME))
+            .filter(|p| p.is_file()),
+    };
+    let file_settings = match &file {
+        Some(path) => match defaults::read(path) {
+            Ok(d) => d,
+            Err(e) => {
+                eprintln!("{e}");
+                return exit::INPUT_ERROR;
+            }
+        },
+        None => defaults::Defaults::default(),
+    };
+    let built_in = RunConfig::default();
+    let config = RunConfig {
+        episodes: args
+            .episodes
+            .or(file_settings.episodes)
+            .unwrap_or(built_in.episodes),
+        seed: args.seed.or(file_settings.seed).unwrap_or(built_in.seed),
+        fail_prob: args
+            .fail_prob
+            .or(file_settings.fail_prob)
+            .unwrap_or(built_in.fail_prob),
+        event_prob: args
+            .event_prob
+            .or(file_settings.event_prob)
+            .unwrap_or(built_in.event_prob),
+        max_loops: args
+            .max_loops
+            .or(file_settings.max_loops)
+            .unwrap_or(built_in.max_loops),
+        exogenous: file_settings.exogenous.unwrap_or(built_in.exogenous),
+        fault: file_settings.fault.unwrap_or(built_in.fault),
+        ..built_in
+    };
     for (name, p) in [
-        ("--fail-prob", args.fail_prob),
-        ("--event-prob", args.event_prob),
+        ("--fail-prob", config.fail_prob),
+        ("--event-prob", config.event_prob),
     ] {
         if !(0.0..=1.0).contains(&p) {
             eprintln!("error: {name} must be between 0 and 1, not {p}");
@@ -80,14 +136,19 @@ pub fn run(args: RunArgs) -> Exit {
         eprintln!("error: the plan does not verify: {v}");
         return exit::INVALID_PLAN;
     }
-    let config = RunConfig {
-        episodes: args.episodes,
-        seed: args.seed,
-        fail_prob: args.fail_prob,
-        event_prob: args.event_prob,
-        max_loops: args.max_loops,
-        ..RunConfig::default()
-    };
+    if let (Some(path), TextOrJson::Text) = (&file, args.format) {
+        println!(
+            "settings from {} (flags override): {} episodes, event-prob {}, fail-prob {}, \
+             max-loops {}, events {}, faults {}\n",
+            path.display(),
+            config.episodes,
+            config.event_prob,
+            config.fail_prob,
+            config.max_loops,
+            config.exogenous.name(),
+            config.fault.name()
+        );
+    }
     let report = run_episodes(task, &plan, &config);
     let s = &report.summary;
     let failures: serde_json::Map<String, serde_json::Value> = s
@@ -123,6 +184,11 @@ pub fn run(args: RunArgs) -> Exit {
             }
             println!();
             println!("{}", epicycle_exec::summary_table(&[&report]));
+            println!(
+                "goal reached in {} of {} episodes",
+                s.goal_reached, s.episodes
+            );
+            print!("{}", explain::failures(task, &plan, &report, &config));
         }
         TextOrJson::Json => {
             for e in &report.episodes {
