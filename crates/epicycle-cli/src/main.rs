@@ -7,6 +7,7 @@
 mod completions;
 mod demo;
 mod exit;
+mod hints;
 mod lang;
 mod output;
 mod plan;
@@ -21,6 +22,7 @@ use std::process::ExitCode;
 /// Planning with sensing for robots in a changing world.
 #[derive(Parser)]
 #[command(name = "epicycle", version = env!("EPICYCLE_VERSION"), about, long_about = None)]
+#[command(after_help = hints::EXAMPLES)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -29,24 +31,34 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Parse PDDL files and report every problem found (exit 0, or 30 with diagnostics).
+    #[command(display_order = 7)]
     Parse(lang::ParseArgs),
     /// Parse and ground a domain and problem; print ground sizes.
+    #[command(display_order = 8)]
     Ground(lang::GroundArgs),
     /// Search for a plan.
+    #[command(display_order = 2)]
     Solve(plan::SolveArgs),
     /// Check a plan against a domain and problem (exit 0 valid, 1 not).
+    #[command(display_order = 3)]
     Verify(plan::VerifyArgs),
     /// Execute a plan many times in a symbolic world with injected faults.
+    #[command(display_order = 4)]
     Run(run::RunArgs),
     /// Run a team of robots assigning roles by utility functions.
+    #[command(display_order = 6)]
     Team(team::TeamArgs),
     /// Run a soccer scenario of the paper's experiment (or serve its viewer).
+    #[command(display_order = 5)]
     Sim(sim::SimArgs),
     /// Run the main job: the goalkeeper exchange, planned, verified, simulated, replayable.
+    #[command(display_order = 1)]
     Demo,
     /// Print shell completions: `epicycle completions bash|zsh|fish > FILE`.
+    #[command(display_order = 9)]
     Completions(completions::CompletionsArgs),
     /// Print the man page (roff): `epicycle man > epicycle.1`.
+    #[command(display_order = 10)]
     Man,
     /// One robot process of `epicycle team --transport zenoh` (started by it, not by hand).
     #[cfg(feature = "zenoh")]

@@ -198,6 +198,9 @@ pub fn solve(args: SolveArgs) -> Exit {
                 eprintln!("error: cannot write the plan: {e}");
                 return exit::INPUT_ERROR;
             }
+            if !args.json_summary {
+                eprint!("{}", crate::hints::after_solve(&args, plan));
+            }
             code
         }
         Err(message) => {
