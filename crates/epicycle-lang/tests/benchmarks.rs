@@ -1,5 +1,7 @@
 //! Every benchmark file vendored in `benchmarks/suites/` parses, and every domain's smallest and
-//! largest instance grounds (the full sweep is `#[ignore]`d and in `examples/ground_all.rs`).
+//! largest instance grounds. The grounding tests are heavy and `#[ignore]`d in the fast path
+//! (`EPICYCLE_HEAVY=1 scripts/test` and `.ci/run` run them); the full sweep is in
+//! `examples/ground_all.rs` and `every_benchmark_pair_grounds`.
 
 mod common;
 
@@ -99,6 +101,7 @@ fn extremes(pairs: &[Pair]) -> Vec<&Pair> {
 }
 
 #[test]
+#[ignore = "heavy (the largest instance of every family, about a minute on 2 cores): EPICYCLE_HEAVY=1 scripts/test runs it, as .ci/run does"]
 fn fond_extremes_ground() {
     let root = root();
     let pairs = bench::fond_pairs(&root);
@@ -107,6 +110,7 @@ fn fond_extremes_ground() {
 }
 
 #[test]
+#[ignore = "heavy (the largest instance of every family, about a minute on 2 cores): EPICYCLE_HEAVY=1 scripts/test runs it, as .ci/run does"]
 fn contingent_extremes_ground() {
     let root = root();
     let pairs = bench::contingent_pairs(&root);
