@@ -99,7 +99,7 @@ pub fn run(args: RunArgs) -> Exit {
         ("--event-prob", config.event_prob),
     ] {
         if !(0.0..=1.0).contains(&p) {
-            eprintln!("error: {name} must be between 0 and 1, not {p}");
+            eprintln!("error: {name} must be between 0 and 1, not {p}\n  = help: a probability, e.g. {name} 0.1");
             return exit::INPUT_ERROR;
         }
     }
@@ -112,14 +112,20 @@ pub fn run(args: RunArgs) -> Exit {
             let text = match std::fs::read_to_string(path) {
                 Ok(t) => t,
                 Err(e) => {
-                    eprintln!("error: cannot read {}: {e}", path.display());
+                    eprintln!(
+                        "error: cannot read {}: {e}\n  = help: write one with `epicycle solve DOMAIN PROBLEM --format json --out plan.json`",
+                        path.display()
+                    );
                     return exit::INPUT_ERROR;
                 }
             };
             match Plan::from_json(task, &text) {
                 Ok(p) => p,
                 Err(e) => {
-                    eprintln!("error: {}: {e}", path.display());
+                    eprintln!(
+                        "error: {}: {e}\n  = help: --plan takes the JSON plan format (docs/plan-format.md), as `epicycle solve --format json` writes it, for this domain and problem",
+                        path.display()
+                    );
                     return exit::INPUT_ERROR;
                 }
             }
@@ -127,13 +133,17 @@ pub fn run(args: RunArgs) -> Exit {
         None => match epicycle_plan::solve(task, &SearchConfig::default()).outcome {
             SolveOutcome::Solved(p) => p,
             other => {
-                eprintln!("error: no plan to run ({other:?})");
+                eprintln!(
+                    "error: no plan to run ({other:?})\n  = help: `epicycle solve DOMAIN PROBLEM` says why; run a plan of your own with --plan PLAN.json"
+                );
                 return exit::UNSOLVABLE;
             }
         },
     };
     if let Err(v) = epicycle_plan::verify(task, &plan) {
-        eprintln!("error: the plan does not verify: {v}");
+        eprintln!(
+            "error: the plan does not verify: {v}\n  = help: `epicycle verify DOMAIN PROBLEM PLAN.json` shows the first violation; solve again for a plan of this task"
+        );
         return exit::INVALID_PLAN;
     }
     if let (Some(path), TextOrJson::Text) = (&file, args.format) {
