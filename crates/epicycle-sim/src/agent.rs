@@ -5,7 +5,7 @@
 use crate::behaviours::{self, turn_to, walk_to};
 use crate::library::{PlanLibrary, RolePlan};
 use crate::physics::Command;
-use crate::world_model::{Perception, RobotContext};
+use crate::world_model::{Belief, Perception, RobotContext};
 use epicycle_coord::{
     CoordConfig, Coordinator, MemoryEndpoint, RobotId, RoleId, RoleSet, Transport,
 };
@@ -54,13 +54,19 @@ pub type UtilityFunction = std::sync::Arc<dyn Fn(&Perception) -> [f32; 3] + Send
 /// at 5 s (then the executor reports failure instead of livelocking); the attacker's
 /// chase-and-push loop is progress on the field, so its bound is loose, and a walk to the
 /// ball is retried twice before the plan fails.
-pub fn exec_config(plan: &str) -> ExecConfig {
-    let attacker = plan == "attacker";
+///
+/// A plan with sensing actions recovers strictly: a recovery state must be confirmed by the
+/// belief, not merely consistent with it, or a robot whose `(area-free)` is unknown could
+/// "recover" straight to the node after the sensing (and enter an occupied area).
+pub fn exec_config(plan: &RolePlan) -> ExecConfig {
+    let attacker = plan.name == "attacker";
+    let senses = plan.task.actions.iter().any(|a| !a.observes.is_empty());
     ExecConfig {
         max_loop_iterations: if attacker { 200 } else { 60 },
         max_loop_seconds: if attacker { 90.0 } else { 5.0 },
         max_step_failures: if attacker { 2 } else { 1 },
         step_timeout: Some(30.0),
+        strict_recovery: senses,
         ..ExecConfig::default()
     }
 }
@@ -89,7 +95,17 @@ pub enum AgentEvent {
         /// The executor's explanation.
         detail: String,
     },
-    /// A sensing action read false and the plan loops back (one `SenseFreeArea*` iteration).
+    /// A sensing action read a fluent (`value` `None`: the reading was unknown).
+    Sensed {
+        /// The robot.
+        robot: RobotId,
+        /// The fluent read.
+        fluent: String,
+        /// What it read.
+        value: Option<bool>,
+    },
+    /// A sensing action read false (or unknown) and the plan loops back (one `SenseFreeArea*`
+    /// iteration).
     SensingLoop {
         /// The robot.
         robot: RobotId,
@@ -123,6 +139,9 @@ pub struct Agent {
     goal_lost_since: Option<f64>,
     without_sensing: bool,
     utility: Option<UtilityFunction>,
+    belief: Belief,
+    /// Coordination messages this robot broadcast.
+    pub messages_sent: u64,
 }
 
 impl Agent {
@@ -154,6 +173,8 @@ impl Agent {
             goal_lost_since: None,
             without_sensing,
             utility: None,
+            belief: Belief::default(),
+            messages_sent: 0,
         }
     }
 
@@ -185,6 +206,11 @@ impl Agent {
             }
             _ => (None, None),
         }
+    }
+
+    /// Returns the robot's belief of the sensed fluents (for the viewer).
+    pub fn belief(&self) -> Belief {
+        self.belief
     }
 
     /// Returns the name of the plan the robot runs, if any.
@@ -223,6 +249,8 @@ impl Agent {
             fluents: &plan.fluents,
             command: Command::default(),
             kick_target: kick,
+            belief: self.belief,
+            entering: false,
         }
     }
 
@@ -235,7 +263,7 @@ impl Agent {
             self.library.get(name)
         });
         self.executor = self.plan.map(|p| {
-            let mut e = Executor::new(&p.task, &p.plan, behaviours::create, exec_config(p.name));
+            let mut e = Executor::new(&p.task, &p.plan, behaviours::create, exec_config(p));
             e.set_recording(true);
             e
         });
@@ -259,6 +287,7 @@ impl Agent {
         if let Some(message) = self.coordinator.tick(now, &u) {
             // The in-process bus cannot fail to send.
             let _ = self.endpoint.send(&message.encode());
+            self.messages_sent += 1;
         }
         let role = self.coordinator.my_role();
         if role != self.role || self.restart_at.is_some_and(|t| now >= t) {
@@ -286,18 +315,22 @@ impl Agent {
             Some(e) => e.tick(&mut context, now),
             None => ExecStatus::Halted,
         };
+        self.belief = context.belief;
         if let Some(e) = self.executor.as_mut() {
             for event in e.take_events() {
                 match event.kind {
-                    ExecEventKind::Sensed {
-                        fluent,
-                        value: Some(false),
-                        ..
-                    } => {
-                        events.push(AgentEvent::SensingLoop {
+                    ExecEventKind::Sensed { fluent, value, .. } => {
+                        events.push(AgentEvent::Sensed {
                             robot: self.id,
-                            fluent,
+                            fluent: fluent.clone(),
+                            value,
                         });
+                        if value != Some(true) {
+                            events.push(AgentEvent::SensingLoop {
+                                robot: self.id,
+                                fluent,
+                            });
+                        }
                     }
                     ExecEventKind::Recovered { .. } => {
                         events.push(AgentEvent::Recovery { robot: self.id });

@@ -81,6 +81,25 @@ pub fn walk_to(context: &mut RobotContext, target: Vec2, face: Vec2) {
             v = v + side * (sign * c.robot_speed * 0.8);
         }
     }
+    // The two-defender rule for every role: a robot outside its goal area walks in only in
+    // an action that enters the area (and that the goalkeeper's plan guards by sensing).
+    // Everyone else treats the area, grown by the sensing margin, as a wall.
+    if !context.entering && !c.own_area().contains(here) {
+        let wall = p.guarded_area();
+        let area = c.own_area();
+        let next = here + v * (3.0 * c.dt);
+        // Inside the margin already (pushed, or the estimate moved): step back out.
+        let out = if wall.contains(here) { 0.1 } else { 0.0 };
+        if wall.contains(next) || wall.contains(here) {
+            if here.x >= area.max.x {
+                v.x = v.x.max(out);
+            } else if here.y >= 0.0 {
+                v.y = v.y.max(out);
+            } else {
+                v.y = v.y.min(-out);
+            }
+        }
+    }
     context.command.velocity = v;
     turn_to(context, face);
 }
@@ -163,18 +182,26 @@ impl Behaviour<RobotContext> for GoTo {
         if self.finished(p) {
             return BehaviourStatus::Success;
         }
+        // Entering on a reading that a newer observation contradicts would break the
+        // two-defender rule: stop, and let the executor take the plan back to sensing.
+        if matches!(self.target, Target::AreaEntry) && context.area_free() == Truth::False {
+            return BehaviourStatus::Failure;
+        }
         let target = self.target.point(p);
         if self.progress.stalled(p.pose.position.distance(target), now) {
             return BehaviourStatus::Failure;
         }
         let face = look_point(p);
+        context.entering = matches!(self.target, Target::AreaEntry | Target::GoalPosition);
         walk_to(context, target, face);
         BehaviourStatus::Running
     }
     fn halt(&mut self, _: &mut RobotContext, _: f64) {}
 }
 
-/// `SenseFreeArea`: looks at the goal area for a moment; the executor then reads `(area-free)`.
+/// `SenseFreeArea`: looks at the goal area for a moment and records what it read in the
+/// robot's belief (free, occupied, or nothing when the area was not in view); the executor then
+/// reads `(area-free)` from the belief and branches (or senses again when it is unknown).
 struct SenseFreeArea {
     until: f64,
 }
@@ -190,6 +217,7 @@ impl Behaviour<RobotContext> for SenseFreeArea {
         let centre = context.perception.config.own_area().centre();
         turn_to(context, centre);
         if now + 1e-9 >= self.until {
+            context.belief.area_reading = context.perception.sense_area().map(|free| (free, now));
             BehaviourStatus::Success
         } else {
             BehaviourStatus::Running

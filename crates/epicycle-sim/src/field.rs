@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 /// A 2D vector or point, in metres (or metres per second).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Vec2 {
     /// Along the field, towards the opponent goal.
     pub x: f64,
@@ -123,6 +124,7 @@ impl Rect {
 /// remembered, **unverified** for 2002; the 30 s removal is the value the seed paper states.
 /// Everything is a parameter.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct SimConfig {
     /// Field length, goal line to goal line. Default 4.2 m (unverified for 2002).
     pub field_length: f64,

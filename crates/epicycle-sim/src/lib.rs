@@ -32,11 +32,15 @@ pub mod agent;
 pub mod behaviours;
 pub mod field;
 pub mod library;
+pub mod params;
 pub mod physics;
+pub mod plot;
 pub mod record;
 pub mod referee;
 pub mod report;
 pub mod scenario;
+pub mod sweep;
+pub mod variation;
 pub mod viewer;
 pub mod world_model;
 
@@ -53,6 +57,9 @@ pub enum SimError {
     /// No scenario has this name.
     #[error("unknown scenario `{0}` (known: {1})")]
     UnknownScenario(String, String),
+    /// A parameter file (or a parameter) is wrong: `file:line:column: message`.
+    #[error("{0}")]
+    Config(String),
     /// Reading or writing a file, or serving, failed.
     #[error("{0}")]
     Io(String),

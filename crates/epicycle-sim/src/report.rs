@@ -73,6 +73,14 @@ pub struct ScenarioReport {
     pub role_coverage: BTreeMap<String, f64>,
     /// Simulated time, seconds.
     pub sim_seconds: f64,
+    /// The message loss probability the run had (per message, per receiver).
+    pub loss: f64,
+    /// The noise level the run had (`--noise`; with a config file, its `sense_error`).
+    pub noise: f64,
+    /// Messages sent, counted per receiver (coordination and pose broadcasts).
+    pub messages_sent: u64,
+    /// Messages lost, counted per receiver.
+    pub messages_lost: u64,
     /// Wall-clock time of the run, seconds (the only non-deterministic number).
     pub wall_seconds: f64,
     /// Every role change, in time order.
@@ -150,6 +158,8 @@ pub struct Monitor {
     pub failures: Vec<PlanFailure>,
     /// Sensing loop iterations.
     pub sensing_loops: u64,
+    /// Sensing readings (every `sense-free-area` look).
+    pub sensings: u64,
     /// Recoveries.
     pub recoveries: u64,
     /// Plans that reached their goal: (time, robot, plan).
@@ -186,6 +196,7 @@ impl Monitor {
                     detail: detail.clone(),
                 }),
                 AgentEvent::SensingLoop { .. } => self.sensing_loops += 1,
+                AgentEvent::Sensed { .. } => self.sensings += 1,
                 AgentEvent::Recovery { .. } => self.recoveries += 1,
                 AgentEvent::PlanSucceeded { robot, plan } => {
                     self.successes.push((time, *robot, plan.clone()))

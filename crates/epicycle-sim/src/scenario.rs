@@ -11,10 +11,12 @@
 use crate::agent::Agent;
 use crate::field::{SimConfig, Vec2};
 use crate::library::PlanLibrary;
-use crate::physics::{PhysicsEvent, Pose, Robot, World};
+use crate::params::{Events, Noise, Params, Sensing, Start};
+use crate::physics::{PhysicsEvent, Robot, World};
 use crate::record::{Frame, FrameEvent, Header, Recording, RobotFrame};
 use crate::referee::{Referee, RefereeEvent};
 use crate::report::{Monitor, ScenarioReport};
+use crate::variation::{draw_ball_drop, draw_pose, Actuation, Pushes};
 use crate::world_model::Senses;
 use crate::SimError;
 use epicycle_coord::{MemoryBus, MemoryBusConfig, RobotId, SplitMix64};
@@ -50,10 +52,43 @@ pub struct ScenarioOptions {
     pub record_every: u64,
     /// Simulated seconds to run; `None`: the scenario's own duration.
     pub duration: Option<f64>,
-    /// The world's numbers.
+    /// The world's numbers (`message_loss` included).
     pub config: SimConfig,
+    /// Sensor and actuation noise.
+    pub noise: Noise,
+    /// How start positions are drawn from the seed.
+    pub start: Start,
+    /// Exogenous events.
+    pub events: Events,
+    /// How the belief about the goal area is formed.
+    pub sensing: Sensing,
     /// Every robot's utility function; `None`: [`agent::utilities`](crate::agent::utilities).
     pub utility: Option<crate::agent::UtilityFunction>,
+}
+
+impl ScenarioOptions {
+    /// Returns the options of a parameter file (no recording, the scenario's duration).
+    pub fn from_params(params: &Params) -> Self {
+        Self {
+            config: params.world,
+            noise: params.noise,
+            start: params.start,
+            events: params.events,
+            sensing: params.sensing,
+            ..Self::default()
+        }
+    }
+
+    /// Returns the options as a parameter file.
+    pub fn params(&self) -> Params {
+        Params {
+            world: self.config,
+            noise: self.noise,
+            start: self.start,
+            events: self.events,
+            sensing: self.sensing,
+        }
+    }
 }
 
 impl std::fmt::Debug for ScenarioOptions {
@@ -63,6 +98,10 @@ impl std::fmt::Debug for ScenarioOptions {
             .field("record_every", &self.record_every)
             .field("duration", &self.duration)
             .field("config", &self.config)
+            .field("noise", &self.noise)
+            .field("start", &self.start)
+            .field("events", &self.events)
+            .field("sensing", &self.sensing)
             .field("utility", &self.utility.as_ref().map(|_| "custom"))
             .finish()
     }
@@ -75,6 +114,10 @@ impl Default for ScenarioOptions {
             record_every: 5,
             duration: None,
             config: SimConfig::default(),
+            noise: Noise::default(),
+            start: Start::default(),
+            events: Events::default(),
+            sensing: Sensing::default(),
             utility: None,
         }
     }
@@ -95,8 +138,9 @@ struct RobotSetup {
 struct Setup {
     robots: Vec<RobotSetup>,
     ball: Vec2,
-    /// At this time the ball is put in front of robot 1 (the experimenter's hand).
-    ball_drop: (f64, Vec2),
+    /// Where the ball is put in front of robot 1 (the experimenter's hand), nominally; the
+    /// time and the exact point are drawn from the seed ([`Start`]).
+    ball_drop: Vec2,
     /// Robot 1's first kick as attacker goes to robot 2.
     pass_back: bool,
     duration: f64,
@@ -118,7 +162,7 @@ fn setup(name: &str, config: &SimConfig) -> Option<Setup> {
     let mut s = Setup {
         robots: vec![goalie, second],
         ball: Vec2::new(0.4, -0.7),
-        ball_drop: (2.0, Vec2::new(-1.6, 0.15)),
+        ball_drop: Vec2::new(-1.6, 0.15),
         pass_back: false,
         duration: 30.0,
     };
@@ -149,8 +193,9 @@ fn setup(name: &str, config: &SimConfig) -> Option<Setup> {
 /// Runs a scenario headless and returns its report; with [`ScenarioOptions::record`], also
 /// writes the recording.
 ///
-/// The run is a function of `name`, `seed` and the options (the seed jitters the start
-/// positions and drives message loss), except for [`ScenarioReport::wall_seconds`].
+/// The run is a function of `name`, `seed` and the options (the seed draws the start
+/// positions and the ball placement, and drives message loss, sensor and actuation noise and
+/// the exogenous pushes), except for [`ScenarioReport::wall_seconds`].
 pub fn run_scenario(
     name: &str,
     seed: u64,
@@ -177,27 +222,21 @@ pub fn simulate(
         .ok_or_else(|| SimError::UnknownScenario(name.to_string(), SCENARIOS.join(", ")))?;
     let library = PlanLibrary::shared()?;
     let mut rng = SplitMix64::new(seed);
-    let mut jitter =
-        |p: Vec2| Vec2::new(p.x + rng.range(-0.03, 0.03), p.y + rng.range(-0.03, 0.03));
-
     let robots: Vec<Robot> = setup
         .robots
         .iter()
         .map(|r| {
-            let mut robot = Robot::new(
-                RobotId(r.id),
-                Pose {
-                    position: jitter(r.position),
-                    heading: 0.0,
-                },
-            );
+            let pose = draw_pose(&config, &options.start, &mut rng, r.position);
+            let mut robot = Robot::new(RobotId(r.id), pose);
             robot.speed_factor = r.speed_factor;
             robot.confined_to_area = r.confined;
             robot
         })
         .collect();
-    let ball_drop = (setup.ball_drop.0, jitter(setup.ball_drop.1));
+    let ball_drop = draw_ball_drop(&config, &options.start, &mut rng, setup.ball_drop);
     let mut world = World::new(config, robots, setup.ball);
+    let mut actuation = Actuation::new(options.noise, seed, world.robots.len());
+    let mut pushes = Pushes::new(options.events, seed);
     let bus = MemoryBus::new(MemoryBusConfig {
         loss: config.message_loss,
         delay: config.message_delay,
@@ -220,7 +259,7 @@ pub fn simulate(
             agent
         })
         .collect();
-    let mut senses = Senses::new(&world, seed);
+    let mut senses = Senses::with_noise(&world, seed, options.noise, options.sensing);
     let mut referee = Referee::new(&world);
     let mut monitor = Monitor::default();
     let mut frames = Vec::new();
@@ -275,6 +314,13 @@ pub fn simulate(
             }
             monitor.agent_events(now, &events);
         }
+        if now > ball_drop.0 {
+            if let Some(v) = pushes.step(&mut world) {
+                let text = format!("the ball is pushed at {:.2} m/s", v.length());
+                pending.push(event(now, None, "ball-pushed", text));
+            }
+        }
+        actuation.apply(&mut world);
         for e in world.step() {
             match e {
                 PhysicsEvent::Kick(id) => {
@@ -366,6 +412,11 @@ pub fn simulate(
             })
             .collect(),
         sim_seconds,
+        loss: config.message_loss,
+        noise: options.noise.summary(),
+        messages_sent: bus.stats().sent * (agents.len().max(1) as u64 - 1).max(1)
+            + senses.poses_sent,
+        messages_lost: bus.stats().lost + senses.poses_lost,
         wall_seconds: started.elapsed().as_secs_f64(),
         role_timeline: monitor.timeline,
     };
@@ -482,7 +533,24 @@ fn agent_frame_event(t: f64, e: &crate::agent::AgentEvent) -> FrameEvent {
             t,
             Some(robot.0),
             "sensing-loop",
-            format!("{robot} senses {fluent}: false"),
+            format!("{robot} senses {fluent} again"),
+        ),
+        A::Sensed {
+            robot,
+            fluent,
+            value,
+        } => event(
+            t,
+            Some(robot.0),
+            "sensed",
+            format!(
+                "{robot} senses {fluent}: {}",
+                match value {
+                    Some(true) => "true",
+                    Some(false) => "false",
+                    None => "unknown (not in view)",
+                }
+            ),
         ),
         A::Recovery { robot } => event(t, Some(robot.0), "recovery", format!("{robot} recovers")),
         A::PlanSucceeded { robot, plan } => event(
