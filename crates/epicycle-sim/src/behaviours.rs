@@ -83,10 +83,14 @@ pub fn walk_to(context: &mut RobotContext, target: Vec2, face: Vec2) {
     }
     // The two-defender rule for every role: a robot outside its goal area walks in only in
     // an action that enters the area (and that the goalkeeper's plan guards by sensing).
-    // Everyone else treats the area, grown by the sensing margin, as a wall.
+    // Everyone else treats the area, grown by `keep_out`, as a wall.
     if !context.entering && !c.own_area().contains(here) {
-        let wall = p.guarded_area();
         let area = c.own_area();
+        let k = Vec2::new(p.sensing.keep_out, p.sensing.keep_out);
+        let wall = crate::field::Rect {
+            min: area.min - k,
+            max: area.max + k,
+        };
         let next = here + v * (3.0 * c.dt);
         // Inside the margin already (pushed, or the estimate moved): step back out.
         let out = if wall.contains(here) { 0.1 } else { 0.0 };

@@ -125,6 +125,9 @@ pub struct Sensing {
     pub validity: f64,
     /// A teammate's broadcast pose counts as evidence for this long, seconds. Default 0.5.
     pub message_freshness: f64,
+    /// A robot that is not entering the goal area keeps this far from it (by its own estimate
+    /// of where it is), metres. Default 0.2 (four times the localisation error of `--noise 0.05`).
+    pub keep_out: f64,
 }
 
 impl Default for Sensing {
@@ -133,6 +136,7 @@ impl Default for Sensing {
             margin: 0.12,
             validity: 1.0,
             message_freshness: 0.5,
+            keep_out: 0.2,
         }
     }
 }
@@ -213,6 +217,7 @@ impl Params {
             ("sensing.margin", self.sensing.margin),
             ("sensing.validity", self.sensing.validity),
             ("sensing.message_freshness", self.sensing.message_freshness),
+            ("sensing.keep_out", self.sensing.keep_out),
         ] {
             positive(name, v)?;
         }

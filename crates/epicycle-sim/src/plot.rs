@@ -12,7 +12,7 @@ const DASHES: [&str; 4] = ["", "6,3", "2,3", "10,3,2,3"];
 const PANEL_W: f64 = 300.0;
 const PANEL_H: f64 = 220.0;
 const LEFT: f64 = 55.0;
-const TOP: f64 = 50.0;
+const TOP: f64 = 75.0;
 const GAP: f64 = 70.0;
 
 fn esc(s: &str) -> String {

@@ -6,7 +6,7 @@
 //! | `exchange-no-sensing` | the same, robot 2 runs the baseline plan without `sense-free-area` | the baseline violates the two-defender rule |
 //! | `pass-back` | as `exchange`, robot 1 passes the ball to robot 2 | robot 2 becomes attacker; robot 1 goes back to goalkeeper |
 //! | `stuck` | as `exchange`, robot 1 cannot leave the area | robot 1's attacker plan fails, the attacker role passes to robot 2, robot 1 goes back to goal; robot 2's sensing loop is bounded |
-//! | `removal` | three robots; robot 2 runs the baseline plan and violates | robot 2 is removed for 30 s, robot 3 takes over the goalkeeper role, robot 2 rejoins |
+//! | `removal` | three robots; robot 2 runs the baseline plan and violates | robot 2 is removed for 30 s, a teammate (robot 3 in the paper) takes over the goalkeeper role, robot 2 rejoins |
 
 use crate::agent::Agent;
 use crate::field::{SimConfig, Vec2};
@@ -138,8 +138,8 @@ struct RobotSetup {
 struct Setup {
     robots: Vec<RobotSetup>,
     ball: Vec2,
-    /// Where the ball is put in front of robot 1 (the experimenter's hand), nominally; the
-    /// time and the exact point are drawn from the seed ([`Start`]).
+    /// Where the ball is put (the experimenter's hand), relative to robot 1 wherever it is then:
+    /// nominally in front of it; the time and the exact offset are drawn from the seed ([`Start`]).
     ball_drop: Vec2,
     /// Robot 1's first kick as attacker goes to robot 2.
     pass_back: bool,
@@ -162,7 +162,7 @@ fn setup(name: &str, config: &SimConfig) -> Option<Setup> {
     let mut s = Setup {
         robots: vec![goalie, second],
         ball: Vec2::new(0.4, -0.7),
-        ball_drop: Vec2::new(-1.6, 0.15),
+        ball_drop: Vec2::new(0.3, 0.15),
         pass_back: false,
         duration: 30.0,
     };
@@ -274,7 +274,8 @@ pub fn simulate(
     for _ in 0..steps {
         let now = world.time;
         if (now - ball_drop.0).abs() < config.dt / 2.0 {
-            world.ball.position = ball_drop.1;
+            let front = world.robots[0].pose.position + ball_drop.1;
+            world.ball.position = config.field().clamp(front, config.ball_radius + 0.05);
             world.ball.velocity = Vec2::default();
             pending.push(event(
                 now,
@@ -482,15 +483,21 @@ fn judge(
             let Some(removed) = removed else {
                 return (false, None, None);
             };
-            let r3 = m.took_role(3, "goalkeeper", removed);
-            let r3_in_goal = r3.and_then(|t| m.succeeded(3, "goalkeeper", t));
+            // The removed robot's role (goalkeeper) is covered by a teammate: robot 3 in the
+            // paper's run; with other start positions robot 1 may be the nearer one.
+            let (keeper, r3) = [3, 1]
+                .into_iter()
+                .filter_map(|k| m.took_role(k, "goalkeeper", removed).map(|t| (k, t)))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map_or((3, None), |(k, t)| (k, Some(t)));
+            let r3_in_goal = r3.and_then(|t| m.succeeded(keeper, "goalkeeper", t));
             let back = world
                 .robots
                 .iter()
                 .any(|r| r.id == RobotId(2) && r.on_field)
                 && m.final_role(2).is_some();
             let covered = r3_in_goal.is_some_and(|t| t < removed + world.config.penalty_time);
-            (covered && back, exchange(3, r3), r3.map(|t| t - removed))
+            (covered && back, exchange(keeper, r3), r3.map(|t| t - removed))
         }
         _ => (false, None, None),
     }

@@ -30,7 +30,7 @@ pub fn draw_pose(config: &SimConfig, start: &Start, rng: &mut SplitMix64, nomina
     }
 }
 
-/// Returns the ball placement `(time, position)` drawn around the nominal one.
+/// Returns the ball placement `(time, offset)` drawn around the nominal offset.
 pub fn draw_ball_drop(
     config: &SimConfig,
     start: &Start,
@@ -43,7 +43,7 @@ pub fn draw_ball_drop(
     let t = (t / config.dt).round() * config.dt;
     let s = start.ball_spread;
     let p = Vec2::new(nominal.x + rng.range(-s, s), nominal.y + rng.range(-s, s));
-    (t, config.field().clamp(p, config.ball_radius + 0.05))
+    (t, p)
 }
 
 /// Noise on every robot's legs and kicks: a slowly drifting speed factor and heading error per
