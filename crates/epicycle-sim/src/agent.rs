@@ -213,6 +213,29 @@ impl Agent {
         self.belief
     }
 
+    /// Returns the truth of every fluent of the running plan in the robot's belief, by name
+    /// (`None`: unknown), for the viewer.
+    pub fn believed_fluents(&self, perception: &Perception) -> Vec<(String, Option<bool>)> {
+        let Some(plan) = self.plan else {
+            return Vec::new();
+        };
+        let context = self.context(perception.clone(), plan, Default::default());
+        plan.task
+            .fluents
+            .iter()
+            .zip(&plan.fluents)
+            .filter(|(f, _)| !f.hidden)
+            .map(|(f, &kind)| {
+                let value = match context.truth_of(kind) {
+                    Truth::True => Some(true),
+                    Truth::False => Some(false),
+                    Truth::Unknown => None,
+                };
+                (f.name.clone(), value)
+            })
+            .collect()
+    }
+
     /// Returns the name of the plan the robot runs, if any.
     pub fn plan_name(&self) -> Option<&'static str> {
         self.plan.map(|p| p.name)

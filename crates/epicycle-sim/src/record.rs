@@ -18,6 +18,9 @@ pub struct Header {
     pub seed: u64,
     /// The field and robot numbers, for drawing.
     pub config: SimConfig,
+    /// The noise level of the run (see [`ScenarioReport::noise`](crate::ScenarioReport::noise)).
+    #[serde(default)]
+    pub noise: f64,
 }
 
 /// One robot in a frame.
@@ -41,6 +44,13 @@ pub struct RobotFrame {
     pub node: Option<u32>,
     /// The running action (or the executor's status between steps).
     pub action: Option<String>,
+    /// The robot's belief of its plan's fluents: `(name, Some(value))` known,
+    /// `(name, None)` unknown.
+    #[serde(default)]
+    pub belief: Vec<(String, Option<bool>)>,
+    /// The robot's last `sense-free-area` reading (`Some(true)` free), while it is believed.
+    #[serde(default)]
+    pub area_reading: Option<bool>,
 }
 
 /// Something that happened, for the viewer's event list.
@@ -50,7 +60,8 @@ pub struct FrameEvent {
     pub t: f64,
     /// The robot concerned, if any.
     pub robot: Option<u16>,
-    /// `role-change`, `violation`, `removed`, `returned`, `plan-failure`, `kick`, `goal`, `ball-placed`.
+    /// `role-change`, `violation`, `returned`, `plan-failure`, `plan-succeeded`, `sensed`,
+    /// `sensing-loop`, `recovery`, `kick`, `goal`, `ball-placed`, `ball-pushed`.
     pub kind: String,
     /// A one-line description.
     pub text: String,
@@ -67,6 +78,12 @@ pub struct Frame {
     pub ball: [f64; 2],
     /// Events since the previous frame.
     pub events: Vec<FrameEvent>,
+    /// Messages sent so far (coordination and pose broadcasts, counted per receiver).
+    #[serde(default)]
+    pub messages_sent: u64,
+    /// Messages lost so far, counted per receiver.
+    #[serde(default)]
+    pub messages_lost: u64,
 }
 
 /// A whole recording, in memory.
@@ -134,6 +151,7 @@ mod tests {
                 scenario: "exchange".into(),
                 seed: 3,
                 config: SimConfig::default(),
+                noise: 0.02,
             },
             frames: vec![Frame {
                 t: 0.1,
@@ -147,9 +165,16 @@ mod tests {
                     plan: Some("goalkeeper".into()),
                     node: Some(3),
                     action: Some("(go-to-goal-pos me)".into()),
+                    belief: vec![
+                        ("(in-area me)".into(), Some(true)),
+                        ("(area-free)".into(), None),
+                    ],
+                    area_reading: None,
                 }],
                 ball: [0.0, 0.0],
                 events: vec![],
+                messages_sent: 12,
+                messages_lost: 3,
             }],
         };
         let text = recording.to_json_lines();

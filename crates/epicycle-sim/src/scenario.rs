@@ -369,7 +369,12 @@ pub fn simulate(
             }
         }
         if world.steps.is_multiple_of(options.record_every.max(1)) {
-            frames.push(frame(&world, &agents, std::mem::take(&mut pending)));
+            let mut f = frame(&world, &agents, &senses, std::mem::take(&mut pending));
+            let stats = bus.stats();
+            f.messages_sent =
+                stats.sent * (agents.len() as u64).saturating_sub(1) + senses.poses_sent;
+            f.messages_lost = stats.lost + senses.poses_lost;
+            frames.push(f);
         }
     }
 
@@ -426,6 +431,7 @@ pub fn simulate(
             scenario: name.to_string(),
             seed,
             config,
+            noise: options.noise.summary(),
         },
         frames,
     };
@@ -497,7 +503,11 @@ fn judge(
                 .any(|r| r.id == RobotId(2) && r.on_field)
                 && m.final_role(2).is_some();
             let covered = r3_in_goal.is_some_and(|t| t < removed + world.config.penalty_time);
-            (covered && back, exchange(keeper, r3), r3.map(|t| t - removed))
+            (
+                covered && back,
+                exchange(keeper, r3),
+                r3.map(|t| t - removed),
+            )
         }
         _ => (false, None, None),
     }
@@ -569,13 +579,20 @@ fn agent_frame_event(t: f64, e: &crate::agent::AgentEvent) -> FrameEvent {
     }
 }
 
-fn frame(world: &World, agents: &[Agent], events: Vec<FrameEvent>) -> Frame {
+fn frame(world: &World, agents: &[Agent], senses: &Senses, events: Vec<FrameEvent>) -> Frame {
     let robots = world
         .robots
         .iter()
         .zip(agents)
-        .map(|(r, a)| {
+        .enumerate()
+        .map(|(i, (r, a))| {
             let (node, action) = a.plan_position();
+            let perception = senses.perception(world, i);
+            let area_reading = a
+                .belief()
+                .area_reading
+                .filter(|(_, t)| world.time - t <= perception.sensing.validity)
+                .map(|(v, _)| v);
             RobotFrame {
                 id: r.id.0,
                 role: a.role_name().map(str::to_string),
@@ -586,6 +603,8 @@ fn frame(world: &World, agents: &[Agent], events: Vec<FrameEvent>) -> Frame {
                 plan: a.plan_name().map(str::to_string),
                 node,
                 action,
+                belief: a.believed_fluents(&perception),
+                area_reading,
             }
         })
         .collect();
@@ -594,5 +613,7 @@ fn frame(world: &World, agents: &[Agent], events: Vec<FrameEvent>) -> Frame {
         robots,
         ball: [world.ball.position.x, world.ball.position.y],
         events,
+        messages_sent: 0,
+        messages_lost: 0,
     }
 }

@@ -190,3 +190,91 @@ fn replay_page_renders_in_headless_chromium() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The side panel shows what the paper is about: each robot's belief of its plan's fluents
+/// (known true, known false, unknown), the radio's sent and lost messages, and the sensing
+/// results. Opened paused at robot 2's first `sense-free-area` reading, the page's DOM has a belief
+/// chip for `(area-free)` and the screenshot has the chips' colours in the side panel.
+#[test]
+fn replay_panel_shows_beliefs_messages_and_sensing() {
+    if !Path::new(CHROMIUM).exists() {
+        eprintln!("SKIPPED: {CHROMIUM} not found (apt-get install -y chromium)");
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("epicycle-viewer-panel-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let html = dir.join("demo.html");
+    let png = dir.join("panel.png");
+    let options = epicycle_sim::ScenarioOptions {
+        config: epicycle_sim::field::SimConfig {
+            message_loss: 0.2,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let (_, recording) = epicycle_sim::simulate("exchange", 1, &options).unwrap();
+    let sensed = recording
+        .frames
+        .iter()
+        .find(|f| f.events.iter().any(|e| e.kind == "sensed"))
+        .expect("robot 2 senses the area")
+        .t;
+    epicycle_sim::write_replay_html(&recording, &html).unwrap();
+    let url = format!("file://{}#t={sensed:.2}", html.display());
+    let output = chromium(&dir.join("profile"))
+        .arg("--dump-dom")
+        .arg(&url)
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&output.stdout);
+    let belief = dom
+        .split("<td class=\"belief\">")
+        .nth(2)
+        .unwrap_or_else(|| panic!("no belief cell for robot 2: {dom:.600}"));
+    assert!(
+        belief.starts_with("<span class=\"b-true\">area-free</span>")
+            || belief.starts_with("<span class=\"b-false\">area-free</span>"),
+        "robot 2's sensed (area-free) is known right after the reading: {belief:.200}"
+    );
+    assert!(
+        dom.contains("senses (area-free): "),
+        "sensing results listed"
+    );
+    let radio = dom.split("<div id=\"radio\">").nth(1).unwrap_or("");
+    assert!(
+        radio.starts_with("messages sent ") && !radio.starts_with("messages sent 0,"),
+        "radio counters: {radio:.80}"
+    );
+    assert!(radio.contains("loss 0.2"), "{radio:.80}");
+    let status = chromium(&dir.join("profile"))
+        .arg(format!("--screenshot={}", png.display()))
+        .arg("--window-size=1200,700")
+        .arg(&url)
+        .output()
+        .unwrap();
+    assert!(
+        png.exists(),
+        "no screenshot: {}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let pixels = decode_png(&std::fs::read(&png).unwrap());
+    assert_eq!(pixels.len(), 1200 * 700);
+    // The belief chips' fills (viewer/index.html): known true #2b8a3e, known false #862e2e,
+    // counted in the side panel only (x > 660), where the pitch green is not drawn.
+    let chip = |rgb: [u8; 3]| {
+        pixels
+            .iter()
+            .enumerate()
+            .filter(|(i, p)| i % 1200 > 660 && **p == rgb)
+            .count()
+    };
+    let (known_true, known_false) = (chip([0x2b, 0x8a, 0x3e]), chip([0x86, 0x2e, 0x2e]));
+    assert!(
+        known_true > 300 && known_false > 300,
+        "belief chips not drawn: {known_true} true, {known_false} false pixels"
+    );
+    if let Ok(target) = std::env::var("EPICYCLE_PANEL_SCREENSHOT") {
+        std::fs::copy(&png, target).unwrap();
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -84,6 +84,10 @@
       const label = (r.role || "-") + (r.on_field ? "" : " (removed)");
       ctx.fillText(label, x, y - c.robot_radius * scale - 14);
       if (r.action) ctx.fillText(short(r.action), x, y - c.robot_radius * scale - 2);
+      if (r.area_reading !== null && r.area_reading !== undefined) {
+        ctx.fillStyle = r.area_reading ? "#8ce99a" : "#ff8787";
+        ctx.fillText(r.area_reading ? "area free" : "area occupied", x, y + c.robot_radius * scale + 14);
+      }
       ctx.textAlign = "left"; ctx.globalAlpha = 1;
     }
     // Recent violations flash on the field.
@@ -112,18 +116,34 @@
       const tr = document.createElement("tr");
       const node = r.node === null || r.node === undefined ? "-" : "n" + r.node;
       tr.innerHTML = "<td>" + r.id + (r.on_field ? "" : " (off)") + "</td><td class='role-" + (r.role || "") + "'>" +
-        (r.role || "-") + "</td><td>" + (r.plan || "-") + " " + node + " <code>" + esc(r.action || "") + "</code></td>";
+        (r.role || "-") + "</td><td>" + (r.plan || "-") + " " + node + " <code>" + esc(r.action || "") + "</code></td>" +
+        "<td class='belief'>" + belief(r) + "</td>";
       body.appendChild(tr);
     }
-    const all = eventsUntil(index).filter((e) => e.kind !== "sensing-loop" && e.kind !== "recovery");
-    const loops = eventsUntil(index).filter((e) => e.kind === "sensing-loop").length;
+    const until = eventsUntil(index);
+    const all = until.filter((e) => e.kind !== "sensing-loop" && e.kind !== "recovery");
+    const loops = until.filter((e) => e.kind === "sensing-loop").length;
     const violations = all.filter((e) => e.kind === "violation").length;
     const changes = all.filter((e) => e.kind === "role-change").length;
     document.getElementById("counts").textContent =
       "role changes " + changes + ", violations " + violations + ", sensing loops " + loops;
+    const sent = f.messages_sent || 0, lost = f.messages_lost || 0;
+    document.getElementById("radio").textContent = "messages sent " + sent + ", lost " + lost +
+      (sent ? " (" + (100 * lost / sent).toFixed(0) + " %)" : "") +
+      (header && header.config ? "; loss " + header.config.message_loss + ", noise " + (header.noise || 0) : "");
     const box = document.getElementById("events");
     box.innerHTML = all.slice(-40).reverse().map((e) =>
       "<div class='ev ev-" + e.kind + "'>" + e.t.toFixed(2).padStart(6) + " " + esc(e.text) + "</div>").join("");
+  }
+
+  // One chip per fluent of the running plan: known true, known false or unknown.
+  function belief(r) {
+    const chips = (r.belief || []).map(([name, value]) => {
+      const cls = value === true ? "b-true" : value === false ? "b-false" : "b-unknown";
+      const text = short(name) + (value === null || value === undefined ? "?" : "");
+      return "<span class='" + cls + "'>" + esc(text) + "</span>";
+    });
+    return chips.join("") || "-";
   }
 
   function esc(s) { return String(s).replace(/[&<>]/g, (ch) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;" }[ch])); }
