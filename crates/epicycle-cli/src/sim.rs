@@ -4,6 +4,7 @@
 use crate::exit::{self, Exit};
 use crate::lang::TextOrJson;
 use clap::{Args, Subcommand};
+use epicycle_sim::library::PlanLibrary;
 use epicycle_sim::params::{Noise, Params};
 use epicycle_sim::sweep::{self, SweepSpec};
 use epicycle_sim::{ScenarioOptions, SimError};
@@ -38,6 +39,10 @@ struct WorldArgs {
     /// every actuation error S (overrides the whole [noise] table).
     #[arg(long)]
     noise: Option<f64>,
+    /// Generate the role plans from DIR/<role>/{domain,problem}.pddl (the layout of
+    /// examples/soccer/) instead of the copies built into the binary.
+    #[arg(long, value_name = "DIR")]
+    domains: Option<PathBuf>,
 }
 
 impl WorldArgs {
@@ -56,6 +61,18 @@ impl WorldArgs {
             .check()
             .map_err(|m| SimError::Config(format!("error in the flags: {m}")))?;
         Ok(params)
+    }
+
+    fn options(&self) -> Result<ScenarioOptions, SimError> {
+        let params = self.params()?;
+        let library = match &self.domains {
+            Some(dir) => Some(PlanLibrary::leak_from_dir(dir)?),
+            None => None,
+        };
+        Ok(ScenarioOptions {
+            library,
+            ..ScenarioOptions::from_params(&params)
+        })
     }
 }
 
@@ -119,9 +136,14 @@ struct SweepArgs {
 
 fn report_error(e: &SimError) -> Exit {
     eprintln!("error: {e}");
+    // Every simulator error is about its input: a scenario, a file, a parameter or a domain
+    // (with --domains; the embedded domains are tested).
     match e {
-        SimError::UnknownScenario(..) | SimError::Io(_) | SimError::Config(_) => exit::INPUT_ERROR,
-        _ => exit::INTERNAL_ERROR,
+        // With --domains, a domain that does not load or solve is the user's input.
+        SimError::UnknownScenario(..)
+        | SimError::Io(_)
+        | SimError::Config(_)
+        | SimError::Domain(..) => exit::INPUT_ERROR,
     }
 }
 
@@ -134,8 +156,8 @@ pub fn sim(args: SimArgs) -> Exit {
 
 fn run(args: RunArgs) -> Exit {
     let _ = args.headless;
-    let params = match args.world.params() {
-        Ok(p) => p,
+    let base = match args.world.options() {
+        Ok(o) => o,
         Err(e) => return report_error(&e),
     };
     if args.serve {
@@ -151,7 +173,7 @@ fn run(args: RunArgs) -> Exit {
     let options = ScenarioOptions {
         record: args.record.clone(),
         duration: args.duration,
-        ..ScenarioOptions::from_params(&params)
+        ..base
     };
     let outcome = epicycle_sim::simulate(&args.scenario, args.seed, &options).and_then(
         |(report, recording)| {
@@ -179,8 +201,8 @@ fn run(args: RunArgs) -> Exit {
 }
 
 fn sweep(args: SweepArgs) -> Exit {
-    let params = match args.world.params() {
-        Ok(p) => p,
+    let base = match args.world.options() {
+        Ok(o) => o,
         Err(e) => return report_error(&e),
     };
     let scenarios = if args.scenarios.is_empty() {
@@ -196,7 +218,8 @@ fn sweep(args: SweepArgs) -> Exit {
         losses: args.losses.clone(),
         noises: args.noises.clone(),
         seeds: args.seeds,
-        params,
+        params: base.params(),
+        library: base.library,
         jobs: args.jobs.unwrap_or_else(|| {
             std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
         }),

@@ -1,5 +1,6 @@
-//! The plan library: one plan per role, generated "off-line" from the PDDL files in
-//! `examples/soccer/` when the simulator first needs them, and verified.
+//! The plan library: one plan per role, generated at start from the PDDL files in
+//! `examples/soccer/` (embedded in the binary) or from a directory laid out the same way
+//! (`epicycle sim --domains DIR`: edit a domain, see the behaviour change), and verified.
 
 use crate::world_model::FluentKind;
 use crate::SimError;
@@ -54,17 +55,52 @@ pub struct PlanLibrary {
 }
 
 impl PlanLibrary {
-    /// Loads, solves and verifies every soccer domain.
+    /// Loads, solves and verifies every soccer domain (the embedded copies).
     pub fn generate() -> Result<PlanLibrary, SimError> {
-        let mut plans = Vec::new();
-        for (name, domain, problem) in SOURCES {
-            let loaded = epicycle_lang::load_str(
-                domain,
-                &format!("examples/soccer/{name}/domain.pddl"),
-                problem,
-                &format!("examples/soccer/{name}/problem.pddl"),
+        let sources = SOURCES.map(|(name, domain, problem)| {
+            (
+                name,
+                domain.to_string(),
+                format!("examples/soccer/{name}/domain.pddl"),
+                problem.to_string(),
+                format!("examples/soccer/{name}/problem.pddl"),
             )
-            .map_err(|e| SimError::Domain(name.to_string(), e.render()))?;
+        });
+        PlanLibrary::from_sources(&sources)
+    }
+
+    /// Loads, solves and verifies `DIR/<role>/domain.pddl` and `DIR/<role>/problem.pddl` for
+    /// every plan name of [`SOURCES`] (the layout of `examples/soccer/`).
+    pub fn from_dir(dir: &std::path::Path) -> Result<PlanLibrary, SimError> {
+        let mut sources = Vec::new();
+        for (name, _, _) in SOURCES {
+            let read = |file: &str| {
+                let path = dir.join(name).join(file);
+                std::fs::read_to_string(&path)
+                    .map(|text| (text, path.display().to_string()))
+                    .map_err(|e| SimError::Io(format!("cannot read {}: {e}", path.display())))
+            };
+            let (domain, domain_name) = read("domain.pddl")?;
+            let (problem, problem_name) = read("problem.pddl")?;
+            sources.push((name, domain, domain_name, problem, problem_name));
+        }
+        PlanLibrary::from_sources(&sources)
+    }
+
+    /// Returns the library of `dir`, for the rest of the process (one per process: the
+    /// simulated robots hold plans for as long as they run).
+    pub fn leak_from_dir(dir: &std::path::Path) -> Result<&'static PlanLibrary, SimError> {
+        Ok(Box::leak(Box::new(PlanLibrary::from_dir(dir)?)))
+    }
+
+    fn from_sources(
+        sources: &[(&'static str, String, String, String, String)],
+    ) -> Result<PlanLibrary, SimError> {
+        let mut plans = Vec::new();
+        for (name, domain, domain_name, problem, problem_name) in sources {
+            let name = *name;
+            let loaded = epicycle_lang::load_str(domain, domain_name, problem, problem_name)
+                .map_err(|e| SimError::Domain(name.to_string(), e.render()))?;
             let task = loaded.task;
             let result = solve(&task, &SearchConfig::default());
             let SolveOutcome::Solved(plan) = result.outcome else {
@@ -76,6 +112,20 @@ impl PlanLibrary {
             let verdict = verify(&task, &plan)
                 .map_err(|v| SimError::Domain(name.to_string(), format!("plan rejected: {v:?}")))?;
             let fluents = FluentKind::bind(&task);
+            if let Some(f) = task
+                .fluents
+                .iter()
+                .zip(&fluents)
+                .find(|(f, k)| !f.hidden && **k == FluentKind::Unmodelled)
+            {
+                return Err(SimError::Domain(
+                    name.to_string(),
+                    format!(
+                        "{problem_name}: the simulator's world model cannot evaluate the fluent {}                          (it knows in-area, near-area, at-goal-pos, area-free, ball-seen, has-ball,                          ball-advanced, at-defence-pos)",
+                        f.0.name
+                    ),
+                ));
+            }
             plans.push(RolePlan {
                 name,
                 task,

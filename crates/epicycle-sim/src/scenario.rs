@@ -64,6 +64,8 @@ pub struct ScenarioOptions {
     pub sensing: Sensing,
     /// Every robot's utility function; `None`: [`agent::utilities`](crate::agent::utilities).
     pub utility: Option<crate::agent::UtilityFunction>,
+    /// The role plans; `None`: generated from the embedded `examples/soccer/` domains.
+    pub library: Option<&'static PlanLibrary>,
 }
 
 impl ScenarioOptions {
@@ -103,6 +105,7 @@ impl std::fmt::Debug for ScenarioOptions {
             .field("events", &self.events)
             .field("sensing", &self.sensing)
             .field("utility", &self.utility.as_ref().map(|_| "custom"))
+            .field("library", &self.library.map(|_| "custom"))
             .finish()
     }
 }
@@ -119,6 +122,7 @@ impl Default for ScenarioOptions {
             events: Events::default(),
             sensing: Sensing::default(),
             utility: None,
+            library: None,
         }
     }
 }
@@ -220,7 +224,10 @@ pub fn simulate(
     let config = options.config;
     let setup = setup(name, &config)
         .ok_or_else(|| SimError::UnknownScenario(name.to_string(), SCENARIOS.join(", ")))?;
-    let library = PlanLibrary::shared()?;
+    let library = match options.library {
+        Some(l) => l,
+        None => PlanLibrary::shared()?,
+    };
     let mut rng = SplitMix64::new(seed);
     let robots: Vec<Robot> = setup
         .robots

@@ -24,6 +24,8 @@ pub struct SweepSpec {
     pub seeds: u64,
     /// Every other parameter.
     pub params: Params,
+    /// The role plans (`None`: the embedded domains').
+    pub library: Option<&'static crate::library::PlanLibrary>,
     /// Worker threads.
     pub jobs: usize,
 }
@@ -89,7 +91,10 @@ pub fn run(spec: &SweepSpec, progress: impl Fn(usize, usize) + Sync) -> Result<V
                 let mut params = spec.params;
                 params.world.message_loss = *loss;
                 params.noise = Noise::level(*noise);
-                let options = ScenarioOptions::from_params(&params);
+                let options = ScenarioOptions {
+                    library: spec.library,
+                    ..ScenarioOptions::from_params(&params)
+                };
                 let row = simulate(scenario, *seed, &options).map(|(report, _)| Row {
                     loss: *loss,
                     noise: *noise,
@@ -356,6 +361,7 @@ mod tests {
             noises: vec![0.05],
             seeds: 2,
             params: Params::default(),
+            library: None,
             jobs: 2,
         };
         let rows = run(&spec, |_, _| {}).unwrap();

@@ -3,7 +3,7 @@
 ; it): then the robot goes to the ball again.
 ; Pushing carries the robot out of its own goal area (the goalkeeper clearing the ball).
 (define (domain soccer-attacker)
-  (:requirements :strips :typing :negative-preconditions :non-deterministic :non-inertial)
+  (:requirements :strips :typing :negative-preconditions :non-deterministic)
   (:types robot)
   (:predicates
     (in-area ?r - robot)

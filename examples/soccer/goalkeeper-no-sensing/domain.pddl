@@ -1,12 +1,16 @@
 ; Baseline for the two-defender experiment: the goalkeeper role without SenseFreeArea. The robot
 ; walks near the area and enters at once, whoever is inside; the simulator's referee catches it.
 (define (domain soccer-goalkeeper-no-sensing)
-  (:requirements :strips :typing :negative-preconditions)
+  (:requirements :strips :typing :negative-preconditions :ramifications)
   (:types robot)
   (:predicates
     (near-area ?r - robot)
     (in-area ?r - robot)
     (at-goal-pos ?r - robot))
+
+  (:rule at-goal-is-in-area
+    :parameters (?r - robot)
+    :when (at-goal-pos ?r) :then (in-area ?r))
 
   (:action go-near-area
     :parameters (?r - robot)

@@ -4,13 +4,23 @@
 ; an exogenous event, so knowledge of (area-free) does not persist and looping on the sensing is
 ; progress. The plan is strong cyclic (the seed's "partially strong" plan).
 (define (domain soccer-goalkeeper)
-  (:requirements :strips :typing :negative-preconditions :sensing :exogenous-events)
+  (:requirements :strips :typing :negative-preconditions :sensing :exogenous-events :ramifications)
   (:types robot)
   (:predicates
     (near-area ?r - robot)
     (in-area ?r - robot)
     (at-goal-pos ?r - robot)
     (area-free))
+
+  ; Whether the area is free changes without this robot's doing (the events below): knowledge
+  ; of it does not persist from one step to the next.
+  (:non-inertial (area-free))
+
+  ; Ramification: the goalkeeper's position is a cell of the goal area, so being there means
+  ; being in the area (the simulator's world model reads both from the robot's position).
+  (:rule at-goal-is-in-area
+    :parameters (?r - robot)
+    :when (at-goal-pos ?r) :then (in-area ?r))
 
   (:action go-near-area
     :parameters (?r - robot)
