@@ -12,8 +12,12 @@
 //!   walking holonomically at 0.3 m/s, a rolling ball with friction, kicks; fixed 20 ms steps,
 //!   deterministic, thousands of times faster than real time headless.
 //! * [`referee`]: the two-defender rule: an offender is removed for 30 s, then re-enters.
-//! * [`world_model`], [`behaviours`]: the operative level: fluents from what a robot can
-//!   perceive (its camera, its teammates' broadcast poses), one behaviour per primitive action.
+//! * [`world_model`], [`behaviours`]: the operative level: each robot's belief, fed only by its
+//!   own noisy perception, its teammates' (lossy) broadcasts and its sensing actions
+//!   (`(area-free)` is unknown until sensed), one behaviour per primitive action.
+//! * [`params`], [`variation`]: every parameter as one TOML file (`--config`), message loss,
+//!   sensor and actuation noise, start positions drawn from the seed, exogenous ball pushes.
+//! * [`sweep`], [`plot`]: the experiment over loss × noise × seeds, CSV, Markdown and SVG.
 //! * [`library`], [`agent`]: the deliberative level on every robot.
 //! * [`scenario`], [`report`], [`record`]: the five scenarios, their measurements, JSON-lines
 //!   recordings; [`viewer`]: a replay page and a tiny HTTP server.
