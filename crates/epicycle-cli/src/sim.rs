@@ -15,15 +15,16 @@ use std::path::PathBuf;
 pub struct SimArgs {
     #[command(subcommand)]
     command: Option<SimCommand>,
+    // Boxed: the run's flags would make `SimArgs` the largest `Command` variant by far.
     #[command(flatten)]
-    run: RunArgs,
+    run: Box<RunArgs>,
 }
 
 #[derive(Subcommand)]
 enum SimCommand {
     /// Run every scenario over message loss × noise × seeds: write a CSV, an SVG plot and a
     /// Markdown table (the experiment of docs/experiment.md).
-    Sweep(SweepArgs),
+    Sweep(Box<SweepArgs>),
 }
 
 /// The parameters every run shares: a config file, and flags that override it.
@@ -101,7 +102,8 @@ struct RunArgs {
     /// Write the run's standalone replay page (one HTML file, no server needed).
     #[arg(long)]
     html: Option<PathBuf>,
-    /// Serve the viewer on 127.0.0.1 instead of printing metrics.
+    /// Serve the viewer on 127.0.0.1 instead of printing metrics (a run with the default
+    /// parameters: for --loss, --noise, --config or --domains write a page with --html).
     #[arg(long)]
     serve: bool,
     /// Port for --serve.
@@ -149,8 +151,8 @@ fn report_error(e: &SimError) -> Exit {
 
 pub fn sim(args: SimArgs) -> Exit {
     match args.command {
-        Some(SimCommand::Sweep(a)) => sweep(a),
-        None => run(args.run),
+        Some(SimCommand::Sweep(a)) => sweep(*a),
+        None => run(*args.run),
     }
 }
 

@@ -67,7 +67,6 @@ pub fn exec_config(plan: &RolePlan) -> ExecConfig {
         max_step_failures: if attacker { 2 } else { 1 },
         step_timeout: Some(30.0),
         strict_recovery: senses,
-        ..ExecConfig::default()
     }
 }
 
