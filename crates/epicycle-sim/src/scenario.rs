@@ -6,15 +6,17 @@
 //! | `exchange-no-sensing` | the same, robot 2 runs the baseline plan without `sense-free-area` | the baseline violates the two-defender rule |
 //! | `pass-back` | as `exchange`, robot 1 passes the ball to robot 2 | robot 2 becomes attacker; robot 1 goes back to goalkeeper |
 //! | `stuck` | as `exchange`, robot 1 cannot leave the area | robot 1's attacker plan fails, the attacker role passes to robot 2, robot 1 goes back to goal; robot 2's sensing loop is bounded |
-//! | `removal` | three robots; robot 2 runs the baseline plan and violates | robot 2 is removed for 30 s, robot 3 takes over the goalkeeper role, robot 2 rejoins |
+//! | `removal` | three robots; robot 2 runs the baseline plan and violates | robot 2 is removed for 30 s, a teammate (robot 3 in the paper) takes over the goalkeeper role, robot 2 rejoins |
 
 use crate::agent::Agent;
 use crate::field::{SimConfig, Vec2};
 use crate::library::PlanLibrary;
-use crate::physics::{PhysicsEvent, Pose, Robot, World};
+use crate::params::{Events, Noise, Params, Sensing, Start};
+use crate::physics::{PhysicsEvent, Robot, World};
 use crate::record::{Frame, FrameEvent, Header, Recording, RobotFrame};
 use crate::referee::{Referee, RefereeEvent};
 use crate::report::{Monitor, ScenarioReport};
+use crate::variation::{draw_ball_drop, draw_pose, Actuation, Pushes};
 use crate::world_model::Senses;
 use crate::SimError;
 use epicycle_coord::{MemoryBus, MemoryBusConfig, RobotId, SplitMix64};
@@ -50,10 +52,45 @@ pub struct ScenarioOptions {
     pub record_every: u64,
     /// Simulated seconds to run; `None`: the scenario's own duration.
     pub duration: Option<f64>,
-    /// The world's numbers.
+    /// The world's numbers (`message_loss` included).
     pub config: SimConfig,
+    /// Sensor and actuation noise.
+    pub noise: Noise,
+    /// How start positions are drawn from the seed.
+    pub start: Start,
+    /// Exogenous events.
+    pub events: Events,
+    /// How the belief about the goal area is formed.
+    pub sensing: Sensing,
     /// Every robot's utility function; `None`: [`agent::utilities`](crate::agent::utilities).
     pub utility: Option<crate::agent::UtilityFunction>,
+    /// The role plans; `None`: generated from the embedded `examples/soccer/` domains.
+    pub library: Option<&'static PlanLibrary>,
+}
+
+impl ScenarioOptions {
+    /// Returns the options of a parameter file (no recording, the scenario's duration).
+    pub fn from_params(params: &Params) -> Self {
+        Self {
+            config: params.world,
+            noise: params.noise,
+            start: params.start,
+            events: params.events,
+            sensing: params.sensing,
+            ..Self::default()
+        }
+    }
+
+    /// Returns the options as a parameter file.
+    pub fn params(&self) -> Params {
+        Params {
+            world: self.config,
+            noise: self.noise,
+            start: self.start,
+            events: self.events,
+            sensing: self.sensing,
+        }
+    }
 }
 
 impl std::fmt::Debug for ScenarioOptions {
@@ -63,7 +100,12 @@ impl std::fmt::Debug for ScenarioOptions {
             .field("record_every", &self.record_every)
             .field("duration", &self.duration)
             .field("config", &self.config)
+            .field("noise", &self.noise)
+            .field("start", &self.start)
+            .field("events", &self.events)
+            .field("sensing", &self.sensing)
             .field("utility", &self.utility.as_ref().map(|_| "custom"))
+            .field("library", &self.library.map(|_| "custom"))
             .finish()
     }
 }
@@ -75,7 +117,12 @@ impl Default for ScenarioOptions {
             record_every: 5,
             duration: None,
             config: SimConfig::default(),
+            noise: Noise::default(),
+            start: Start::default(),
+            events: Events::default(),
+            sensing: Sensing::default(),
             utility: None,
+            library: None,
         }
     }
 }
@@ -95,8 +142,9 @@ struct RobotSetup {
 struct Setup {
     robots: Vec<RobotSetup>,
     ball: Vec2,
-    /// At this time the ball is put in front of robot 1 (the experimenter's hand).
-    ball_drop: (f64, Vec2),
+    /// Where the ball is put (the experimenter's hand), relative to robot 1 wherever it is then:
+    /// nominally in front of it; the time and the exact offset are drawn from the seed ([`Start`]).
+    ball_drop: Vec2,
     /// Robot 1's first kick as attacker goes to robot 2.
     pass_back: bool,
     duration: f64,
@@ -118,7 +166,7 @@ fn setup(name: &str, config: &SimConfig) -> Option<Setup> {
     let mut s = Setup {
         robots: vec![goalie, second],
         ball: Vec2::new(0.4, -0.7),
-        ball_drop: (2.0, Vec2::new(-1.6, 0.15)),
+        ball_drop: Vec2::new(0.3, 0.15),
         pass_back: false,
         duration: 30.0,
     };
@@ -149,8 +197,9 @@ fn setup(name: &str, config: &SimConfig) -> Option<Setup> {
 /// Runs a scenario headless and returns its report; with [`ScenarioOptions::record`], also
 /// writes the recording.
 ///
-/// The run is a function of `name`, `seed` and the options (the seed jitters the start
-/// positions and drives message loss), except for [`ScenarioReport::wall_seconds`].
+/// The run is a function of `name`, `seed` and the options (the seed draws the start
+/// positions and the ball placement, and drives message loss, sensor and actuation noise and
+/// the exogenous pushes), except for [`ScenarioReport::wall_seconds`].
 pub fn run_scenario(
     name: &str,
     seed: u64,
@@ -175,29 +224,26 @@ pub fn simulate(
     let config = options.config;
     let setup = setup(name, &config)
         .ok_or_else(|| SimError::UnknownScenario(name.to_string(), SCENARIOS.join(", ")))?;
-    let library = PlanLibrary::shared()?;
+    let library = match options.library {
+        Some(l) => l,
+        None => PlanLibrary::shared()?,
+    };
     let mut rng = SplitMix64::new(seed);
-    let mut jitter =
-        |p: Vec2| Vec2::new(p.x + rng.range(-0.03, 0.03), p.y + rng.range(-0.03, 0.03));
-
     let robots: Vec<Robot> = setup
         .robots
         .iter()
         .map(|r| {
-            let mut robot = Robot::new(
-                RobotId(r.id),
-                Pose {
-                    position: jitter(r.position),
-                    heading: 0.0,
-                },
-            );
+            let pose = draw_pose(&config, &options.start, &mut rng, r.position);
+            let mut robot = Robot::new(RobotId(r.id), pose);
             robot.speed_factor = r.speed_factor;
             robot.confined_to_area = r.confined;
             robot
         })
         .collect();
-    let ball_drop = (setup.ball_drop.0, jitter(setup.ball_drop.1));
+    let ball_drop = draw_ball_drop(&config, &options.start, &mut rng, setup.ball_drop);
     let mut world = World::new(config, robots, setup.ball);
+    let mut actuation = Actuation::new(options.noise, seed, world.robots.len());
+    let mut pushes = Pushes::new(options.events, seed);
     let bus = MemoryBus::new(MemoryBusConfig {
         loss: config.message_loss,
         delay: config.message_delay,
@@ -220,7 +266,7 @@ pub fn simulate(
             agent
         })
         .collect();
-    let mut senses = Senses::new(&world, seed);
+    let mut senses = Senses::with_noise(&world, seed, options.noise, options.sensing);
     let mut referee = Referee::new(&world);
     let mut monitor = Monitor::default();
     let mut frames = Vec::new();
@@ -235,7 +281,8 @@ pub fn simulate(
     for _ in 0..steps {
         let now = world.time;
         if (now - ball_drop.0).abs() < config.dt / 2.0 {
-            world.ball.position = ball_drop.1;
+            let front = world.robots[0].pose.position + ball_drop.1;
+            world.ball.position = config.field().clamp(front, config.ball_radius + 0.05);
             world.ball.velocity = Vec2::default();
             pending.push(event(
                 now,
@@ -275,6 +322,13 @@ pub fn simulate(
             }
             monitor.agent_events(now, &events);
         }
+        if now > ball_drop.0 {
+            if let Some(v) = pushes.step(&mut world) {
+                let text = format!("the ball is pushed at {:.2} m/s", v.length());
+                pending.push(event(now, None, "ball-pushed", text));
+            }
+        }
+        actuation.apply(&mut world);
         for e in world.step() {
             match e {
                 PhysicsEvent::Kick(id) => {
@@ -322,7 +376,12 @@ pub fn simulate(
             }
         }
         if world.steps.is_multiple_of(options.record_every.max(1)) {
-            frames.push(frame(&world, &agents, std::mem::take(&mut pending)));
+            let mut f = frame(&world, &agents, &senses, std::mem::take(&mut pending));
+            let stats = bus.stats();
+            f.messages_sent =
+                stats.sent * (agents.len() as u64).saturating_sub(1) + senses.poses_sent;
+            f.messages_lost = stats.lost + senses.poses_lost;
+            frames.push(f);
         }
     }
 
@@ -366,6 +425,11 @@ pub fn simulate(
             })
             .collect(),
         sim_seconds,
+        loss: config.message_loss,
+        noise: options.noise.summary(),
+        messages_sent: bus.stats().sent * (agents.len().max(1) as u64 - 1).max(1)
+            + senses.poses_sent,
+        messages_lost: bus.stats().lost + senses.poses_lost,
         wall_seconds: started.elapsed().as_secs_f64(),
         role_timeline: monitor.timeline,
     };
@@ -374,6 +438,7 @@ pub fn simulate(
             scenario: name.to_string(),
             seed,
             config,
+            noise: options.noise.summary(),
         },
         frames,
     };
@@ -431,15 +496,25 @@ fn judge(
             let Some(removed) = removed else {
                 return (false, None, None);
             };
-            let r3 = m.took_role(3, "goalkeeper", removed);
-            let r3_in_goal = r3.and_then(|t| m.succeeded(3, "goalkeeper", t));
+            // The removed robot's role (goalkeeper) is covered by a teammate: robot 3 in the
+            // paper's run; with other start positions robot 1 may be the nearer one.
+            let (keeper, r3) = [3, 1]
+                .into_iter()
+                .filter_map(|k| m.took_role(k, "goalkeeper", removed).map(|t| (k, t)))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map_or((3, None), |(k, t)| (k, Some(t)));
+            let r3_in_goal = r3.and_then(|t| m.succeeded(keeper, "goalkeeper", t));
             let back = world
                 .robots
                 .iter()
                 .any(|r| r.id == RobotId(2) && r.on_field)
                 && m.final_role(2).is_some();
             let covered = r3_in_goal.is_some_and(|t| t < removed + world.config.penalty_time);
-            (covered && back, exchange(3, r3), r3.map(|t| t - removed))
+            (
+                covered && back,
+                exchange(keeper, r3),
+                r3.map(|t| t - removed),
+            )
         }
         _ => (false, None, None),
     }
@@ -482,7 +557,24 @@ fn agent_frame_event(t: f64, e: &crate::agent::AgentEvent) -> FrameEvent {
             t,
             Some(robot.0),
             "sensing-loop",
-            format!("{robot} senses {fluent}: false"),
+            format!("{robot} senses {fluent} again"),
+        ),
+        A::Sensed {
+            robot,
+            fluent,
+            value,
+        } => event(
+            t,
+            Some(robot.0),
+            "sensed",
+            format!(
+                "{robot} senses {fluent}: {}",
+                match value {
+                    Some(true) => "true",
+                    Some(false) => "false",
+                    None => "unknown (not in view)",
+                }
+            ),
         ),
         A::Recovery { robot } => event(t, Some(robot.0), "recovery", format!("{robot} recovers")),
         A::PlanSucceeded { robot, plan } => event(
@@ -494,13 +586,20 @@ fn agent_frame_event(t: f64, e: &crate::agent::AgentEvent) -> FrameEvent {
     }
 }
 
-fn frame(world: &World, agents: &[Agent], events: Vec<FrameEvent>) -> Frame {
+fn frame(world: &World, agents: &[Agent], senses: &Senses, events: Vec<FrameEvent>) -> Frame {
     let robots = world
         .robots
         .iter()
         .zip(agents)
-        .map(|(r, a)| {
+        .enumerate()
+        .map(|(i, (r, a))| {
             let (node, action) = a.plan_position();
+            let perception = senses.perception(world, i);
+            let area_reading = a
+                .belief()
+                .area_reading
+                .filter(|(_, t)| world.time - t <= perception.sensing.validity)
+                .map(|(v, _)| v);
             RobotFrame {
                 id: r.id.0,
                 role: a.role_name().map(str::to_string),
@@ -511,6 +610,8 @@ fn frame(world: &World, agents: &[Agent], events: Vec<FrameEvent>) -> Frame {
                 plan: a.plan_name().map(str::to_string),
                 node,
                 action,
+                belief: a.believed_fluents(&perception),
+                area_reading,
             }
         })
         .collect();
@@ -519,5 +620,7 @@ fn frame(world: &World, agents: &[Agent], events: Vec<FrameEvent>) -> Frame {
         robots,
         ball: [world.ball.position.x, world.ball.position.y],
         events,
+        messages_sent: 0,
+        messages_lost: 0,
     }
 }
