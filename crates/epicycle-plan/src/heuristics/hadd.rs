@@ -80,6 +80,21 @@ pub struct Estimate {
 /// Value of an unreachable fact.
 pub const INFINITE: u32 = u32::MAX;
 
+/// The largest finite value: sums of costs saturate here, so that a reachable fact can never
+/// look unreachable (a finite cost equal to, or wrapped past, [`INFINITE`] would be a false dead
+/// end) nor collide with the searches' "not evaluated" marker (`u32::MAX - 1`).
+pub const MAX_FINITE: u32 = u32::MAX - 2;
+
+/// Adds two heuristic values: [`INFINITE`] if either is, else the sum capped at
+/// [`MAX_FINITE`]. Only relaxed unreachability makes a value infinite, never a large sum.
+pub fn add_costs(a: u32, b: u32) -> u32 {
+    if a == INFINITE || b == INFINITE {
+        INFINITE
+    } else {
+        a.saturating_add(b).min(MAX_FINITE)
+    }
+}
+
 fn fact(l: Literal) -> u32 {
     l.fluent.0 * 2 + u32::from(!l.positive)
 }
@@ -357,7 +372,7 @@ impl AdditiveHeuristic {
                 continue;
             }
             self.op_mark[op] = round;
-            ff = ff.saturating_add(self.base_cost[op]);
+            ff = add_costs(ff, self.base_cost[op]);
             let (a, b) = (self.pre_start[op] as usize, self.pre_start[op + 1] as usize);
             let mut applicable = true;
             for k in a..b {
@@ -475,7 +490,7 @@ impl AdditiveHeuristic {
                 conj.iter()
                     .try_fold(0u32, |acc, &g| {
                         let c = self.cost[g as usize];
-                        (c != INFINITE).then(|| acc.saturating_add(c))
+                        (c != INFINITE).then(|| add_costs(acc, c))
                     })
                     .map(|c| (i, c))
             })
@@ -536,7 +551,7 @@ impl AdditiveHeuristic {
             );
             for k in a..b {
                 let op = self.pre_of[k] as usize;
-                self.op_cost[op] = self.op_cost[op].saturating_add(c);
+                self.op_cost[op] = add_costs(self.op_cost[op], c);
                 self.unsat[op] -= 1;
                 if self.unsat[op] == 0 {
                     self.fire(op, self.op_cost[op]);
@@ -694,5 +709,13 @@ mod tests {
         assert_eq!(h.evaluate(&other), INFINITE);
         // A state that is not a dead end does not generalise.
         assert_eq!(h.generalize_dead_end(&task.initial, None), None);
+    }
+
+    #[test]
+    fn sums_saturate_below_infinite() {
+        assert_eq!(add_costs(MAX_FINITE, 1), MAX_FINITE);
+        assert_eq!(add_costs(u32::MAX - 3, u32::MAX - 3), MAX_FINITE);
+        assert_eq!(add_costs(3, INFINITE), INFINITE);
+        assert_eq!(add_costs(2, 3), 5);
     }
 }

@@ -3,5 +3,5 @@
 mod hadd;
 mod mutex;
 
-pub use hadd::{AdditiveHeuristic, Estimate, INFINITE};
+pub use hadd::{add_costs, AdditiveHeuristic, Estimate, INFINITE, MAX_FINITE};
 pub use mutex::MutexGroups;

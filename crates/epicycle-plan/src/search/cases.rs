@@ -22,7 +22,7 @@
 //! It runs only when the knowledge-level search found no plan ([`super::solve`]).
 
 use super::{Progress, SearchConfig, SolveOutcome};
-use crate::heuristics::{AdditiveHeuristic, INFINITE};
+use crate::heuristics::{add_costs, AdditiveHeuristic, INFINITE, MAX_FINITE};
 use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode, Reasoning};
 use epicycle_task::{
     words_for, ActionId, ClauseKind, Condition, FluentId, KnowledgeState, Literal, StepOutcome,
@@ -508,7 +508,8 @@ impl<'a> Cases<'a> {
         }
         if h != INFINITE {
             let extra = self.beliefs[b as usize].len() as u32 - 1;
-            h = h.saturating_add(WORLD_BONUS.saturating_mul(extra));
+            // Capped below INFINITE: many worlds make a belief costly, never a dead end.
+            h = add_costs(h, WORLD_BONUS.saturating_mul(extra).min(MAX_FINITE));
         }
         self.belief_h[b as usize] = h;
         h

@@ -1,0 +1,47 @@
+//! Regression tests for answers that used to be wrong (issue #20): each builds a minimal domain
+//! on which an earlier version said "unsolvable" or returned a plan that fails.
+
+use epicycle_plan::{solve, verify, Guarantee, SearchConfig, SolveOutcome};
+
+/// Rooms in a line; leaving a room needs its key, and picking up the key may fail (so the plan
+/// is strong cyclic). h-add counts the way to room `i` twice when moving on (once for being
+/// there, once for its key), so the relaxed cost doubles with each room: with 40 rooms it
+/// passes `u32::MAX`, while the plan has 80 steps.
+fn key_chain(rooms: usize) -> (String, String) {
+    let domain = "
+(define (domain key-chain)
+  (:requirements :strips :non-deterministic)
+  (:predicates (at ?r) (key ?r) (next ?a ?b))
+  (:action pick-up
+    :parameters (?r)
+    :precondition (at ?r)
+    :effect (oneof (key ?r) (and)))
+  (:action move
+    :parameters (?a ?b)
+    :precondition (and (at ?a) (key ?a) (next ?a ?b))
+    :effect (and (not (at ?a)) (at ?b))))"
+        .to_string();
+    let objects: String = (0..=rooms).map(|i| format!(" r{i}")).collect();
+    let next: String = (0..rooms).map(|i| format!(" (next r{i} r{})", i + 1)).collect();
+    let problem = format!(
+        "(define (problem chain) (:domain key-chain) (:objects{objects})
+  (:init (at r0){next}) (:goal (at r{rooms})))"
+    );
+    (domain, problem)
+}
+
+#[test]
+fn relaxed_costs_past_u32_max_are_not_dead_ends() {
+    for rooms in [20, 40, 300] {
+        let (d, p) = key_chain(rooms);
+        let loaded = epicycle_lang::load_str(&d, "d.pddl", &p, "p.pddl").expect("loads");
+        let task = &loaded.task;
+        let outcome = solve(task, &SearchConfig::default()).outcome;
+        let SolveOutcome::Solved(plan) = outcome else {
+            panic!("{rooms} rooms: expected a plan, got {outcome:?}");
+        };
+        assert_eq!(plan.guarantee, Guarantee::StrongCyclic, "{rooms} rooms");
+        let verdict = verify(task, &plan).expect("the plan verifies");
+        assert_eq!(verdict.strongest, Guarantee::StrongCyclic);
+    }
+}
