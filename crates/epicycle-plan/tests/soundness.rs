@@ -45,3 +45,63 @@ fn relaxed_costs_past_u32_max_are_not_dead_ends() {
         assert_eq!(verdict.strongest, Guarantee::StrongCyclic);
     }
 }
+
+/// Solves a domain and problem given as text; `None` for "unsolvable", panics on anything else
+/// but a verified plan.
+fn solve_text(domain: &str, problem: &str) -> Option<Guarantee> {
+    let loaded = epicycle_lang::load_str(domain, "d.pddl", problem, "p.pddl").expect("loads");
+    match solve(&loaded.task, &SearchConfig::default()).outcome {
+        SolveOutcome::Solved(plan) => {
+            let verdict = verify(&loaded.task, &plan).expect("the plan verifies");
+            Some(verdict.strongest)
+        }
+        SolveOutcome::Unsolvable => None,
+        other => panic!("unexpected outcome {other:?}"),
+    }
+}
+
+const CONDITIONAL_PROBLEM: &str =
+    "(define (problem p) (:domain d) (:init (p)) (:goal (goal)))";
+
+/// A domain whose `(r)` is reachable only through a `when` on `(q)`, with the actions in the
+/// given order: `use` has the conditional effect, `make` makes `(q)`, `finish` needs `(r)`.
+fn conditional_domain(order: &[&str]) -> String {
+    let action = |name: &str| match name {
+        "use" => "(:action use :precondition (p) :effect (when (q) (r)))",
+        "make" => "(:action make :precondition (p) :effect (oneof (q) (and)))",
+        "finish" => "(:action finish :precondition (r) :effect (goal))",
+        _ => unreachable!(),
+    };
+    let actions: Vec<&str> = order.iter().map(|n| action(n)).collect();
+    format!(
+        "(define (domain d) (:requirements :non-deterministic :conditional-effects)
+  (:predicates (p) (q) (r) (goal)) {})",
+        actions.join("\n  ")
+    )
+}
+
+#[test]
+fn reachability_through_a_later_action_does_not_depend_on_declaration_order() {
+    let orders: [&[&str]; 3] = [
+        &["make", "use", "finish"],
+        &["use", "make", "finish"],
+        &["finish", "use", "make"],
+    ];
+    for order in orders {
+        let answer = solve_text(&conditional_domain(order), CONDITIONAL_PROBLEM);
+        assert_eq!(answer, Some(Guarantee::StrongCyclic), "order {order:?}");
+    }
+}
+
+#[test]
+fn reachability_through_a_later_outcome_of_the_same_action() {
+    // The `when` in the first outcome needs `(q)`, which only the second outcome makes true.
+    let domain = "(define (domain d) (:requirements :non-deterministic :conditional-effects)
+  (:predicates (p) (q) (r) (goal))
+  (:action toss :precondition (p) :effect (oneof (when (q) (r)) (q)))
+  (:action finish :precondition (r) :effect (goal)))";
+    assert_eq!(
+        solve_text(domain, CONDITIONAL_PROBLEM),
+        Some(Guarantee::StrongCyclic)
+    );
+}

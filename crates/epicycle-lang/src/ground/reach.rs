@@ -137,25 +137,38 @@ impl Grounder {
         }
     }
 
-    /// Adds the atoms an effect can make true; returns whether any is new.
-    fn add_effects(&mut self, e: &MEffect, scope: &Scope, binding: &mut Vec<u32>) -> bool {
+    /// Adds the atoms an effect can make true; returns whether any is new. Sets `blocked` when
+    /// a `when` condition is not (yet) possible: the binding must be looked at again once more
+    /// atoms are reachable.
+    fn add_effects(
+        &mut self,
+        e: &MEffect,
+        scope: &Scope,
+        binding: &mut Vec<u32>,
+        blocked: &mut bool,
+    ) -> bool {
         match e {
             MEffect::Literal(a, true) => self.intern_new(a, binding),
             MEffect::Literal(_, false) => false,
             MEffect::And(es) | MEffect::OneOf(es) => {
                 let mut changed = false;
                 for e in es {
-                    changed |= self.add_effects(e, scope, binding);
+                    changed |= self.add_effects(e, scope, binding, blocked);
                 }
                 changed
             }
             MEffect::When(c, body) => {
-                self.possible(c, scope, binding, true) && self.add_effects(body, scope, binding)
+                if self.possible(c, scope, binding, true) {
+                    self.add_effects(body, scope, binding, blocked)
+                } else {
+                    *blocked = true;
+                    false
+                }
             }
             MEffect::Forall(vars, body) => {
                 let mut changed = false;
                 let _ = for_each_assignment::<()>(vars, scope, binding, &mut |b| {
-                    changed |= self.add_effects(body, scope, b);
+                    changed |= self.add_effects(body, scope, b, blocked);
                     Ok(())
                 });
                 changed
@@ -172,11 +185,32 @@ impl Grounder {
     }
 
     /// Runs the fixpoint; returns, for each schema, the bindings that can apply.
+    ///
+    /// A true fixpoint, independent of declaration order: a binding whose conditional effects
+    /// were not all enabled when it was first accepted stays *pending* and its effects are
+    /// applied again in every round until all are enabled or nothing changes (a `when` may be
+    /// enabled by a later schema, or by a later outcome of the same one).
     pub(crate) fn reach(&mut self, schemas: &[Reachable<'_>]) -> Vec<Vec<Vec<u32>>> {
         let mut accepted: Vec<Vec<Vec<u32>>> = vec![Vec::new(); schemas.len()];
         let mut seen: Vec<FxHashSet<Vec<u32>>> = vec![FxHashSet::default(); schemas.len()];
+        // (schema, full binding) of accepted bindings with a blocked `when`.
+        let mut pending: Vec<(usize, Vec<u32>)> = Vec::new();
         loop {
             let mut changed = false;
+            let mut k = 0;
+            while k < pending.len() {
+                let (i, mut binding) = std::mem::take(&mut pending[k]);
+                let mut blocked = false;
+                if let Some(e) = schemas[i].effect {
+                    changed |= self.add_effects(e, schemas[i].scope, &mut binding, &mut blocked);
+                }
+                if blocked {
+                    pending[k] = (i, binding);
+                    k += 1;
+                } else {
+                    pending.swap_remove(k);
+                }
+            }
             for (i, s) in schemas.iter().enumerate() {
                 for params in self.candidates(s.scope, s.condition) {
                     if seen[i].contains(&params) {
@@ -187,13 +221,17 @@ impl Grounder {
                     if !self.possible(s.condition, s.scope, &mut binding, true) {
                         continue;
                     }
+                    let mut blocked = false;
                     if let Some(e) = s.effect {
-                        changed |= self.add_effects(e, s.scope, &mut binding);
+                        changed |= self.add_effects(e, s.scope, &mut binding, &mut blocked);
                     }
                     for (a, positive) in s.rule_adds.unwrap_or(&[]) {
                         if *positive {
                             changed |= self.intern_new(a, &binding);
                         }
+                    }
+                    if blocked {
+                        pending.push((i, binding));
                     }
                     seen[i].insert(params.clone());
                     accepted[i].push(params);
