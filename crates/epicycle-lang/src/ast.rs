@@ -237,9 +237,10 @@ pub enum InitItem {
     Literal(Atom, bool),
     /// `(unknown atom)`.
     Unknown(Atom),
-    /// `(oneof l1 … ln)` or PO-PRP's `(invariant …)`: exactly one holds.
+    /// `(oneof l1 … ln)` (or the K-replanner grammar's `(exactly-one …)`): exactly one holds.
     OneOf(Vec<Formula>, Span),
-    /// `(or l1 … ln)`: at least one holds.
+    /// `(or l1 … ln)`, or the K-replanner grammar's `(invariant …)` / `(at-least-one …)`: at
+    /// least one holds.
     Or(Vec<Formula>, Span),
     /// A numeric fluent assignment (`(= (total-cost) 0)`), ignored.
     Ignored(Span),

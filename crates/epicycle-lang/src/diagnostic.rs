@@ -102,6 +102,8 @@ codes! {
     ImplicitType = "W0005", "implicit-type";
     /// A goal that no reachable state can satisfy.
     UnreachableGoal = "W0006", "unreachable-goal";
+    /// A construct whose meaning differs between input dialects: says which reading was taken.
+    DialectReading = "W0007", "dialect-reading";
 }
 
 impl Code {

@@ -22,7 +22,9 @@ fn key_chain(rooms: usize) -> (String, String) {
     :effect (and (not (at ?a)) (at ?b))))"
         .to_string();
     let objects: String = (0..=rooms).map(|i| format!(" r{i}")).collect();
-    let next: String = (0..rooms).map(|i| format!(" (next r{i} r{})", i + 1)).collect();
+    let next: String = (0..rooms)
+        .map(|i| format!(" (next r{i} r{})", i + 1))
+        .collect();
     let problem = format!(
         "(define (problem chain) (:domain key-chain) (:objects{objects})
   (:init (at r0){next}) (:goal (at r{rooms})))"
@@ -60,8 +62,7 @@ fn solve_text(domain: &str, problem: &str) -> Option<Guarantee> {
     }
 }
 
-const CONDITIONAL_PROBLEM: &str =
-    "(define (problem p) (:domain d) (:init (p)) (:goal (goal)))";
+const CONDITIONAL_PROBLEM: &str = "(define (problem p) (:domain d) (:init (p)) (:goal (goal)))";
 
 /// A domain whose `(r)` is reachable only through a `when` on `(q)`, with the actions in the
 /// given order: `use` has the conditional effect, `make` makes `(q)`, `finish` needs `(r)`.

@@ -4,6 +4,7 @@ use super::sexpr::Sexpr;
 use super::Parser;
 use crate::ast::{Atom, Effect, Formula, InitItem};
 use crate::diagnostic::Code;
+use crate::source::Span;
 
 impl Parser<'_> {
     /// Reads an atom `(p t…)`.
@@ -230,6 +231,28 @@ impl Parser<'_> {
         }
     }
 
+    /// Says, once per file, that `(invariant …)` is read as the K-replanner grammar defines it:
+    /// a clause, not `oneof` (which some readers take it for).
+    fn dialect_reading(&mut self, span: Span, keyword: &str) {
+        let file = span.file;
+        if self.diagnostics.iter().any(|d| {
+            d.code == Code::DialectReading
+                && d.primary.as_ref().is_some_and(|l| l.span.file == file)
+        }) {
+            return;
+        }
+        self.error(
+            Code::DialectReading,
+            span,
+            format!(
+                "`({keyword} …)` read as in the K-replanner / cp2fsc grammar: at least one \
+                 literal holds (a clause), not exactly one"
+            ),
+        )
+        .label("a clause over the initial worlds")
+        .help("write `(oneof …)` for exactly one; see docs/dialects.md");
+    }
+
     /// Reads `:init` (or `:hidden`) elements into `out`.
     pub(crate) fn init_items(&mut self, items: &[Sexpr], out: &mut Vec<InitItem>) {
         for s in items {
@@ -254,10 +277,28 @@ impl Parser<'_> {
                         out.push(InitItem::Unknown(a));
                     }
                 }
-                Some("oneof" | "invariant") => {
+                // `oneof` (CLG, Contingent-FF, PO-PRP, myND) and the K-replanner grammar's
+                // `exactly-one`: exactly one holds. See docs/dialects.md.
+                Some("oneof" | "exactly-one") => {
                     out.push(InitItem::OneOf(self.formulas(rest), *span))
                 }
                 Some("or") => out.push(InitItem::Or(self.formulas(rest), *span)),
+                // The K-replanner / cp2fsc grammar (src/ppddl.y): `invariant` and
+                // `at-least-one` are clauses, at least one literal holds.
+                Some(k @ ("invariant" | "at-least-one")) => {
+                    self.dialect_reading(*span, k);
+                    out.push(InitItem::Or(self.formulas(rest), *span))
+                }
+                Some("at-most-one") => {
+                    // At most one: no two hold together, one clause per pair.
+                    let fs = self.formulas(rest);
+                    for (i, a) in fs.iter().enumerate() {
+                        for b in &fs[i + 1..] {
+                            let not = |f: &Formula| Formula::Not(Box::new(f.clone()), *span);
+                            out.push(InitItem::Or(vec![not(a), not(b)], *span));
+                        }
+                    }
+                }
                 Some("=") => out.push(InitItem::Ignored(*span)),
                 Some("forall" | "exists" | "imply" | "when") => {
                     self.error(
