@@ -141,6 +141,8 @@ pub struct Diagnostic {
     pub file: Option<String>,
     /// A hint on how to fix it.
     pub help: Option<String>,
+    /// Other locations that explain it (where something was first defined).
+    pub notes: Vec<Label>,
 }
 
 impl Diagnostic {
@@ -156,6 +158,7 @@ impl Diagnostic {
             }),
             file: None,
             help: None,
+            notes: Vec::new(),
         }
     }
 
@@ -168,6 +171,7 @@ impl Diagnostic {
             primary: None,
             file: Some(file.into()),
             help: None,
+            notes: Vec::new(),
         }
     }
 
@@ -259,6 +263,15 @@ pub fn render(diagnostic: &Diagnostic, sources: &SourceMap) -> String {
             }
             out.push_str(caret.trim_end());
             out.push('\n');
+            for note in &diagnostic.notes {
+                if let Some(f) = sources.get(note.span.file_id()) {
+                    let (l, c) = f.line_col(note.span.start as usize);
+                    out.push_str(&format!(
+                        "{pad} = note: {} at {}:{l}:{c}\n",
+                        note.message, f.name
+                    ));
+                }
+            }
             if let Some(help) = &diagnostic.help {
                 out.push_str(&format!("{pad} = help: {help}\n"));
             }
@@ -302,6 +315,21 @@ pub struct JsonDiagnostic {
     pub label: Option<String>,
     /// The help line.
     pub help: Option<String>,
+    /// Other locations: `{message, file, line, column}` each.
+    pub notes: Vec<JsonNote>,
+}
+
+/// A secondary location of a diagnostic, resolved for `--format json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct JsonNote {
+    /// What is there.
+    pub message: String,
+    /// The file name.
+    pub file: Option<String>,
+    /// 1-based line.
+    pub line: Option<usize>,
+    /// 1-based column.
+    pub column: Option<usize>,
 }
 
 /// Resolves a diagnostic for JSON output.
@@ -319,6 +347,20 @@ pub fn to_json(diagnostic: &Diagnostic, sources: &SourceMap) -> JsonDiagnostic {
         span: None,
         label: None,
         help: diagnostic.help.clone(),
+        notes: diagnostic
+            .notes
+            .iter()
+            .map(|n| {
+                let f = sources.get(n.span.file_id());
+                let at = f.map(|f| f.line_col(n.span.start as usize));
+                JsonNote {
+                    message: n.message.clone(),
+                    file: f.map(|f| f.name.clone()),
+                    line: at.map(|(l, _)| l),
+                    column: at.map(|(_, c)| c),
+                }
+            })
+            .collect(),
     };
     if let Some(l) = &diagnostic.primary {
         if let Some(f) = sources.get(l.span.file_id()) {
@@ -353,6 +395,15 @@ impl Recorded<'_> {
         if let Some(l) = &mut self.0.primary {
             l.message = message.into();
         }
+        self
+    }
+
+    /// Adds a secondary location.
+    pub fn note(self, span: Span, message: impl Into<String>) -> Self {
+        self.0.notes.push(Label {
+            span,
+            message: message.into(),
+        });
         self
     }
 

@@ -106,3 +106,54 @@ fn reachability_through_a_later_outcome_of_the_same_action() {
         Some(Guarantee::StrongCyclic)
     );
 }
+
+/// Two actions named `move`, with two and with one parameter (as some published FOND domains
+/// write them): both are planned with, and plan files keep them apart.
+const OVERLOADED: &str = "
+(define (domain portals)
+  (:requirements :strips :non-deterministic)
+  (:predicates (at ?l) (road ?a ?b) (pad ?l) (on-pad) (target ?l))
+  (:action move
+    :parameters (?a ?b)
+    :precondition (and (at ?a) (road ?a ?b))
+    :effect (oneof (and (not (at ?a)) (at ?b)) (and)))
+  (:action board
+    :parameters (?a)
+    :precondition (and (at ?a) (pad ?a))
+    :effect (and (on-pad) (not (at ?a))))
+  (:action move
+    :parameters (?b)
+    :precondition (and (on-pad) (target ?b))
+    :effect (and (not (on-pad)) (at ?b))))";
+
+#[test]
+fn actions_overloaded_by_arity_are_planned_with_and_kept_apart_in_plan_files() {
+    let problem = "(define (problem p) (:domain portals) (:objects l1 l2 l3)
+  (:init (at l1) (road l1 l2) (pad l2) (target l3)) (:goal (at l3)))";
+    let loaded = epicycle_lang::load_str(OVERLOADED, "d.pddl", problem, "p.pddl")
+        .unwrap_or_else(|e| panic!("{}", e.render()));
+    let task = &loaded.task;
+    let two = task
+        .action_by_name("(move l1 l2)")
+        .expect("the two-parameter move");
+    let one = task
+        .action_by_name("(move l3)")
+        .expect("the one-parameter move");
+    assert_ne!(two, one);
+    let SolveOutcome::Solved(plan) = solve(task, &SearchConfig::default()).outcome else {
+        panic!("expected a plan");
+    };
+    let used: Vec<_> = plan.nodes.iter().flat_map(|n| n.step.clone()).collect();
+    assert!(used.contains(&two) && used.contains(&one), "{used:?}");
+    verify(task, &plan).expect("verifies");
+    // JSON names each action by its ground name; read back, it is the same plan.
+    let json = plan.to_json(task).to_string();
+    let back = epicycle_plan::Plan::from_json(task, &json).expect("reads back");
+    assert_eq!(back, plan);
+    verify(task, &back).expect("the plan read back verifies");
+    let text = plan.to_text(task);
+    assert!(
+        text.contains("(move l1 l2)") && text.contains("(move l3)"),
+        "{text}"
+    );
+}

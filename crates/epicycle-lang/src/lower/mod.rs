@@ -292,16 +292,25 @@ impl Lowerer<'_> {
     }
 
     fn operators(&mut self, d: &Domain) {
-        let mut seen: FxHashMap<String, crate::Span> = FxHashMap::default();
+        // Overloading by arity is allowed (published FOND domains use it, and their planners
+        // read it): ground names `(move a)` and `(move a b)` stay distinct.
+        let mut seen: FxHashMap<(String, usize), crate::Span> = FxHashMap::default();
         for op in &d.operators {
-            if let Some(_first) = seen.insert(op.name.text.clone(), op.name.span) {
+            let arity = op.params.len();
+            if let Some(first) = seen.insert((op.name.text.clone(), arity), op.name.span) {
                 self.error(
                     Code::DuplicateAction,
                     op.name.span,
-                    format!("`{}` is defined twice", op.name.text),
+                    format!(
+                        "`{}` with {arity} parameter(s) is defined twice",
+                        op.name.text
+                    ),
                 )
                 .label("defined again here")
-                .help("rename one of them");
+                .note(first, "first defined")
+                .help("rename one of them (actions may share a name only with different parameter counts)");
+                // Keep the first definition's span for a third one.
+                seen.insert((op.name.text.clone(), arity), first);
                 continue;
             }
             let mut scope = self.scope(&op.params);
