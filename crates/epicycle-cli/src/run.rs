@@ -88,7 +88,13 @@ pub fn run(args: RunArgs) -> Exit {
         max_loops: args.max_loops,
         ..RunConfig::default()
     };
-    let report = run_episodes(task, &plan, &config);
+    let report = match run_episodes(task, &plan, &config) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return exit::INPUT_ERROR;
+        }
+    };
     let s = &report.summary;
     let failures: serde_json::Map<String, serde_json::Value> = s
         .failure_reports
@@ -122,6 +128,7 @@ pub fn run(args: RunArgs) -> Exit {
                 );
             }
             println!();
+            println!("initial worlds: {}", report.sampling);
             println!("{}", epicycle_exec::summary_table(&[&report]));
         }
         TextOrJson::Json => {
@@ -142,6 +149,7 @@ pub fn run(args: RunArgs) -> Exit {
                 "unfinished": s.unfinished,
                 "action_faults": s.action_faults,
                 "exogenous_events": s.exogenous_events,
+                "sampling": report.sampling,
             });
             println!("{summary}");
         }

@@ -3,6 +3,7 @@
 
 use crate::events::ExecEvent;
 use crate::executor::Executor;
+use crate::initial::{InitialWorlds, SampleError, Sampling};
 use crate::rng::SplitMix64;
 use crate::status::{ExecConfig, ExecCounters, ExecStatus, FailureReason, FailureReport};
 use crate::symbolic::{
@@ -161,6 +162,8 @@ pub struct RunReport {
     pub guarantee: Guarantee,
     /// The settings.
     pub config: RunConfig,
+    /// How the initial worlds were drawn (all of them are worlds of the initial belief).
+    pub sampling: Sampling,
     /// Totals.
     pub summary: RunSummary,
     /// Every episode.
@@ -174,9 +177,15 @@ pub fn episode_seed(seed: u64, episode: u32) -> u64 {
 }
 
 /// Runs one episode: a fresh [`SymbolicWorld`] and [`Executor`], ticked until the goal, a
-/// failure report, or `max_ticks`.
-pub fn run_episode(task: &Task, plan: &Plan, config: &RunConfig, episode: u32) -> EpisodeReport {
-    run(task, plan, config, episode, false).0
+/// failure report, or `max_ticks`. Fails when no initial world can be drawn.
+pub fn run_episode(
+    task: &Task,
+    plan: &Plan,
+    config: &RunConfig,
+    episode: u32,
+) -> Result<EpisodeReport, SampleError> {
+    let initial = InitialWorlds::new(task)?;
+    Ok(run(task, plan, config, episode, false, &initial)?.0)
 }
 
 /// Runs one episode as [`run_episode`] does and also returns the executor's event log (for
@@ -186,8 +195,9 @@ pub fn run_episode_logged(
     plan: &Plan,
     config: &RunConfig,
     episode: u32,
-) -> (EpisodeReport, Vec<ExecEvent>) {
-    run(task, plan, config, episode, true)
+) -> Result<(EpisodeReport, Vec<ExecEvent>), SampleError> {
+    let initial = InitialWorlds::new(task)?;
+    run(task, plan, config, episode, true, &initial)
 }
 
 fn run(
@@ -196,9 +206,14 @@ fn run(
     config: &RunConfig,
     episode: u32,
     record: bool,
-) -> (EpisodeReport, Vec<ExecEvent>) {
+    initial: &InitialWorlds<'_>,
+) -> Result<(EpisodeReport, Vec<ExecEvent>), SampleError> {
     let seed = episode_seed(config.seed, episode);
-    let mut world = SymbolicWorld::new(task, plan, config.world_config(), seed);
+    let mut world = SymbolicWorld::from_initial(task, plan, config.world_config(), seed, initial);
+    if !world.counters().sample_consistent {
+        // Draw again to return the reason (the world drew with the same seed and failed).
+        initial.draw(&mut SplitMix64::new(seed))?;
+    }
     let mut executor = Executor::new(task, plan, SymbolicBehaviours, config.exec_config());
     executor.set_recording(record);
     let mut ticks = 0;
@@ -226,17 +241,24 @@ fn run(
         world: world.counters(),
         failure: executor.failure().cloned(),
     };
-    (report, executor.take_events())
+    Ok((report, executor.take_events()))
 }
 
 /// Runs `config.episodes` seeded episodes of `plan` in the symbolic world and sums them up.
 ///
-/// Every episode ends: at the goal, with a failure report, or at `max_ticks` (unfinished).
-/// Equal inputs give equal reports.
-pub fn run_episodes(task: &Task, plan: &Plan, config: &RunConfig) -> RunReport {
+/// Every episode starts in a world of the initial belief ([`InitialWorlds`]; the report says
+/// how they were drawn) and ends: at the goal, with a failure report, or at `max_ticks`
+/// (unfinished). Equal inputs give equal reports. Fails, running nothing, when the belief is
+/// empty or too tight to sample.
+pub fn run_episodes(
+    task: &Task,
+    plan: &Plan,
+    config: &RunConfig,
+) -> Result<RunReport, SampleError> {
+    let initial = InitialWorlds::new(task)?;
     let episodes: Vec<EpisodeReport> = (0..config.episodes)
-        .map(|i| run_episode(task, plan, config, i))
-        .collect();
+        .map(|i| run(task, plan, config, i, false, &initial).map(|r| r.0))
+        .collect::<Result<_, _>>()?;
     let mut s = RunSummary {
         episodes: config.episodes,
         ..RunSummary::default()
@@ -265,13 +287,14 @@ pub fn run_episodes(task: &Task, plan: &Plan, config: &RunConfig) -> RunReport {
         s.mean_steps = steps as f64 / episodes.len() as f64;
         s.mean_ticks = ticks as f64 / episodes.len() as f64;
     }
-    RunReport {
+    Ok(RunReport {
         task: task.name.clone(),
         guarantee: plan.guarantee,
         config: config.clone(),
+        sampling: initial.sampling(),
         summary: s,
         episodes,
-    }
+    })
 }
 
 /// Returns a Markdown table with one row per report (for issue notes and the CLI).

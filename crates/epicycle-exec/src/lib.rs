@@ -40,6 +40,7 @@ mod behaviour;
 mod episodes;
 mod events;
 mod executor;
+mod initial;
 mod recovery;
 mod rng;
 mod status;
@@ -55,6 +56,7 @@ pub use episodes::{
 };
 pub use events::{write_json_lines, ExecEvent, ExecEventKind, RecoveryCause};
 pub use executor::Executor;
+pub use initial::{InitialWorlds, SampleError, Sampling, EXACT_UNKNOWN_LIMIT, REJECTION_TRIES};
 pub use recovery::{
     confirmed, consistent, contradicted, contradicted_precondition, RecoverySearch,
 };

@@ -2,6 +2,7 @@
 //! injected faults and exogenous events, seeded and deterministic.
 
 use crate::behaviour::{Behaviour, BehaviourFactory, BehaviourStatus};
+use crate::initial::InitialWorlds;
 use crate::rng::SplitMix64;
 use crate::world::WorldModel;
 use epicycle_plan::Plan;
@@ -107,14 +108,15 @@ pub struct WorldCounters {
     pub action_faults: u64,
     /// Exogenous events that changed the world.
     pub exogenous_events: u64,
-    /// Whether the initial sample satisfies the task's constraints (false: none was found).
+    /// Whether the initial world is in the initial belief (false: none could be drawn).
     pub sample_consistent: bool,
 }
 
 /// A full world state (every fluent true or false) that evolves by the task's real semantics.
 ///
-/// - The initial state keeps what the task knows initially; unknown fluents are drawn at random
-///   until the sample satisfies `task.clauses` and the rules (up to 1 000 tries).
+/// - The initial state is a world of the initial belief: it keeps what the task knows initially
+///   and satisfies every `:init` constraint and the rules ([`InitialWorlds`]: exact when the
+///   belief is small, else by rejection with a bound).
 /// - An action picks one `oneof` outcome at random and applies the conditional effects whose
 ///   conditions hold in the world when it starts, when its behaviour ends; then the causal
 ///   rules. A fault (probability `fail_prob`) leaves the world unchanged. An action whose
@@ -139,8 +141,53 @@ pub struct SymbolicWorld<'t> {
 }
 
 impl<'t> SymbolicWorld<'t> {
-    /// Samples a world for executing `plan` of `task`, seeded with `seed`.
+    /// Samples a world for executing `plan` of `task`, seeded with `seed`: a world of the
+    /// initial belief (see [`InitialWorlds`]). When none can be drawn the world keeps the known
+    /// initial values and [`WorldCounters::sample_consistent`] is false; [`run_episodes`]
+    /// reports that as an error instead of running.
+    ///
+    /// [`run_episodes`]: crate::run_episodes
     pub fn new(task: &'t Task, plan: &Plan, config: WorldConfig, seed: u64) -> Self {
+        match InitialWorlds::new(task) {
+            Ok(initial) => Self::from_initial(task, plan, config, seed, &initial),
+            Err(_) => {
+                let values = (0..task.fluent_count())
+                    .map(|i| task.initial.knows(Literal::pos(FluentId(i as u32))))
+                    .collect();
+                Self::with_values(task, plan, config, SplitMix64::new(seed), values, false)
+            }
+        }
+    }
+
+    /// Like [`new`](Self::new), drawing the initial world from `initial` (build it once per
+    /// run: it may enumerate the belief).
+    pub fn from_initial(
+        task: &'t Task,
+        plan: &Plan,
+        config: WorldConfig,
+        seed: u64,
+        initial: &InitialWorlds<'_>,
+    ) -> Self {
+        let mut rng = SplitMix64::new(seed);
+        match initial.draw(&mut rng) {
+            Ok(values) => Self::with_values(task, plan, config, rng, values, true),
+            Err(_) => {
+                let values = (0..task.fluent_count())
+                    .map(|i| task.initial.knows(Literal::pos(FluentId(i as u32))))
+                    .collect();
+                Self::with_values(task, plan, config, rng, values, false)
+            }
+        }
+    }
+
+    fn with_values(
+        task: &'t Task,
+        plan: &Plan,
+        config: WorldConfig,
+        rng: SplitMix64,
+        values: Vec<bool>,
+        consistent: bool,
+    ) -> Self {
         let n = task.fluent_count();
         let mut visible = vec![config.visibility == Visibility::All; n];
         for node in &plan.nodes {
@@ -153,30 +200,17 @@ impl<'t> SymbolicWorld<'t> {
                 }
             }
         }
-        let mut world = Self {
+        Self {
             task,
-            values: vec![false; n],
+            values,
             visible,
-            rng: SplitMix64::new(seed),
+            rng,
             config,
-            counters: WorldCounters::default(),
-        };
-        for _ in 0..1000 {
-            for i in 0..n {
-                world.values[i] = match task.initial.truth(FluentId(i as u32)) {
-                    Truth::True => true,
-                    Truth::False => false,
-                    Truth::Unknown => world.rng.chance(0.5),
-                };
-            }
-            world.close_rules();
-            let keeps_initial = task.initial.literals().all(|l| world.holds(l));
-            if keeps_initial && world.clauses_hold() {
-                world.counters.sample_consistent = true;
-                break;
-            }
+            counters: WorldCounters {
+                sample_consistent: consistent,
+                ..WorldCounters::default()
+            },
         }
-        world
     }
 
     /// Returns the task the world follows.
@@ -294,23 +328,7 @@ impl<'t> SymbolicWorld<'t> {
 
     /// Applies the causal rules to a fixpoint (bounded: rules that fight each other stop).
     fn close_rules(&mut self) {
-        let task = self.task;
-        for _ in 0..=task.fluent_count() {
-            let mut changed = false;
-            for r in &task.rules {
-                if r.condition.iter().all(|&l| self.holds(l)) {
-                    for &l in &r.literals {
-                        if !self.holds(l) {
-                            self.set(l);
-                            changed = true;
-                        }
-                    }
-                }
-            }
-            if !changed {
-                return;
-            }
-        }
+        crate::initial::close_rules(self.task, &mut self.values);
     }
 
     /// Returns whether every active constraint of the task holds.

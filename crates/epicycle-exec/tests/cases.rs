@@ -21,7 +21,8 @@ fn a_plan_by_cases_reaches_the_goal_in_every_sampled_world() {
             seed: 11,
             ..RunConfig::default()
         },
-    );
+    )
+    .expect("initial worlds");
     let s = &report.summary;
     assert_eq!(s.goal_reached, 200, "{s:?}");
     assert_eq!(s.recoveries, 0, "{s:?}");

@@ -44,7 +44,7 @@ fn thousand_faulty_episodes_of_the_examples_end_without_inconsistent_continuatio
     let mut reports = Vec::new();
     for task in [goalkeeper(), two_doors()] {
         let plan = plan_of(&task);
-        let report = run_episodes(&task, &plan, &faulty(1000));
+        let report = run_episodes(&task, &plan, &faulty(1000)).expect("initial worlds");
         assert_sound(&report);
         assert!(report.summary.goal_reached > 500, "{:?}", report.summary);
         assert!(report.summary.recoveries > 0, "faults were recovered from");
@@ -67,7 +67,7 @@ fn faults_that_only_monitoring_can_see_and_unmodelled_surprises_are_handled_soun
                 exogenous,
                 ..faulty(1000)
             };
-            let report = run_episodes(&task, &plan, &config);
+            let report = run_episodes(&task, &plan, &config).expect("initial worlds");
             assert_sound(&report);
             reports.push(report);
         }
@@ -79,8 +79,8 @@ fn faults_that_only_monitoring_can_see_and_unmodelled_surprises_are_handled_soun
 fn equal_configs_give_equal_reports() {
     let task = goalkeeper();
     let plan = plan_of(&task);
-    let a = run_episodes(&task, &plan, &faulty(50));
-    let b = run_episodes(&task, &plan, &faulty(50));
+    let a = run_episodes(&task, &plan, &faulty(50)).expect("initial worlds");
+    let b = run_episodes(&task, &plan, &faulty(50)).expect("initial worlds");
     assert_eq!(a, b);
     let c = run_episodes(
         &task,
@@ -89,10 +89,12 @@ fn equal_configs_give_equal_reports() {
             seed: 7,
             ..faulty(50)
         },
-    );
+    )
+    .expect("initial worlds");
     assert_ne!(a.episodes, c.episodes);
     // A logged episode is the same episode.
-    let (logged, events) = run_episode_logged(&task, &plan, &faulty(50), 3);
+    let (logged, events) =
+        run_episode_logged(&task, &plan, &faulty(50), 3).expect("initial worlds");
     assert_eq!(logged, a.episodes[3]);
     assert!(!events.is_empty());
     // The report is JSON for the CLI.
@@ -113,7 +115,8 @@ fn fault_free_strong_cyclic_plans_reach_the_goal_unless_a_loop_runs_out() {
             episodes: 200,
             ..RunConfig::default()
         },
-    );
+    )
+    .expect("initial worlds");
     let s = &report.summary;
     assert_eq!(s.goal_reached + s.loop_bound_hits, 200, "{s:?}");
     assert!(s.goal_reached > 50 && s.loop_bound_hits > 50, "{s:?}");
@@ -192,7 +195,8 @@ proptest! {
         };
         prop_assert!(verify(&task, &plan).is_ok());
         let config = RunConfig { episodes: 20, seed: 1, ..RunConfig::default() };
-        let report = run_episodes(&task, &plan, &config);
+        let report = run_episodes(&task, &plan, &config)
+        .expect("initial worlds");
         prop_assert_eq!(report.summary.goal_reached, 20, "{}\n{:?}", plan.to_text(&task), report.summary);
         prop_assert_eq!(report.summary.recoveries, 0);
     }
@@ -201,7 +205,8 @@ proptest! {
     fn fault_free_two_doors_reaches_the_goal_for_every_seed(seed in any::<u64>()) {
         let task = two_doors();
         let plan = strong_plan(&task).expect("two doors has a strong plan");
-        let report = run_episodes(&task, &plan, &RunConfig { episodes: 10, seed, ..RunConfig::default() });
+        let report = run_episodes(&task, &plan, &RunConfig { episodes: 10, seed, ..RunConfig::default() })
+        .expect("initial worlds");
         prop_assert_eq!(report.summary.goal_reached, 10);
         prop_assert_eq!(report.summary.inconsistent_continuations, 0);
     }

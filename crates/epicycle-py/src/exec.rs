@@ -447,7 +447,9 @@ fn run_episodes(
         ));
     }
     let (t, p) = (task.task.clone(), plan.plan.clone());
-    let report = py.detach(|| epicycle_exec::run_episodes(&t, &p, &config));
+    let report = py
+        .detach(|| epicycle_exec::run_episodes(&t, &p, &config))
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
     to_py(py, &report)
 }
 

@@ -35,6 +35,6 @@ pub use ids::{ActionId, EventId, FluentId, Literal, Truth};
 pub use state::{words_for, KnowledgeState};
 pub use successor::{NotApplicable, StepOutcome, Successor, Successors};
 pub use task::{
-    Action, Clause, ClauseKind, Condition, ConditionalEffect, Conjunction, Event, Fluent, Outcome,
-    Rule, Task, TaskError,
+    Action, Clause, ClauseKind, Condition, ConditionalEffect, Conjunction, Event, Fluent,
+    InitialConstraint, Outcome, Rule, Task, TaskError,
 };

@@ -139,6 +139,43 @@ pub struct Clause {
     pub validity: Option<FluentId>,
 }
 
+/// A constraint on the initial worlds, as the problem states it: which full assignments the
+/// initial belief contains. Unlike [`Clause`]s (used to propagate knowledge while they hold),
+/// these keep `oneof`s whose alternatives are conjunctions, and constraints over non-inertial
+/// fluents; the executor samples initial worlds from them.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub enum InitialConstraint {
+    /// Exactly one of the conjunctions holds.
+    ExactlyOne(Vec<Vec<Literal>>),
+    /// At least one of the literals holds.
+    AtLeastOne(Vec<Literal>),
+}
+
+impl InitialConstraint {
+    /// Returns whether the constraint holds in a world where `holds` tells each literal's value.
+    pub fn holds_in(&self, holds: impl Fn(Literal) -> bool) -> bool {
+        match self {
+            InitialConstraint::ExactlyOne(alternatives) => {
+                alternatives
+                    .iter()
+                    .filter(|c| c.iter().all(|&l| holds(l)))
+                    .count()
+                    == 1
+            }
+            InitialConstraint::AtLeastOne(literals) => literals.iter().any(|&l| holds(l)),
+        }
+    }
+
+    fn of_clause(c: &Clause) -> Self {
+        match c.kind {
+            ClauseKind::ExactlyOne => {
+                InitialConstraint::ExactlyOne(c.literals.iter().map(|&l| vec![l]).collect())
+            }
+            ClauseKind::AtLeastOne => InitialConstraint::AtLeastOne(c.literals.clone()),
+        }
+    }
+}
+
 /// A ground exogenous event: the robot does not control it; the planner treats the fluents it
 /// touches as non-inertial, and the executor uses it to explain observations.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -177,6 +214,8 @@ pub struct Task {
     pub rules: Vec<Rule>,
     /// The state constraints from `:init`.
     pub clauses: Vec<Clause>,
+    /// Every constraint on the initial worlds (`finalize` adds those of the clauses).
+    pub initial_constraints: Vec<InitialConstraint>,
     /// The exogenous events.
     pub events: Vec<Event>,
     /// Fluents declared non-inertial (the event-touched ones are added by `finalize`).
@@ -239,6 +278,7 @@ impl Task {
             actions: Vec::new(),
             rules: Vec::new(),
             clauses: Vec::new(),
+            initial_constraints: Vec::new(),
             events: Vec::new(),
             non_inertial: Vec::new(),
             partial_observability: false,
@@ -304,6 +344,15 @@ impl Task {
             v
         };
         let mut clauses = std::mem::take(&mut self.clauses);
+        // The initial worlds obey every clause, including those that stop holding later.
+        let mut known: std::collections::HashSet<InitialConstraint> =
+            self.initial_constraints.iter().cloned().collect();
+        for c in &clauses {
+            let ic = InitialConstraint::of_clause(c);
+            if known.insert(ic.clone()) {
+                self.initial_constraints.push(ic);
+            }
+        }
         let mut initial_only = Vec::new();
         clauses.retain(|c| {
             if c.literals.iter().any(|l| non_inertial[l.fluent.index()]) {

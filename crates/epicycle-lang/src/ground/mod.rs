@@ -14,8 +14,8 @@ mod reach;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::model::{GroundAtom, MEffect, MFormula, MInit, Model, ResourceTerm, Scope};
 use epicycle_task::{
-    Action, Clause, ClauseKind, Condition, Conjunction, Event, FluentId, Literal, Outcome, Rule,
-    Task,
+    Action, Clause, ClauseKind, Condition, Conjunction, Event, FluentId, InitialConstraint,
+    Literal, Outcome, Rule, Task,
 };
 use expand::{bound_args, for_each_assignment, tidy, AtomValue, Dnf};
 use reach::{Reachable, UNBOUND};
@@ -283,6 +283,7 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
     let mut init_false: FxHashSet<GroundAtom> = FxHashSet::default();
     let mut uncertain: FxHashSet<FluentId> = FxHashSet::default();
     let mut clauses: Vec<Clause> = Vec::new();
+    let mut initial_constraints: Vec<InitialConstraint> = Vec::new();
     for i in &model.init {
         match i {
             MInit::Known(a, true) if g.is_static[a.0 as usize] => {
@@ -303,15 +304,23 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
             }
             MInit::OneOf(alts) | MInit::Or(alts) => {
                 let mut literals = Vec::new();
+                let mut conjunctions = Vec::new();
                 for alt in alts {
+                    let mut conjunction = Vec::new();
                     for (a, positive) in alt {
                         let id = g.intern(a.clone());
                         uncertain.insert(id);
-                        literals.push(Literal {
+                        conjunction.push(Literal {
                             fluent: id,
                             positive: *positive,
                         });
                     }
+                    literals.extend(conjunction.iter().copied());
+                    conjunctions.push(conjunction);
+                }
+                // Not a clause, but it still says which initial worlds exist.
+                if matches!(i, MInit::OneOf(_)) && alts.iter().any(|a| a.len() != 1) {
+                    initial_constraints.push(InitialConstraint::ExactlyOne(conjunctions));
                 }
                 if alts.iter().all(|a| a.len() == 1) {
                     let kind = if matches!(i, MInit::OneOf(_)) {
@@ -556,6 +565,7 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
     let mut seen_clauses = FxHashSet::default();
     clauses.retain(|c| seen_clauses.insert((c.literals.clone(), c.kind == ClauseKind::ExactlyOne)));
     task.clauses = clauses;
+    task.initial_constraints = initial_constraints;
     task.non_inertial = non_inertial;
     task.partial_observability = model.partial_observability;
     task.approximate = model.approximate_sensing;
