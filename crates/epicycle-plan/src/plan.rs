@@ -222,8 +222,20 @@ impl Plan {
             .enumerate()
             .map(|(i, n)| PlanNodeJson {
                 id: i as u32,
-                // Hidden bookkeeping literals are kept too, so that a plan read back is the same.
-                known: n.state.literals().map(|l| task.literal_name(l)).collect(),
+                known: n
+                    .state
+                    .literals()
+                    .filter(|l| !task.fluents[l.fluent.index()].hidden)
+                    .map(|l| task.literal_name(l))
+                    .collect(),
+                // Bookkeeping apart, so that `known` speaks only the input's vocabulary and a
+                // plan read back is the same.
+                internal: n
+                    .state
+                    .literals()
+                    .filter(|l| task.fluents[l.fluent.index()].hidden)
+                    .map(|l| task.literal_name(l))
+                    .collect(),
                 actions: n
                     .step
                     .iter()
@@ -287,7 +299,8 @@ impl Plan {
                 )));
             }
             let mut state = KnowledgeState::unknown(task.fluent_count());
-            for k in &n.known {
+            // Plans written before `internal` existed list bookkeeping literals in `known`.
+            for k in n.known.iter().chain(&n.internal) {
                 state.set(literal(k)?);
             }
             let step = n
@@ -364,6 +377,8 @@ struct PlanJson {
 struct PlanNodeJson {
     id: u32,
     known: Vec<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    internal: Vec<String>,
     actions: Vec<String>,
     goal: bool,
     edges: Vec<EdgeJson>,

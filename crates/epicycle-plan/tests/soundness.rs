@@ -157,3 +157,62 @@ fn actions_overloaded_by_arity_are_planned_with_and_kept_apart_in_plan_files() {
         "{text}"
     );
 }
+
+#[test]
+fn plan_files_speak_only_the_inputs_vocabulary() {
+    // `grab` changes a fluent of the `or`, so the task tracks whether the clause still holds
+    // with an internal fluent.
+    let domain = "(define (domain keys) (:requirements :strips)
+  (:predicates (key ?k) (has-key))
+  (:action feel :parameters (?k) :observe (key ?k))
+  (:action grab :parameters (?k) :precondition (key ?k)
+    :effect (and (has-key) (not (key ?k)))))";
+    let problem = "(define (problem p) (:domain keys) (:objects k1 k2)
+  (:init (or (key k1) (key k2))) (:goal (has-key)))";
+    let loaded = epicycle_lang::load_str(domain, "d.pddl", problem, "p.pddl").expect("loads");
+    let task = &loaded.task;
+    assert!(
+        task.fluents.iter().any(|f| f.hidden),
+        "the test needs an internal fluent"
+    );
+    let SolveOutcome::Solved(plan) = solve(task, &SearchConfig::default()).outcome else {
+        panic!("expected a plan");
+    };
+    verify(task, &plan).expect("verifies");
+    let json = plan.to_json(task);
+    let declared = |name: &str| {
+        let atom = name
+            .strip_prefix("(not ")
+            .and_then(|r| r.strip_suffix(')'))
+            .unwrap_or(name);
+        task.fluent_by_name(atom)
+            .is_some_and(|f| !task.fluents[f.index()].hidden)
+    };
+    for node in json["nodes"].as_array().expect("nodes") {
+        for k in node["known"].as_array().expect("known") {
+            let k = k.as_str().expect("a string");
+            assert!(declared(k), "`{k}` is not an atom of the input");
+        }
+    }
+    for text in [plan.to_text(task), plan.to_dot(task)] {
+        assert!(!text.contains("clause-holds"), "{text}");
+    }
+    // Read back, it is the same plan, and it verifies.
+    let back = epicycle_plan::Plan::from_json(task, &json.to_string()).expect("reads back");
+    assert_eq!(back, plan);
+    verify(task, &back).expect("the plan read back verifies");
+    // A file of the earlier form, with the bookkeeping literals among `known`, still reads.
+    let mut old = json.clone();
+    for node in old["nodes"].as_array_mut().expect("nodes") {
+        if let Some(internal) = node.as_object_mut().and_then(|o| o.remove("internal")) {
+            let known = node["known"].as_array_mut().expect("known");
+            known.extend(internal.as_array().expect("a list").iter().cloned());
+        }
+    }
+    assert!(
+        old.to_string().contains("clause-holds"),
+        "the old form had them in `known`"
+    );
+    let back = epicycle_plan::Plan::from_json(task, &old.to_string()).expect("reads back");
+    assert_eq!(back, plan);
+}
