@@ -1,0 +1,1 @@
+(define (problem p) (:domain d) (:init (p)) (:goal (goal)))
