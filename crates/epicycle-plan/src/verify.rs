@@ -514,6 +514,12 @@ fn enumerate_worlds(task: &Task) -> Option<Vec<Vec<bool>>> {
         }
         layer = next;
     }
+    // `oneof`s of conjunctions are not clauses: they still say which worlds exist.
+    layer.retain(|w| {
+        task.initial_constraints
+            .iter()
+            .all(|c| c.holds_in(|l| w[l.fluent.index()] == l.positive))
+    });
     Some(layer)
 }
 

@@ -216,3 +216,17 @@ fn plan_files_speak_only_the_inputs_vocabulary() {
     let back = epicycle_plan::Plan::from_json(task, &old.to_string()).expect("reads back");
     assert_eq!(back, plan);
 }
+
+#[test]
+fn a_oneof_of_conjunctions_is_part_of_the_initial_belief() {
+    // Exactly one of `a ∧ ¬c` and `c ∧ ¬a`: sensing `a` tells which way to win. A world with
+    // neither (which the constraint excludes) would make the problem unsolvable.
+    let domain = "(define (domain d) (:requirements :strips)
+  (:predicates (a) (c) (done))
+  (:action sense-a :observe (a))
+  (:action win-a :precondition (a) :effect (done))
+  (:action win-c :precondition (c) :effect (done)))";
+    let problem = "(define (problem p) (:domain d)
+  (:init (oneof (and (a) (not (c))) (and (c) (not (a))))) (:goal (done)))";
+    assert_eq!(solve_text(domain, problem), Some(Guarantee::Strong));
+}

@@ -257,6 +257,12 @@ pub fn initial_worlds(task: &Task, limit: usize) -> Result<Vec<World>, Unfit> {
     ) {
         return Err(Unfit::TooManyWorlds);
     }
+    // `oneof`s of conjunctions are not clauses: they still say which worlds exist.
+    out.retain(|w| {
+        task.initial_constraints
+            .iter()
+            .all(|c| c.holds_in(|l| holds(w, l)))
+    });
     Ok(out)
 }
 
