@@ -222,7 +222,7 @@ fn rewrite(domain: &str, problem: &str, seed: u64, renamed: bool) -> (String, St
 enum Answer {
     Plan(Guarantee, bool),
     Unsolvable,
-    NoAnswer,
+    Undecided,
 }
 
 fn answer(domain: &str, problem: &str) -> Answer {
@@ -239,7 +239,7 @@ fn answer(domain: &str, problem: &str) -> Answer {
             Answer::Plan(plan.guarantee, result.stats.strong_impossible)
         }
         SolveOutcome::Unsolvable => Answer::Unsolvable,
-        _ => Answer::NoAnswer,
+        _ => Answer::Undecided,
     }
 }
 
@@ -247,7 +247,7 @@ fn answer(domain: &str, problem: &str) -> Answer {
 /// same guarantee unless one search gave up on strong plans without proving there is none.
 fn agree(a: Answer, b: Answer) -> bool {
     match (a, b) {
-        (Answer::NoAnswer, _) | (_, Answer::NoAnswer) => true,
+        (Answer::Undecided, _) | (_, Answer::Undecided) => true,
         (Answer::Plan(g, gp), Answer::Plan(h, hp)) => {
             g == h
                 || (g == Guarantee::StrongCyclic && !gp && h == Guarantee::Strong)
@@ -316,7 +316,7 @@ proptest! {
             let domain = std::fs::read_to_string(&d).expect("domain");
             let problem = std::fs::read_to_string(&p).expect("problem");
             let base = answer(&domain, &problem);
-            prop_assert!(base != Answer::NoAnswer, "{name}: the fixture must be decided quickly");
+            prop_assert!(base != Answer::Undecided, "{name}: the fixture must be decided quickly");
             let (d2, p2) = rewrite(&domain, &problem, seed, renamed);
             let other = answer(&d2, &p2);
             prop_assert!(
