@@ -39,12 +39,30 @@ pub struct GroundArgs {
     format: TextOrJson,
 }
 
-/// Prints diagnostics to stderr (text), or as one JSON array on stdout.
+/// Errors printed in text form; the rest are counted.
+const MAX_PRINTED_ERRORS: usize = 50;
+
+/// Prints diagnostics to stderr (text, at most [`MAX_PRINTED_ERRORS`] errors), or as one JSON
+/// array on stdout.
 pub fn report(diagnostics: &[Diagnostic], sources: &SourceMap, format: TextOrJson) {
     match format {
         TextOrJson::Text => {
+            // A file with thousands of mistakes: the first 50 errors say enough.
+            let mut errors = 0usize;
             for d in diagnostics {
+                if d.is_error() {
+                    errors += 1;
+                    if errors > MAX_PRINTED_ERRORS {
+                        continue;
+                    }
+                }
                 eprint!("{}", epicycle_lang::render(d, sources));
+            }
+            if errors > MAX_PRINTED_ERRORS {
+                eprintln!(
+                    "error: {} more error(s) not shown ({errors} in all)",
+                    errors - MAX_PRINTED_ERRORS
+                );
             }
         }
         TextOrJson::Json => {
@@ -59,7 +77,11 @@ pub fn parse(args: ParseArgs) -> Exit {
     let mut sources = SourceMap::new();
     let mut all = Vec::new();
     for f in &args.files {
-        let (_, diagnostics) = epicycle_lang::parse_file(&mut sources, f);
+        let (ast, mut diagnostics) = epicycle_lang::parse_file(&mut sources, f);
+        // A domain is also checked as `ground` would check it (symbols, arities, scopes…).
+        if let Some(ast) = &ast {
+            epicycle_lang::check_domain(ast, &mut diagnostics);
+        }
         all.extend(diagnostics);
     }
     report(&all, &sources, args.format);

@@ -86,6 +86,8 @@ codes! {
     InvalidRuleEffect = "E0210", "invalid-rule-effect";
     /// A problem given where a domain is expected, or the reverse.
     WrongFileKind = "E0211", "wrong-file-kind";
+    /// A sensing section (`:observe ()`) that names no fluent.
+    EmptyObservation = "E0212", "empty-observation";
     /// The ground task is too large (too many outcomes or disjuncts).
     GroundingTooLarge = "E0301", "grounding-too-large";
     /// The initial state contradicts the `:init` constraints or the rules.

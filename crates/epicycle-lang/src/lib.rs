@@ -129,6 +129,38 @@ pub fn parse_file(sources: &mut SourceMap, path: &Path) -> (Option<Ast>, Vec<Dia
     (asts.into_iter().next(), diagnostics)
 }
 
+/// Checks a domain on its own, as far as a domain alone can show: declared symbols, arities,
+/// types, variable scopes, duplicate actions (overloading by arity aside), rules, events and
+/// sensing sections. Appends the diagnostics `lower` gives for them, with the same codes and
+/// locations as [`load`] reports when a problem is given too; does nothing for a problem.
+///
+/// Objects a domain names without declaring them as constants are left to [`load`]: a problem
+/// may declare them.
+pub fn check_domain(domain: &Ast, diagnostics: &mut Vec<Diagnostic>) {
+    let Ast::Domain(d) = domain else {
+        return;
+    };
+    // An empty problem in no file: whatever lowering says about it is filtered out below.
+    let nowhere = Span {
+        file: u32::MAX,
+        start: 0,
+        end: 0,
+    };
+    let problem = Ast::Problem(ast::Problem {
+        domain: d.name.clone(),
+        span: nowhere,
+        ..ast::Problem::default()
+    });
+    let mut all = Vec::new();
+    let _ = lower(domain, &problem, &mut all);
+    diagnostics.extend(all.into_iter().filter(|x| {
+        x.code != Code::UnknownObject
+            && x.primary
+                .as_ref()
+                .is_some_and(|l| l.span.file == d.span.file)
+    }));
+}
+
 /// A grounded domain and problem.
 #[derive(Debug)]
 pub struct Loaded {

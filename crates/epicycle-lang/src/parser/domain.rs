@@ -147,6 +147,22 @@ impl Parser<'_> {
                 }
                 ":effect" => op.effect = self.single(&key, values).and_then(|e| self.effect(e)),
                 ":observe" | ":sense" => {
+                    let nothing = |v: &Sexpr| {
+                        v.list().is_some_and(|l| {
+                            l.is_empty() || (l.len() == 1 && l[0].word() == Some("and"))
+                        })
+                    };
+                    if values.iter().all(nothing) {
+                        let at = values.first().map_or(key.span, Sexpr::span);
+                        self.error(
+                            Code::EmptyObservation,
+                            at,
+                            format!("`{}` lists nothing: the action senses no fluent", key.text),
+                        )
+                        .label("nothing observed")
+                        .help("name the fluents it observes, e.g. `:observe (door-open ?d)`, or drop the section");
+                        continue;
+                    }
                     for v in values {
                         // `:observe (p a)`, `:observe (and (p a) (q b))` or `:observe ((p a) (q b))`.
                         if v.list()

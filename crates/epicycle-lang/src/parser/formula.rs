@@ -234,11 +234,7 @@ impl Parser<'_> {
     /// Says, once per file, that `(invariant …)` is read as the K-replanner grammar defines it:
     /// a clause, not `oneof` (which some readers take it for).
     fn dialect_reading(&mut self, span: Span, keyword: &str) {
-        let file = span.file;
-        if self.diagnostics.iter().any(|d| {
-            d.code == Code::DialectReading
-                && d.primary.as_ref().is_some_and(|l| l.span.file == file)
-        }) {
+        if std::mem::replace(&mut self.dialect_warned, true) {
             return;
         }
         self.error(

@@ -36,7 +36,10 @@ pub fn parse_source(
         return Vec::new();
     }
     let top = sexpr::read(&tokens, end, diagnostics);
-    let mut p = Parser { diagnostics };
+    let mut p = Parser {
+        diagnostics,
+        dialect_warned: false,
+    };
     let mut asts = Vec::new();
     for item in &top {
         match item.head() {
@@ -64,6 +67,8 @@ pub fn parse_source(
 /// The recursive-descent part: s-expressions → AST.
 pub(crate) struct Parser<'d> {
     pub(crate) diagnostics: &'d mut Vec<Diagnostic>,
+    /// Whether this file's dialect reading was already reported (W0007, once per file).
+    pub(crate) dialect_warned: bool,
 }
 
 impl Parser<'_> {
