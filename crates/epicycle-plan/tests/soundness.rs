@@ -230,3 +230,23 @@ fn a_oneof_of_conjunctions_is_part_of_the_initial_belief() {
   (:init (oneof (and (a) (not (c))) (and (c) (not (a))))) (:goal (done)))";
     assert_eq!(solve_text(domain, problem), Some(Guarantee::Strong));
 }
+
+#[test]
+fn no_plan_over_knowledge_states_proves_nothing_when_init_correlates_fluents() {
+    // As above, with a nondeterministic action so that reasoning by cases does not apply: the
+    // knowledge level cannot use the `oneof` of conjunctions, so its "no plan" is no proof.
+    let domain = "(define (domain d) (:requirements :strips :non-deterministic)
+  (:predicates (a) (c) (x) (done))
+  (:action sense-a :observe (a))
+  (:action toss :effect (oneof (x) (not (x))))
+  (:action win-a :precondition (a) :effect (done))
+  (:action win-c :precondition (c) :effect (done)))";
+    let problem = "(define (problem p) (:domain d)
+  (:init (oneof (and (a) (not (c))) (and (c) (not (a))))) (:goal (done)))";
+    let loaded = epicycle_lang::load_str(domain, "d.pddl", problem, "p.pddl").expect("loads");
+    let outcome = solve(&loaded.task, &SearchConfig::default()).outcome;
+    assert!(
+        !matches!(outcome, SolveOutcome::Unsolvable),
+        "a plan exists (sense a, then win-a or win-c): {outcome:?}"
+    );
+}

@@ -113,7 +113,7 @@ pub fn has_unknowns(task: &Task) -> bool {
 /// plan over knowledge states" also means "no plan by cases".
 ///
 /// True when nothing is unknown initially, or when nothing correlates fluents: no `:init`
-/// constraints or causal rules, no conditional effects, conjunctive preconditions and goal, no
+/// constraints (of any form) or causal rules, no conditional effects, conjunctive preconditions and goal, no
 /// merged (unobserved) `oneof` outcomes, and events only as free flips of single fluents (see
 /// `events_are_free`). Unknown fluents then stay independent:
 /// a belief is a product of per-fluent values, and a conjunction holds in all its worlds iff it
@@ -123,7 +123,10 @@ pub fn knowledge_is_exact(task: &Task) -> bool {
         return true;
     }
     let conjunctive = |c: &Condition| c.disjuncts.len() <= 1;
+    // `initial_constraints` also holds what `clauses` leaves out: `oneof`s of conjunctions and
+    // constraints over non-inertial fluents.
     task.clauses.is_empty()
+        && task.initial_constraints.is_empty()
         && task.rules.is_empty()
         && events_are_free(task)
         && conjunctive(&task.goal)
