@@ -159,7 +159,15 @@ pub fn run(args: RunArgs) -> Exit {
             config.fault.name()
         );
     }
-    let report = run_episodes(task, &plan, &config);
+    let report = match run_episodes(task, &plan, &config) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!(
+                "error: {e}\n  = help: the initial belief's constraints (oneof/or/invariant) admit too few worlds to sample; check the problem's :init"
+            );
+            return exit::INPUT_ERROR;
+        }
+    };
     let s = &report.summary;
     let failures: serde_json::Map<String, serde_json::Value> = s
         .failure_reports
@@ -193,6 +201,7 @@ pub fn run(args: RunArgs) -> Exit {
                 );
             }
             println!();
+            println!("initial worlds: {}", report.sampling);
             println!("{}", epicycle_exec::summary_table(&[&report]));
             println!(
                 "goal reached in {} of {} episodes",
@@ -218,6 +227,7 @@ pub fn run(args: RunArgs) -> Exit {
                 "unfinished": s.unfinished,
                 "action_faults": s.action_faults,
                 "exogenous_events": s.exogenous_events,
+                "sampling": report.sampling,
             });
             println!("{summary}");
         }

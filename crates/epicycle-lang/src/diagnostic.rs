@@ -86,6 +86,8 @@ codes! {
     InvalidRuleEffect = "E0210", "invalid-rule-effect";
     /// A problem given where a domain is expected, or the reverse.
     WrongFileKind = "E0211", "wrong-file-kind";
+    /// A sensing section (`:observe ()`) that names no fluent.
+    EmptyObservation = "E0212", "empty-observation";
     /// The ground task is too large (too many outcomes or disjuncts).
     GroundingTooLarge = "E0301", "grounding-too-large";
     /// The initial state contradicts the `:init` constraints or the rules.
@@ -102,6 +104,8 @@ codes! {
     ImplicitType = "W0005", "implicit-type";
     /// A goal that no reachable state can satisfy.
     UnreachableGoal = "W0006", "unreachable-goal";
+    /// A construct whose meaning differs between input dialects: says which reading was taken.
+    DialectReading = "W0007", "dialect-reading";
 }
 
 impl Code {
@@ -139,6 +143,8 @@ pub struct Diagnostic {
     pub file: Option<String>,
     /// A hint on how to fix it.
     pub help: Option<String>,
+    /// Other locations that explain it (where something was first defined).
+    pub notes: Vec<Label>,
 }
 
 impl Diagnostic {
@@ -154,6 +160,7 @@ impl Diagnostic {
             }),
             file: None,
             help: None,
+            notes: Vec::new(),
         }
     }
 
@@ -166,6 +173,7 @@ impl Diagnostic {
             primary: None,
             file: Some(file.into()),
             help: None,
+            notes: Vec::new(),
         }
     }
 
@@ -257,6 +265,15 @@ pub fn render(diagnostic: &Diagnostic, sources: &SourceMap) -> String {
             }
             out.push_str(caret.trim_end());
             out.push('\n');
+            for note in &diagnostic.notes {
+                if let Some(f) = sources.get(note.span.file_id()) {
+                    let (l, c) = f.line_col(note.span.start as usize);
+                    out.push_str(&format!(
+                        "{pad} = note: {} at {}:{l}:{c}\n",
+                        note.message, f.name
+                    ));
+                }
+            }
             if let Some(help) = &diagnostic.help {
                 out.push_str(&format!("{pad} = help: {help}\n"));
             }
@@ -300,6 +317,21 @@ pub struct JsonDiagnostic {
     pub label: Option<String>,
     /// The help line.
     pub help: Option<String>,
+    /// Other locations: `{message, file, line, column}` each.
+    pub notes: Vec<JsonNote>,
+}
+
+/// A secondary location of a diagnostic, resolved for `--format json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct JsonNote {
+    /// What is there.
+    pub message: String,
+    /// The file name.
+    pub file: Option<String>,
+    /// 1-based line.
+    pub line: Option<usize>,
+    /// 1-based column.
+    pub column: Option<usize>,
 }
 
 /// Resolves a diagnostic for JSON output.
@@ -317,6 +349,20 @@ pub fn to_json(diagnostic: &Diagnostic, sources: &SourceMap) -> JsonDiagnostic {
         span: None,
         label: None,
         help: diagnostic.help.clone(),
+        notes: diagnostic
+            .notes
+            .iter()
+            .map(|n| {
+                let f = sources.get(n.span.file_id());
+                let at = f.map(|f| f.line_col(n.span.start as usize));
+                JsonNote {
+                    message: n.message.clone(),
+                    file: f.map(|f| f.name.clone()),
+                    line: at.map(|(l, _)| l),
+                    column: at.map(|(_, c)| c),
+                }
+            })
+            .collect(),
     };
     if let Some(l) = &diagnostic.primary {
         if let Some(f) = sources.get(l.span.file_id()) {
@@ -351,6 +397,15 @@ impl Recorded<'_> {
         if let Some(l) = &mut self.0.primary {
             l.message = message.into();
         }
+        self
+    }
+
+    /// Adds a secondary location.
+    pub fn note(self, span: Span, message: impl Into<String>) -> Self {
+        self.0.notes.push(Label {
+            span,
+            message: message.into(),
+        });
         self
     }
 

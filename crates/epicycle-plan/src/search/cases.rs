@@ -22,7 +22,7 @@
 //! It runs only when the knowledge-level search found no plan ([`super::solve`]).
 
 use super::{Progress, SearchConfig, SolveOutcome};
-use crate::heuristics::{AdditiveHeuristic, INFINITE};
+use crate::heuristics::{add_costs, AdditiveHeuristic, INFINITE, MAX_FINITE};
 use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode, Reasoning};
 use epicycle_task::{
     words_for, ActionId, ClauseKind, Condition, Exhausted, FluentId, KnowledgeState, Literal,
@@ -113,7 +113,7 @@ pub fn has_unknowns(task: &Task) -> bool {
 /// plan over knowledge states" also means "no plan by cases".
 ///
 /// True when nothing is unknown initially, or when nothing correlates fluents: no `:init`
-/// constraints or causal rules, no conditional effects, conjunctive preconditions and goal, no
+/// constraints (of any form) or causal rules, no conditional effects, conjunctive preconditions and goal, no
 /// merged (unobserved) `oneof` outcomes, and events only as free flips of single fluents (see
 /// `events_are_free`). Unknown fluents then stay independent:
 /// a belief is a product of per-fluent values, and a conjunction holds in all its worlds iff it
@@ -123,7 +123,10 @@ pub fn knowledge_is_exact(task: &Task) -> bool {
         return true;
     }
     let conjunctive = |c: &Condition| c.disjuncts.len() <= 1;
+    // `initial_constraints` also holds what `clauses` leaves out: `oneof`s of conjunctions and
+    // constraints over non-inertial fluents.
     task.clauses.is_empty()
+        && task.initial_constraints.is_empty()
         && task.rules.is_empty()
         && events_are_free(task)
         && conjunctive(&task.goal)
@@ -257,6 +260,12 @@ pub fn initial_worlds(task: &Task, limit: usize) -> Result<Vec<World>, Unfit> {
     ) {
         return Err(Unfit::TooManyWorlds);
     }
+    // `oneof`s of conjunctions are not clauses: they still say which worlds exist.
+    out.retain(|w| {
+        task.initial_constraints
+            .iter()
+            .all(|c| c.holds_in(|l| holds(w, l)))
+    });
     Ok(out)
 }
 
@@ -504,7 +513,8 @@ impl<'a> Cases<'a> {
         }
         if h != INFINITE {
             let extra = self.beliefs[b as usize].len() as u32 - 1;
-            h = h.saturating_add(WORLD_BONUS.saturating_mul(extra));
+            // Capped below INFINITE: many worlds make a belief costly, never a dead end.
+            h = add_costs(h, WORLD_BONUS.saturating_mul(extra).min(MAX_FINITE));
         }
         self.belief_h[b as usize] = h;
         h
