@@ -24,6 +24,9 @@ pub const TIMEOUT: Exit = Exit(20);
 pub const OUT_OF_MEMORY: Exit = Exit(21);
 /// The run was interrupted (the budget was cancelled; 128 + SIGINT, the shell's convention).
 pub const INTERRUPTED: Exit = Exit(130);
+/// stdout or stderr was closed by its reader (128 + SIGPIPE, what a shell shows for a pipe
+/// writer the reader left); nothing more is printed.
+pub const BROKEN_PIPE: Exit = Exit(141);
 /// The input has errors (diagnostics were printed).
 pub const INPUT_ERROR: Exit = Exit(30);
 /// The input uses something epicycle does not support.

@@ -1,8 +1,11 @@
 //! `epicycle parse` and `epicycle ground`.
 
+use crate::args::LimitArgs;
 use crate::exit::{self, Exit};
+use crate::output::report_stop;
 use clap::{Args, ValueEnum};
 use epicycle_lang::{Diagnostic, SourceMap};
+use epicycle_task::Budget;
 use std::path::PathBuf;
 
 /// How diagnostics and results are printed.
@@ -36,7 +39,9 @@ pub struct GroundArgs {
     stats: bool,
     /// Output format.
     #[arg(long, value_enum, default_value_t)]
-    format: TextOrJson,
+    pub format: TextOrJson,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 /// Prints diagnostics to stderr (text), or as one JSON array on stdout.
@@ -83,21 +88,50 @@ pub fn load(
     problem: &std::path::Path,
     format: TextOrJson,
 ) -> Option<epicycle_lang::Loaded> {
-    match epicycle_lang::load(domain, problem) {
+    load_within(domain, problem, format, &Budget::unlimited(), false).ok()
+}
+
+/// Loads a domain and problem within `budget`, printing diagnostics; the error is the exit
+/// code, after the diagnostics or the report of the stage the budget stopped (as JSON with
+/// `json`).
+pub fn load_within(
+    domain: &std::path::Path,
+    problem: &std::path::Path,
+    format: TextOrJson,
+    budget: &Budget,
+    json: bool,
+) -> Result<epicycle_lang::Loaded, Exit> {
+    crate::output::enter(crate::output::Stage::Loading);
+    match epicycle_lang::load_with_budget(domain, problem, budget) {
         Ok(loaded) => {
             report(&loaded.diagnostics, &loaded.sources, format);
-            Some(loaded)
+            Ok(loaded)
         }
         Err(e) => {
             report(&e.diagnostics, &e.sources, format);
-            None
+            match e.stopped {
+                // An input error found before the budget ran out is still an input error.
+                Some(s) if !epicycle_lang::has_errors(&e.diagnostics) => {
+                    let progress = match s.stage {
+                        epicycle_lang::Stage::Ground => format!(
+                            "{} fluents, {} ground operators so far",
+                            s.fluents, s.bindings
+                        ),
+                        _ => "no ground task yet".to_string(),
+                    };
+                    Err(report_stop(s.reason, s.stage.name(), &progress, json))
+                }
+                _ => Err(exit::INPUT_ERROR),
+            }
         }
     }
 }
 
-pub fn ground(args: GroundArgs) -> Exit {
-    let Some(loaded) = load(&args.domain, &args.problem, args.format) else {
-        return exit::INPUT_ERROR;
+pub fn ground(args: GroundArgs, budget: &Budget) -> Exit {
+    let json = args.format == TextOrJson::Json;
+    let loaded = match load_within(&args.domain, &args.problem, args.format, budget, json) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
     };
     let task = &loaded.task;
     let s = &loaded.stats;

@@ -1,32 +1,150 @@
-//! Writing results: to stdout, or atomically to a file.
+//! Writing results: to stdout, or atomically to a file; reporting a run its budget stopped.
 
+use crate::exit::{self, Exit};
+use epicycle_task::Exhausted;
 use std::io::Write;
 use std::path::Path;
+use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
 
-/// Writes `text` to `path` atomically (a temporary file renamed into place), or to stdout.
+static START: OnceLock<Instant> = OnceLock::new();
+static STAGE: AtomicU8 = AtomicU8::new(0);
+
+/// The stages of a run, for the report of where a budget ran out.
+const STAGES: [&str; 4] = ["loading", "search", "verification", "output"];
+
+/// What the run is doing now (the watchdog names it when it has to end the process).
+#[derive(Clone, Copy, Debug)]
+pub enum Stage {
+    /// Reading, parsing, lowering and grounding the files.
+    Loading = 0,
+    /// Searching for a plan.
+    Search = 1,
+    /// Verifying a plan.
+    Verification = 2,
+    /// Rendering and writing the result.
+    Output = 3,
+}
+
+/// Records the stage the run enters.
+pub fn enter(stage: Stage) {
+    STAGE.store(stage as u8, Ordering::Relaxed);
+}
+
+/// The stage the run is in.
+pub fn stage() -> &'static str {
+    STAGES[usize::from(STAGE.load(Ordering::Relaxed)).min(STAGES.len() - 1)]
+}
+
+/// Records the process start (`main` calls it first).
+pub fn set_start(start: Instant) {
+    let _ = START.set(start);
+}
+
+/// Wall-clock time since the process started.
+pub fn since_start() -> Duration {
+    START.get().map_or(Duration::ZERO, Instant::elapsed)
+}
+
+/// The summary word and exit code of a budget that ran out.
+pub fn exhausted(reason: Exhausted) -> (&'static str, Exit) {
+    match reason {
+        Exhausted::Time => ("timeout", exit::TIMEOUT),
+        Exhausted::Memory => ("out-of-memory", exit::OUT_OF_MEMORY),
+        Exhausted::Cancelled => ("cancelled", exit::INTERRUPTED),
+    }
+}
+
+/// Reports a run its budget stopped before the search (or after it, while writing): the
+/// outcome, the stage, `progress` (what the stage had done) and the time and memory used.
+pub fn report_stop(reason: Exhausted, stage: &str, progress: &str, json: bool) -> Exit {
+    let (outcome, code) = exhausted(reason);
+    let peak = peak_memory_bytes().unwrap_or(0);
+    let seconds = since_start().as_secs_f64();
+    if json {
+        let v = serde_json::json!({
+            "outcome": outcome,
+            "stage": stage,
+            "progress": progress,
+            "seconds": seconds,
+            "total_seconds": seconds,
+            "heap_bytes": epicycle_task::memory_in_use(),
+            "peak_memory_bytes": peak,
+        });
+        eprintln!("{v}");
+    } else {
+        eprintln!(
+            "{outcome} during {stage}: {progress}, {seconds:.3} s, peak memory {}",
+            mib(peak)
+        );
+    }
+    code
+}
+
+/// Writes `text` to stdout, or to `path`: a regular file (or a new one) atomically — a
+/// temporary file in the same directory renamed over it, so a reader never sees half a plan —
+/// and anything else (a FIFO, `/dev/stdout`, a terminal) by streaming into it, never replacing
+/// it. A directory is refused.
 pub fn emit(text: &str, path: Option<&Path>) -> std::io::Result<()> {
-    match path {
-        None => {
-            let mut out = std::io::stdout().lock();
+    let Some(path) = path else {
+        let mut out = std::io::stdout().lock();
+        out.write_all(text.as_bytes())?;
+        return out.flush();
+    };
+    let special = path.starts_with("/dev") || path.starts_with("/proc");
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => Err(std::io::Error::new(
+            std::io::ErrorKind::IsADirectory,
+            "it is a directory; name a file",
+        )),
+        Ok(m) if special || !m.is_file() => {
+            let mut out = std::fs::OpenOptions::new().write(true).open(path)?;
             out.write_all(text.as_bytes())?;
             out.flush()
         }
-        Some(path) => {
-            let dir = path
-                .parent()
-                .filter(|p| !p.as_os_str().is_empty())
-                .unwrap_or(Path::new("."));
-            let name = path
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-            std::fs::write(&tmp, text)?;
-            std::fs::rename(&tmp, path).inspect_err(|_| {
-                let _ = std::fs::remove_file(&tmp);
-            })
-        }
+        // A symbolic link to a file: replace the file, keep the link.
+        Ok(_) => write_atomically(&std::fs::canonicalize(path)?, text),
+        Err(_) => write_atomically(path, text),
     }
+}
+
+fn write_atomically(path: &Path, text: &str) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let written = (|| {
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
+        file.write_all(text.as_bytes())?;
+        file.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
+}
+
+/// The exit for a failed write of `what`: quiet 141 when the reader closed the pipe, else an
+/// input error naming the destination.
+pub fn write_failed(e: &std::io::Error, what: &str, path: Option<&Path>) -> Exit {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        return exit::BROKEN_PIPE;
+    }
+    match path {
+        Some(p) => eprintln!("error: cannot write {what} to {}: {e}", p.display()),
+        None => eprintln!("error: cannot write {what}: {e}"),
+    }
+    exit::INPUT_ERROR
 }
 
 /// Returns the peak resident memory of this process in bytes, where the OS reports it.

@@ -1,10 +1,14 @@
 //! `epicycle solve` and `epicycle verify`.
 
+use crate::args::LimitArgs;
 use crate::exit::{self, Exit};
-use crate::lang::{load, TextOrJson};
-use crate::output::{emit, mib, peak_memory_bytes};
+use crate::lang::{load_within, TextOrJson};
+use crate::output::{
+    emit, enter, mib, peak_memory_bytes, report_stop, since_start, write_failed, Stage,
+};
 use clap::{Args, ValueEnum};
 use epicycle_plan::{Guarantee, Plan, Request, SearchConfig, SolveOutcome};
+use epicycle_task::Budget;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -57,12 +61,8 @@ pub struct SolveArgs {
     /// At most this many compatible actions per step.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub max_parallel: u32,
-    /// Give up after this many seconds (exit 20).
-    #[arg(long)]
-    pub time_limit: Option<f64>,
-    /// Give up when the search holds this many MiB (exit 21).
-    #[arg(long)]
-    pub memory_limit: Option<u64>,
+    #[command(flatten)]
+    pub limits: LimitArgs,
     /// How to print the plan.
     #[arg(long, value_enum, default_value_t)]
     pub format: PlanFormat,
@@ -84,11 +84,13 @@ pub struct VerifyArgs {
     plan: PathBuf,
     /// Output format.
     #[arg(long, value_enum, default_value_t)]
-    format: TextOrJson,
+    pub format: TextOrJson,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
-/// Runs the search with the CLI's settings; shared with `run` and `demo`.
-pub fn search_config(args: &SolveArgs) -> SearchConfig {
+/// The search's settings from the CLI's, within `budget` (the run's, from process start).
+pub fn search_config(args: &SolveArgs, budget: &Budget) -> SearchConfig {
     let request = match args.guarantee {
         GuaranteeArg::Auto => Request::Auto,
         GuaranteeArg::Strong => Request::Exactly(Guarantee::Strong),
@@ -120,37 +122,37 @@ pub fn search_config(args: &SolveArgs) -> SearchConfig {
         request,
         optimal: args.optimal,
         max_parallel: args.max_parallel as usize,
-        budget: budget(args.time_limit, args.memory_limit),
+        budget: budget.clone(),
         progress: Some(progress),
         partial_states: !args.full_states,
     }
 }
 
-/// The run's budget from `--time-limit` (seconds) and `--memory-limit` (MiB).
-fn budget(time_limit: Option<f64>, memory_limit: Option<u64>) -> epicycle_task::Budget {
-    let mut budget = epicycle_task::Budget::unlimited();
-    if let Some(seconds) = time_limit {
-        budget =
-            budget.with_time_limit(Duration::try_from_secs_f64(seconds).unwrap_or(Duration::MAX));
-    }
-    if let Some(mb) = memory_limit {
-        budget = budget.with_memory_limit((mb as usize).saturating_mul(1024 * 1024));
-    }
-    budget
-}
-
-pub fn solve(args: SolveArgs) -> Exit {
-    let Some(loaded) = load(&args.domain, &args.problem, TextOrJson::Text) else {
-        return exit::INPUT_ERROR;
+pub fn solve(args: SolveArgs, budget: &Budget) -> Exit {
+    let json = args.json_summary;
+    let loaded = match load_within(&args.domain, &args.problem, TextOrJson::Text, budget, json) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
     };
+    // A large task takes a while to free; the process exit frees it at once.
+    let loaded = std::mem::ManuallyDrop::new(loaded);
     let task = &loaded.task;
-    let config = search_config(&args);
+    let config = search_config(&args, budget);
+    enter(Stage::Search);
     let result = epicycle_plan::solve(task, &config);
+    enter(Stage::Output);
     if std::io::stderr().is_terminal() && result.stats.elapsed >= Duration::from_secs(1) {
         eprintln!();
     }
     let stats = &result.stats;
     let peak = peak_memory_bytes().unwrap_or(0);
+    // The search's own limits end the search; the stage is named for them.
+    let stage = match &result.outcome {
+        SolveOutcome::Timeout | SolveOutcome::OutOfMemory | SolveOutcome::Cancelled => {
+            " during search"
+        }
+        _ => "",
+    };
     let (outcome, code, guarantee, nodes) = match &result.outcome {
         SolveOutcome::Solved(plan) => ("solved", exit::OK, Some(plan.guarantee), plan.nodes.len()),
         SolveOutcome::Unsolvable => ("unsolvable", exit::UNSOLVABLE, None, 0),
@@ -181,6 +183,9 @@ pub fn solve(args: SolveArgs) -> Exit {
             "worlds": stats.cases.as_ref().map(|c| c.worlds),
             "beliefs": stats.cases.as_ref().map(|c| c.beliefs),
             "seconds": stats.elapsed.as_secs_f64(),
+            "total_seconds": since_start().as_secs_f64(),
+            "stage": (!stage.is_empty()).then_some("search"),
+            "heap_bytes": epicycle_task::memory_in_use(),
             "peak_memory_bytes": peak,
         });
         eprintln!("{v}");
@@ -194,7 +199,7 @@ pub fn solve(args: SolveArgs) -> Exit {
             None => (String::new(), "states"),
         };
         eprintln!(
-            "{outcome}{}{note}{by_cases}: {nodes} plan nodes, {} {states} expanded ({} generated), {:.3} s, peak memory {}",
+            "{outcome}{stage}{}{note}{by_cases}: {nodes} plan nodes, {} {states} expanded ({} generated), {:.3} s, peak memory {}",
             guarantee.map(|g| format!(" {g}")).unwrap_or_default(),
             stats.expanded,
             stats.states,
@@ -207,9 +212,12 @@ pub fn solve(args: SolveArgs) -> Exit {
     };
     match render_plan(plan, task, args.format) {
         Ok(text) => {
+            // Past the limit, no plan is written: the harness counts the run as a timeout.
+            if let Some(reason) = budget.exhausted() {
+                return report_stop(reason, "output", "a plan was found but not written", json);
+            }
             if let Err(e) = emit(&text, args.out.as_deref()) {
-                eprintln!("error: cannot write the plan: {e}");
-                return exit::INPUT_ERROR;
+                return write_failed(&e, "the plan", args.out.as_deref());
             }
             code
         }
@@ -246,10 +254,13 @@ pub fn dot_to_svg(dot: &str) -> Result<String, String> {
     })
 }
 
-pub fn verify(args: VerifyArgs) -> Exit {
-    let Some(loaded) = load(&args.domain, &args.problem, args.format) else {
-        return exit::INPUT_ERROR;
+pub fn verify(args: VerifyArgs, budget: &Budget) -> Exit {
+    let json = args.format == TextOrJson::Json;
+    let loaded = match load_within(&args.domain, &args.problem, args.format, budget, json) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
     };
+    let loaded = std::mem::ManuallyDrop::new(loaded);
     let task = &loaded.task;
     let text = match std::fs::read_to_string(&args.plan) {
         Ok(t) => t,
@@ -265,7 +276,9 @@ pub fn verify(args: VerifyArgs) -> Exit {
             return exit::INPUT_ERROR;
         }
     };
+    enter(Stage::Verification);
     let verdict = epicycle_plan::verify(task, &plan);
+    enter(Stage::Output);
     match (args.format, &verdict) {
         (TextOrJson::Json, Ok(v)) => println!(
             "{}",

@@ -18,19 +18,19 @@ pub struct RunArgs {
     #[arg(long)]
     plan: Option<PathBuf>,
     /// Episodes to run.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = crate::args::episodes)]
     episodes: u32,
     /// Seed of the first episode's world.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::seed)]
     seed: u64,
     /// Probability that an action fails.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, value_parser = crate::args::probability)]
     fail_prob: f64,
     /// Probability of an exogenous event per tick.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, value_parser = crate::args::probability)]
     event_prob: f64,
     /// Report failure after this many loop iterations without progress.
-    #[arg(long, default_value_t = 50)]
+    #[arg(long, default_value_t = 50, value_parser = crate::args::loop_bound)]
     max_loops: u32,
     /// Output format; with json the last line of stdout is one summary object.
     #[arg(long, value_enum, default_value_t)]
@@ -38,15 +38,6 @@ pub struct RunArgs {
 }
 
 pub fn run(args: RunArgs) -> Exit {
-    for (name, p) in [
-        ("--fail-prob", args.fail_prob),
-        ("--event-prob", args.event_prob),
-    ] {
-        if !(0.0..=1.0).contains(&p) {
-            eprintln!("error: {name} must be between 0 and 1, not {p}");
-            return exit::INPUT_ERROR;
-        }
-    }
     let Some(loaded) = load(&args.domain, &args.problem, TextOrJson::Text) else {
         return exit::INPUT_ERROR;
     };

@@ -12,7 +12,7 @@ pub struct SimArgs {
     #[arg(long, default_value = "exchange")]
     scenario: String,
     /// Seed of the run.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = crate::args::seed)]
     seed: u64,
     /// Run without the viewer (the default; kept for scripts).
     #[arg(long)]
@@ -27,7 +27,7 @@ pub struct SimArgs {
     #[arg(long)]
     serve: bool,
     /// Port for --serve.
-    #[arg(long, default_value_t = 8017)]
+    #[arg(long, default_value_t = 8017, value_parser = crate::args::port)]
     port: u16,
 }
 

@@ -18,7 +18,7 @@ pub enum TransportArg {
 #[derive(Args)]
 pub struct TeamArgs {
     /// Number of robots (ids 1..N).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = crate::args::robots)]
     pub robots: u16,
     /// Roles in priority order; each is held by at most one robot.
     #[arg(
@@ -31,16 +31,16 @@ pub struct TeamArgs {
     #[arg(long, value_enum, default_value_t)]
     pub transport: TransportArg,
     /// Probability that a message is lost.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, value_parser = crate::args::probability)]
     pub loss: f64,
     /// Remove a robot at a time: ROBOT@SECONDS (repeatable).
     #[arg(long, value_parser = parse_kill)]
     pub kill: Vec<(u16, f64)>,
     /// Seconds to run.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, value_parser = crate::args::sim_seconds)]
     pub duration: f64,
     /// Seed of the utilities' drift and of the message losses.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::seed)]
     pub seed: u64,
     /// Turn off hysteresis (bonus for the current role, minimum hold time).
     #[arg(long)]
@@ -54,19 +54,8 @@ fn parse_kill(s: &str) -> Result<(u16, f64), String> {
     let (r, t) = s
         .split_once('@')
         .ok_or_else(|| format!("`{s}`: expected ROBOT@SECONDS, e.g. 2@10"))?;
-    let robot = r
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{r}` is not a robot id"))?;
-    let time: f64 = t
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{t}` is not a number of seconds"))?;
-    if !(time.is_finite() && time >= 0.0) {
-        return Err(format!(
-            "`{t}`: the time must be a non-negative number of seconds"
-        ));
-    }
+    let robot = crate::args::robots(r).map_err(|e| format!("`{r}`: {e} (the robot id)"))?;
+    let time = crate::args::sim_seconds(t).map_err(|e| format!("`{t}`: {e}"))?;
     Ok((robot, time))
 }
 

@@ -36,12 +36,12 @@ pub mod source;
 
 pub use ast::Ast;
 pub use diagnostic::{has_errors, render, render_json, to_json, Code, Diagnostic, Severity};
-pub use ground::{ground, GroundStats};
+pub use ground::{ground, ground_with_budget, GroundStats, GroundStopped};
 pub use lower::lower;
 pub use model::Model;
 pub use source::{FileId, SourceMap, Span};
 
-use epicycle_task::Task;
+use epicycle_task::{Budget, Exhausted, Task};
 use std::path::Path;
 
 /// Adds `bytes` as a source file, reporting binary content and invalid UTF-8. Returns `None`
@@ -144,6 +144,41 @@ pub struct Loaded {
     pub stats: GroundStats,
 }
 
+/// A stage of loading: where a budget ran out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// Reading and parsing the files.
+    Parse,
+    /// Lowering the syntax to the lifted model.
+    Lower,
+    /// Grounding the model.
+    Ground,
+}
+
+impl Stage {
+    /// The stage's name as the CLI prints it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Parse => "parsing",
+            Stage::Lower => "lowering",
+            Stage::Ground => "grounding",
+        }
+    }
+}
+
+/// The budget ran out while loading: why, in which stage, and how far grounding got.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stopped {
+    /// Why the budget ran out.
+    pub reason: Exhausted,
+    /// The stage that was running.
+    pub stage: Stage,
+    /// Fluents found so far (grounding only).
+    pub fluents: usize,
+    /// Ground operators found so far (grounding only).
+    pub bindings: usize,
+}
+
 /// Why a load failed: every diagnostic (errors and warnings) with the sources to render them.
 #[derive(Debug)]
 pub struct LoadError {
@@ -151,6 +186,9 @@ pub struct LoadError {
     pub diagnostics: Vec<Diagnostic>,
     /// The source files, for rendering.
     pub sources: SourceMap,
+    /// Set when the load stopped because its budget ran out (then there may be no error
+    /// among the diagnostics).
+    pub stopped: Option<Stopped>,
 }
 
 impl LoadError {
@@ -165,11 +203,21 @@ impl LoadError {
 
 /// Parses, lowers and grounds a domain and a problem file.
 pub fn load(domain: &Path, problem: &Path) -> Result<Loaded, LoadError> {
+    load_with_budget(domain, problem, &Budget::unlimited())
+}
+
+/// Like [`load`], stopping when `budget` runs out (checked between the stages and inside
+/// grounding's loops); the error's `stopped` then says where.
+pub fn load_with_budget(
+    domain: &Path,
+    problem: &Path,
+    budget: &Budget,
+) -> Result<Loaded, LoadError> {
     let mut sources = SourceMap::new();
     let (d, mut diagnostics) = read(&mut sources, domain);
     let (p, more) = read(&mut sources, problem);
     diagnostics.extend(more);
-    finish(d, p, sources, diagnostics)
+    finish(d, p, sources, diagnostics, budget)
 }
 
 /// Like [`load`], from strings (for tests and embedding).
@@ -198,7 +246,7 @@ pub fn load_bytes(
     let (d, mut diagnostics) = parse_definitions(&mut sources, domain_name, domain_src);
     let (p, more) = parse_definitions(&mut sources, problem_name, problem_src);
     diagnostics.extend(more);
-    finish(d, p, sources, diagnostics)
+    finish(d, p, sources, diagnostics, &Budget::unlimited())
 }
 
 /// Picks the definition of the wanted kind (a file may hold a domain and a problem).
@@ -213,21 +261,56 @@ fn finish(
     problem: Vec<Ast>,
     sources: SourceMap,
     mut diagnostics: Vec<Diagnostic>,
+    budget: &Budget,
 ) -> Result<Loaded, LoadError> {
     let fail = |diagnostics, sources| {
         Err(LoadError {
             diagnostics,
             sources,
+            stopped: None,
         })
     };
+    let stop = |diagnostics, sources, reason, stage| {
+        Err(LoadError {
+            diagnostics,
+            sources,
+            stopped: Some(Stopped {
+                reason,
+                stage,
+                fluents: 0,
+                bindings: 0,
+            }),
+        })
+    };
+    if let Some(reason) = budget.exhausted() {
+        return stop(diagnostics, sources, reason, Stage::Parse);
+    }
     let (Some(domain), Some(problem)) = (pick(domain, true), pick(problem, false)) else {
         return fail(diagnostics, sources);
     };
     let model = lower(&domain, &problem, &mut diagnostics);
+    if let Some(reason) = budget.exhausted() {
+        return stop(diagnostics, sources, reason, Stage::Lower);
+    }
     let Some(model) = model.filter(|_| !has_errors(&diagnostics)) else {
         return fail(diagnostics, sources);
     };
-    match ground(&model, &mut diagnostics) {
+    let grounded = match ground_with_budget(&model, &mut diagnostics, budget) {
+        Ok(grounded) => grounded,
+        Err(s) => {
+            return Err(LoadError {
+                diagnostics,
+                sources,
+                stopped: Some(Stopped {
+                    reason: s.reason,
+                    stage: Stage::Ground,
+                    fluents: s.fluents,
+                    bindings: s.bindings,
+                }),
+            })
+        }
+    };
+    match grounded {
         Some((task, stats)) if !has_errors(&diagnostics) => Ok(Loaded {
             task,
             model,

@@ -14,13 +14,28 @@ mod reach;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::model::{GroundAtom, MEffect, MFormula, MInit, Model, ResourceTerm, Scope};
 use epicycle_task::{
-    Action, Clause, ClauseKind, Condition, Conjunction, Event, FluentId, Literal, Outcome, Rule,
-    Task,
+    Action, Budget, Clause, ClauseKind, Condition, Conjunction, Event, Exhausted, FluentId,
+    Literal, Outcome, Rule, Task,
 };
 use expand::{bound_args, for_each_assignment, tidy, AtomValue, Dnf};
 use reach::{Reachable, UNBOUND};
 use rustc_hash::{FxHashMap, FxHashSet};
+use std::cell::Cell;
 use std::time::{Duration, Instant};
+
+/// Steps between two looks at the budget: a clock read every 256 bindings is cheap.
+const CHECK_EVERY: u32 = 256;
+
+/// Grounding stopped because its budget ran out, with how far it got.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GroundStopped {
+    /// Why the budget ran out.
+    pub reason: Exhausted,
+    /// Fluents found so far.
+    pub fluents: usize,
+    /// Ground operators (action, event and rule bindings) accepted or built so far.
+    pub bindings: usize,
+}
 
 /// Sizes of a ground task and the time grounding took.
 #[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
@@ -52,9 +67,26 @@ pub(crate) struct Grounder {
     fact_index: FxHashMap<(u32, u32, u32), Vec<u32>>,
     no_facts: Vec<u32>,
     scratch: Vec<u32>,
+    budget: Budget,
+    steps: Cell<u32>,
+    stopped: Cell<Option<Exhausted>>,
 }
 
 impl Grounder {
+    /// Counts a step; every [`CHECK_EVERY`] steps looks at the budget. Once it ran out, stays
+    /// out: every loop that asks unwinds.
+    pub(crate) fn out_of_budget(&self) -> bool {
+        if self.stopped.get().is_some() {
+            return true;
+        }
+        let n = self.steps.get().wrapping_add(1);
+        self.steps.set(n);
+        if n.is_multiple_of(CHECK_EVERY) {
+            self.stopped.set(self.budget.exhausted());
+        }
+        self.stopped.get().is_some()
+    }
+
     /// Returns what is known of an atom under `binding`.
     pub(crate) fn value(&mut self, a: &crate::model::MAtom, binding: &[u32]) -> AtomValue {
         let mut args = std::mem::take(&mut self.scratch);
@@ -240,6 +272,16 @@ fn too_large(model: &Model, what: &str) -> Diagnostic {
 /// Grounds `model` into a finalized [`Task`]. Returns `None` (with an error in `diagnostics`)
 /// when the task is too large or its initial state is inconsistent.
 pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task, GroundStats)> {
+    ground_with_budget(model, diagnostics, &Budget::unlimited()).unwrap_or(None)
+}
+
+/// Like [`ground`], checking `budget` every few hundred bindings: `Err` when it ran out, with
+/// the sizes reached so far.
+pub fn ground_with_budget(
+    model: &Model,
+    diagnostics: &mut Vec<Diagnostic>,
+    budget: &Budget,
+) -> Result<Option<(Task, GroundStats)>, GroundStopped> {
     let start = Instant::now();
     let np = model.predicates.len();
     let mut non_static = vec![false; np];
@@ -276,6 +318,16 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
         fact_index: FxHashMap::default(),
         no_facts: Vec::new(),
         scratch: Vec::new(),
+        budget: budget.clone(),
+        steps: Cell::new(0),
+        stopped: Cell::new(budget.exhausted()),
+    };
+    let stopped = |g: &Grounder, bindings: usize| {
+        g.stopped.get().map(|reason| GroundStopped {
+            reason,
+            fluents: g.fluent_atoms.len(),
+            bindings,
+        })
     };
 
     // Initial facts: known, uncertain, and clauses.
@@ -390,6 +442,9 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
         });
     }
     let accepted = g.reach(&schemas);
+    if let Some(s) = stopped(&g, accepted.iter().map(Vec::len).sum()) {
+        return Err(s);
+    }
 
     // Build the ground operators.
     let mut actions = Vec::new();
@@ -399,6 +454,9 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
     let n_actions = model.actions.len();
     for (si, schema) in model.actions.iter().chain(&model.events).enumerate() {
         for params in &accepted[si] {
+            if g.out_of_budget() {
+                return Err(stopped(&g, actions.len() + events.len()).expect("stopped"));
+            }
             let mut binding = params.clone();
             binding.resize(schema.scope.vars.len(), UNBOUND);
             let Ok(pre) = g.dnf(&schema.precondition, &schema.scope, &mut binding, true) else {
@@ -406,7 +464,7 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
                     model,
                     &format!("the precondition of `{}`", schema.name),
                 ));
-                return None;
+                return Ok(None);
             };
             if pre.is_empty() {
                 continue;
@@ -416,7 +474,7 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
                     model,
                     &format!("the effect of `{}`", schema.name),
                 ));
-                return None;
+                return Ok(None);
             };
             let mut outcomes: Vec<Outcome> = Vec::new();
             for o in outs {
@@ -479,6 +537,10 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
     }
     for (ri, r) in model.rules.iter().enumerate() {
         for params in &accepted[model.actions.len() + model.events.len() + ri] {
+            if g.out_of_budget() {
+                let built = actions.len() + events.len() + rules.len();
+                return Err(stopped(&g, built).expect("stopped"));
+            }
             let mut binding = params.clone();
             binding.resize(r.scope.vars.len(), UNBOUND);
             let Ok(cond) = g.dnf(&r.condition, &r.scope, &mut binding, true) else {
@@ -486,7 +548,7 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
                     model,
                     &format!("the condition of rule `{}`", r.name),
                 ));
-                return None;
+                return Ok(None);
             };
             let mut literals = Vec::new();
             for (a, positive) in &r.literals {
@@ -515,7 +577,7 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
     let mut binding = vec![UNBOUND; scope.vars.len()];
     let Ok(goal) = g.dnf(&model.goal.1, &scope, &mut binding, true) else {
         diagnostics.push(too_large(model, "the goal"));
-        return None;
+        return Ok(None);
     };
     scope.vars.clear();
     if goal.is_empty() {
@@ -527,6 +589,11 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
     }
 
     // Assemble the task.
+    g.stopped
+        .set(g.stopped.get().or_else(|| budget.exhausted()));
+    if let Some(s) = stopped(&g, actions.len() + events.len() + rules.len()) {
+        return Err(s);
+    }
     let names: Vec<String> = g
         .fluent_atoms
         .iter()
@@ -569,7 +636,7 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
             )
             .help("check the `oneof`/`or` constraints and the rules against the known facts"),
         );
-        return None;
+        return Ok(None);
     }
     let stats = GroundStats {
         fluents: task.fluents.len(),
@@ -580,5 +647,5 @@ pub fn ground(model: &Model, diagnostics: &mut Vec<Diagnostic>) -> Option<(Task,
         events: task.events.len(),
         ground_time: start.elapsed(),
     };
-    Some((task, stats))
+    Ok(Some((task, stats)))
 }

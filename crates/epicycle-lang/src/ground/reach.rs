@@ -85,6 +85,9 @@ impl Grounder {
                 .filter(|&v| binding[v as usize] == UNBOUND)
                 .collect();
             let _ = for_each_assignment::<()>(&free, scope, binding, &mut |b| {
+                if self.out_of_budget() {
+                    return Err(());
+                }
                 out.push(b[..scope.params].to_vec());
                 Ok(())
             });
@@ -108,6 +111,9 @@ impl Grounder {
         let count = indexed.map_or(facts.len(), Vec::len);
         let mut newly: Vec<u32> = Vec::with_capacity(m.args.len());
         'facts: for j in 0..count {
+            if self.out_of_budget() {
+                break;
+            }
             let args = &facts[indexed.map_or(j, |ix| ix[j] as usize)];
             for v in newly.drain(..) {
                 binding[v as usize] = UNBOUND;
@@ -179,6 +185,9 @@ impl Grounder {
             let mut changed = false;
             for (i, s) in schemas.iter().enumerate() {
                 for params in self.candidates(s.scope, s.condition) {
+                    if self.out_of_budget() {
+                        return accepted;
+                    }
                     if seen[i].contains(&params) {
                         continue;
                     }
