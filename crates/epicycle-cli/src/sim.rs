@@ -23,12 +23,15 @@ pub struct SimArgs {
     /// Write the run as JSON lines (the viewer can open it).
     #[arg(long)]
     record: Option<PathBuf>,
-    /// Serve the viewer on 127.0.0.1 instead of printing metrics.
+    /// Serve the viewer (on 127.0.0.1, unless --bind) instead of printing metrics.
     #[arg(long)]
     serve: bool,
     /// Port for --serve.
     #[arg(long, default_value_t = 8017, value_parser = crate::args::port)]
     port: u16,
+    /// Address for --serve to listen on (0.0.0.0 to let other machines connect).
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: std::net::IpAddr,
 }
 
 fn report_error(e: &SimError) -> Exit {
@@ -43,11 +46,12 @@ fn report_error(e: &SimError) -> Exit {
 pub fn sim(args: SimArgs) -> Exit {
     let _ = args.headless;
     if args.serve {
+        let addr = std::net::SocketAddr::new(args.bind, args.port);
         eprintln!(
-            "serving scenario `{}` on http://127.0.0.1:{}/ (Ctrl-C to stop)",
-            args.scenario, args.port
+            "serving scenario `{}` on http://{addr}/ (Ctrl-C to stop)",
+            args.scenario
         );
-        return match epicycle_sim::serve(&args.scenario, args.seed, args.port) {
+        return match epicycle_sim::viewer::serve_on(&args.scenario, args.seed, addr) {
             Ok(()) => exit::OK,
             Err(e) => report_error(&e),
         };

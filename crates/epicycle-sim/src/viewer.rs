@@ -1,4 +1,5 @@
-//! The web viewer: a self-contained replay page, and a tiny HTTP server (std::net only).
+//! The web viewer: a self-contained replay page, and a small HTTP server (std::net, a thread
+//! per connection, bounded).
 //!
 //! The page (`viewer/index.html` + `viewer/viewer.js`, embedded with `include_str!`, no
 //! JavaScript build step) draws the field, the goal areas, the robots with ids, roles and
@@ -9,9 +10,12 @@
 use crate::record::Recording;
 use crate::scenario::{simulate, ScenarioOptions};
 use crate::SimError;
-use std::io::{BufRead, BufReader, Write};
+use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 /// The page's HTML, with `<!--RECORDING-->` and `<!--VIEWER_JS-->` placeholders.
 pub const INDEX_HTML: &str = include_str!("../viewer/index.html");
@@ -47,14 +51,42 @@ pub fn write_demo(path: &Path) -> Result<crate::ScenarioReport, SimError> {
 /// Runs `scenario` with `seed`, then serves the viewer and the recording on
 /// `http://127.0.0.1:port/` until the process is stopped.
 pub fn serve(scenario: &str, seed: u64, port: u16) -> Result<(), SimError> {
+    serve_on(scenario, seed, (std::net::Ipv4Addr::LOCALHOST, port).into())
+}
+
+/// Like [`serve`], on `addr` (`epicycle sim --serve --bind ADDR --port PORT`).
+pub fn serve_on(scenario: &str, seed: u64, addr: std::net::SocketAddr) -> Result<(), SimError> {
     let (_, recording) = simulate(scenario, seed, &ScenarioOptions::default())?;
-    let listener = TcpListener::bind(("127.0.0.1", port))
-        .map_err(|e| SimError::Io(format!("cannot listen on 127.0.0.1:{port}: {e}")))?;
+    let listener = TcpListener::bind(addr)
+        .map_err(|e| SimError::Io(format!("cannot listen on {addr}: {e}")))?;
     serve_recording(&recording, &listener, None)
 }
 
+/// How long a client may take to send a request's head, in one read and in all.
+const READ_TIMEOUT: Duration = Duration::from_secs(5);
+const HEAD_DEADLINE: Duration = Duration::from_secs(10);
+/// How long a client may take to read the answer.
+const WRITE_TIMEOUT: Duration = Duration::from_secs(30);
+/// The largest request head (request line and headers) accepted.
+const MAX_HEAD: usize = 8 * 1024;
+/// Connections served at once; more are answered 503 at once.
+const MAX_CONNECTIONS: usize = 128;
+
+/// What the server hands out.
+struct Content {
+    page: String,
+    lines: String,
+}
+
 /// Serves the viewer page (`/`), its script (`/viewer.js`) and `recording` as JSON lines
-/// (`/recording.jsonl`) on `listener`, for `max_requests` requests or forever.
+/// (`/recording.jsonl`) on `listener`, for `max_requests` connections or forever.
+///
+/// Each connection is answered on its own thread, so a client that connects and sends nothing
+/// delays no one: it is dropped after [`READ_TIMEOUT`] of silence (or [`HEAD_DEADLINE`] in all),
+/// a head over [`MAX_HEAD`] bytes is refused (431), anything but `GET` is refused (405), and
+/// past [`MAX_CONNECTIONS`] open ones a client is told to come back later (503). std's threads
+/// rather than an HTTP crate: tiny_http 0.12 sets no read timeout and reads header lines
+/// without a bound, the two things this server must not lack.
 pub fn serve_recording(
     recording: &Recording,
     listener: &TcpListener,
@@ -66,40 +98,120 @@ pub fn serve_recording(
             "<script>window.RECORDING_URL = \"recording.jsonl\";</script>",
         )
         .replace("<!--VIEWER_JS-->", "<script src=\"viewer.js\"></script>");
-    let lines = recording.to_json_lines();
-    let mut served = 0;
+    let content = Arc::new(Content {
+        page,
+        lines: recording.to_json_lines(),
+    });
+    let open = Arc::new(AtomicUsize::new(0));
+    let mut handlers = Vec::new();
+    let mut accepted = 0;
     for stream in listener.incoming() {
-        let Ok(stream) = stream else { continue };
-        // A client that hangs up mid-request is its own problem, not the server's.
-        let _ = answer(stream, &page, &lines);
-        served += 1;
-        if max_requests.is_some_and(|m| served >= m) {
+        let Ok(mut stream) = stream else { continue };
+        accepted += 1;
+        if open.load(Ordering::Relaxed) >= MAX_CONNECTIONS {
+            let _ = respond(
+                &mut stream,
+                "503 Service Unavailable",
+                "text/plain",
+                "busy\n",
+            );
+        } else {
+            open.fetch_add(1, Ordering::Relaxed);
+            let (content, count) = (Arc::clone(&content), Arc::clone(&open));
+            let handler = std::thread::Builder::new()
+                .name("viewer-client".into())
+                .spawn(move || {
+                    // A client that hangs up mid-request is its own problem, not the server's.
+                    let _ = answer(stream, &content);
+                    count.fetch_sub(1, Ordering::Relaxed);
+                });
+            match handler {
+                Ok(h) if max_requests.is_some() => handlers.push(h),
+                Ok(_) => {}
+                Err(_) => {
+                    open.fetch_sub(1, Ordering::Relaxed);
+                }
+            }
+        }
+        if max_requests.is_some_and(|m| accepted >= m) {
             break;
         }
+    }
+    for h in handlers {
+        let _ = h.join();
     }
     Ok(())
 }
 
-fn answer(mut stream: TcpStream, page: &str, lines: &str) -> std::io::Result<()> {
-    let mut reader = BufReader::new(stream.try_clone()?);
-    let mut request = String::new();
-    reader.read_line(&mut request)?;
-    // Drain the headers.
-    let mut line = String::new();
-    while reader.read_line(&mut line)? > 2 {
-        line.clear();
+/// Reads a request head of at most [`MAX_HEAD`] bytes; `Err(status)` says why not.
+fn read_head(stream: &mut TcpStream) -> Result<String, &'static str> {
+    let start = Instant::now();
+    let mut head = Vec::with_capacity(1024);
+    let mut buf = [0u8; 1024];
+    while !head.windows(4).any(|w| w == b"\r\n\r\n") {
+        if head.len() > MAX_HEAD {
+            return Err("431 Request Header Fields Too Large");
+        }
+        if start.elapsed() > HEAD_DEADLINE {
+            return Err("408 Request Timeout");
+        }
+        match stream.read(&mut buf) {
+            Ok(0) => return Err(""),
+            Ok(n) => head.extend_from_slice(&buf[..n]),
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) =>
+            {
+                return Err("408 Request Timeout")
+            }
+            Err(_) => return Err(""),
+        }
     }
-    let path = request.split_whitespace().nth(1).unwrap_or("/");
-    let path = path.split(['?', '#']).next().unwrap_or("/");
+    if head.len() > MAX_HEAD {
+        return Err("431 Request Header Fields Too Large");
+    }
+    Ok(String::from_utf8_lossy(&head).into_owned())
+}
+
+fn answer(mut stream: TcpStream, content: &Content) -> std::io::Result<()> {
+    stream.set_read_timeout(Some(READ_TIMEOUT))?;
+    stream.set_write_timeout(Some(WRITE_TIMEOUT))?;
+    let head = match read_head(&mut stream) {
+        Ok(head) => head,
+        Err("") => return Ok(()),
+        Err(status) => return respond(&mut stream, status, "text/plain", "\n"),
+    };
+    let mut request = head.lines().next().unwrap_or("").split_whitespace();
+    let (method, target) = (request.next().unwrap_or(""), request.next().unwrap_or("/"));
+    if method != "GET" {
+        return respond(
+            &mut stream,
+            "405 Method Not Allowed",
+            "text/plain",
+            "only GET\n",
+        );
+    }
+    let path = target.split(['?', '#']).next().unwrap_or("/");
     let (status, kind, body) = match path {
-        "/" | "/index.html" => ("200 OK", "text/html; charset=utf-8", page),
+        "/" | "/index.html" => ("200 OK", "text/html; charset=utf-8", content.page.as_str()),
         "/viewer.js" => ("200 OK", "text/javascript; charset=utf-8", VIEWER_JS),
-        "/recording.jsonl" => ("200 OK", "application/x-ndjson", lines),
+        "/recording.jsonl" => ("200 OK", "application/x-ndjson", content.lines.as_str()),
         _ => ("404 Not Found", "text/plain", "not found\n"),
+    };
+    respond(&mut stream, status, kind, body)
+}
+
+fn respond(stream: &mut TcpStream, status: &str, kind: &str, body: &str) -> std::io::Result<()> {
+    let allow = if status.starts_with("405") {
+        "Allow: GET\r\n"
+    } else {
+        ""
     };
     write!(
         stream,
-        "HTTP/1.1 {status}\r\nContent-Type: {kind}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
+        "HTTP/1.1 {status}\r\nContent-Type: {kind}\r\nContent-Length: {}\r\n{allow}Connection: close\r\n\r\n{body}",
         body.len()
     )?;
     stream.flush()
