@@ -354,6 +354,9 @@ fn solve(
     max_parallel: usize,
     partial_states: bool,
 ) -> PyResult<SolveResult> {
+    // The limit counts from the call, as the CLI's counts from the process start: copying the
+    // task and everything after it is inside it.
+    let start = std::time::Instant::now();
     let request = match guarantee {
         "auto" => Request::Auto,
         other => match Guarantee::from_name(other) {
@@ -370,17 +373,18 @@ fn solve(
             "max_parallel must be between 1 and 8",
         ));
     }
+    // The CLI's range (`--time-limit`): 0 to 1e9 seconds.
     let time_limit = match time_limit {
-        Some(t) if !(t.is_finite() && t >= 0.0) => {
+        Some(t) if !(t.is_finite() && (0.0..=1e9).contains(&t)) => {
             return Err(pyo3::exceptions::PyValueError::new_err(
-                "time_limit must be a non-negative number of seconds",
+                "time_limit must be a number of seconds from 0 to 1e9",
             ))
         }
-        t => t.map(|t| Duration::try_from_secs_f64(t).unwrap_or(Duration::MAX)),
+        t => t.map(Duration::from_secs_f64),
     };
     let mut budget = epicycle_task::Budget::unlimited();
     if let Some(limit) = time_limit {
-        budget = budget.with_time_limit(limit);
+        budget = budget.with_deadline(start.checked_add(limit));
     }
     if let Some(mb) = memory_limit_mb {
         budget = budget.with_memory_limit((mb as usize).saturating_mul(1024 * 1024));
