@@ -114,8 +114,8 @@ pub fn load_within(
                 Some(s) if !epicycle_lang::has_errors(&e.diagnostics) => {
                     let progress = match s.stage {
                         epicycle_lang::Stage::Ground => format!(
-                            "{} fluents, {} ground operators so far",
-                            s.fluents, s.bindings
+                            "{} fluents, {} ground operators, {} bindings examined so far",
+                            s.fluents, s.bindings, s.steps
                         ),
                         _ => "no ground task yet".to_string(),
                     };

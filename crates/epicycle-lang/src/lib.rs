@@ -177,6 +177,8 @@ pub struct Stopped {
     pub fluents: usize,
     /// Ground operators found so far (grounding only).
     pub bindings: usize,
+    /// Candidate bindings enumerated and facts matched so far (grounding only).
+    pub steps: u64,
 }
 
 /// Why a load failed: every diagnostic (errors and warnings) with the sources to render them.
@@ -279,6 +281,7 @@ fn finish(
                 stage,
                 fluents: 0,
                 bindings: 0,
+                steps: 0,
             }),
         })
     };
@@ -306,6 +309,7 @@ fn finish(
                     stage: Stage::Ground,
                     fluents: s.fluents,
                     bindings: s.bindings,
+                    steps: s.steps,
                 }),
             })
         }

@@ -35,6 +35,8 @@ pub struct GroundStopped {
     pub fluents: usize,
     /// Ground operators (action, event and rule bindings) accepted or built so far.
     pub bindings: usize,
+    /// Steps taken so far: candidate bindings enumerated and facts matched.
+    pub steps: u64,
 }
 
 /// Sizes of a ground task and the time grounding took.
@@ -68,7 +70,7 @@ pub(crate) struct Grounder {
     no_facts: Vec<u32>,
     scratch: Vec<u32>,
     budget: Budget,
-    steps: Cell<u32>,
+    steps: Cell<u64>,
     stopped: Cell<Option<Exhausted>>,
 }
 
@@ -81,7 +83,7 @@ impl Grounder {
         }
         let n = self.steps.get().wrapping_add(1);
         self.steps.set(n);
-        if n.is_multiple_of(CHECK_EVERY) {
+        if n.is_multiple_of(CHECK_EVERY.into()) {
             self.stopped.set(self.budget.exhausted());
         }
         self.stopped.get().is_some()
@@ -327,6 +329,7 @@ pub fn ground_with_budget(
             reason,
             fluents: g.fluent_atoms.len(),
             bindings,
+            steps: g.steps.get(),
         })
     };
 
