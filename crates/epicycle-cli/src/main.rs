@@ -127,6 +127,9 @@ fn with_watchdog(
     if spawned.is_err() {
         return exit::INTERNAL_ERROR;
     }
+    if budget.deadline().is_none() && budget.memory_limit().is_none() {
+        return rx.recv().unwrap_or(exit::INTERNAL_ERROR);
+    }
     let mut over_memory_since: Option<Instant> = None;
     loop {
         match rx.recv_timeout(TICK) {
