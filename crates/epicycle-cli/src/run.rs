@@ -24,20 +24,20 @@ pub struct RunArgs {
     #[arg(long)]
     plan: Option<PathBuf>,
     /// Episodes to run [default: run.toml's, else 100].
-    #[arg(long)]
+    #[arg(long, value_parser = crate::args::episodes)]
     episodes: Option<u32>,
     /// Seed of the first episode's world [default: run.toml's, else 0].
-    #[arg(long)]
+    #[arg(long, value_parser = crate::args::seed)]
     seed: Option<u64>,
     /// Probability that an action fails [default: run.toml's, else 0].
-    #[arg(long)]
+    #[arg(long, value_parser = crate::args::probability)]
     fail_prob: Option<f64>,
     /// Probability of an exogenous event per tick [default: run.toml's, else 0].
-    #[arg(long)]
+    #[arg(long, value_parser = crate::args::probability)]
     event_prob: Option<f64>,
     /// Report failure after this many loop iterations without progress [default: run.toml's,
     /// else 50].
-    #[arg(long)]
+    #[arg(long, value_parser = crate::args::loop_bound)]
     max_loops: Option<u32>,
     /// Settings file [default: run.toml beside the problem file, if present].
     #[arg(long, conflicts_with = "no_defaults")]

@@ -34,11 +34,11 @@ struct WorldArgs {
     #[arg(long)]
     config: Option<PathBuf>,
     /// Message loss probability, per message and per receiver (overrides world.message_loss).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::args::probability)]
     loss: Option<f64>,
     /// Noise level S: every sensor error S metres, the sense-free-area misread probability S,
     /// every actuation error S (overrides the whole [noise] table).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::args::probability)]
     noise: Option<f64>,
     /// Generate the role plans from DIR/<role>/{domain,problem}.pddl (the layout of
     /// examples/soccer/) instead of the copies built into the binary.
@@ -83,12 +83,12 @@ struct RunArgs {
     #[arg(long, default_value = "exchange")]
     scenario: String,
     /// Seed of the run (start positions, ball placement, losses, noise, pushes).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = crate::args::seed)]
     seed: u64,
     #[command(flatten)]
     world: WorldArgs,
     /// Simulated seconds to run (default: the scenario's own duration).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::args::sim_seconds)]
     duration: Option<f64>,
     /// Run without the viewer (the default; kept for scripts).
     #[arg(long)]
@@ -102,13 +102,17 @@ struct RunArgs {
     /// Write the run's standalone replay page (one HTML file, no server needed).
     #[arg(long)]
     html: Option<PathBuf>,
-    /// Serve the viewer on 127.0.0.1 instead of printing metrics (a run with the default
-    /// parameters: for --loss, --noise, --config or --domains write a page with --html).
+    /// Serve the viewer (on 127.0.0.1, unless --bind) instead of printing metrics (a run with
+    /// the default parameters: for --loss, --noise, --config or --domains write a page with
+    /// --html).
     #[arg(long)]
     serve: bool,
     /// Port for --serve.
-    #[arg(long, default_value_t = 8017)]
+    #[arg(long, default_value_t = 8017, value_parser = crate::args::port)]
     port: u16,
+    /// Address for --serve to listen on (0.0.0.0 to let other machines connect).
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: std::net::IpAddr,
 }
 
 #[derive(Args)]
@@ -163,11 +167,12 @@ fn run(args: RunArgs) -> Exit {
         Err(e) => return report_error(&e),
     };
     if args.serve {
+        let addr = std::net::SocketAddr::new(args.bind, args.port);
         eprintln!(
-            "serving scenario `{}` on http://127.0.0.1:{}/ (Ctrl-C to stop)",
-            args.scenario, args.port
+            "serving scenario `{}` on http://{addr}/ (Ctrl-C to stop)",
+            args.scenario
         );
-        return match epicycle_sim::serve(&args.scenario, args.seed, args.port) {
+        return match epicycle_sim::viewer::serve_on(&args.scenario, args.seed, addr) {
             Ok(()) => exit::OK,
             Err(e) => report_error(&e),
         };
