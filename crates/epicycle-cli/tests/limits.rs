@@ -249,11 +249,18 @@ fn a_closed_stdout_ends_quietly() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
+    // The run.toml settings line comes first; read up to the first episode's line.
+    let mut out = BufReader::new(child.stdout.take().unwrap());
     let mut first = String::new();
-    BufReader::new(child.stdout.take().unwrap())
-        .read_line(&mut first)
-        .unwrap();
+    for _ in 0..4 {
+        first.clear();
+        out.read_line(&mut first).unwrap();
+        if first.starts_with("episode") {
+            break;
+        }
+    }
     assert!(first.starts_with("episode"), "{first}");
+    drop(out);
     // The reader goes away, as `| head -1` does.
     let o = child.wait_with_output().unwrap();
     let err = stderr(&o);
