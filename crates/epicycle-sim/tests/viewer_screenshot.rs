@@ -81,7 +81,6 @@ fn decode_png(bytes: &[u8]) -> Vec<[u8; 3]> {
     pixels
 }
 
-/// Chromium's flags for a quiet, offline headless run with its own profile folder.
 /// Skips the calling test because `what` (a tool or feature) is missing: prints
 /// `SKIPPED: <test>: <reason>` straight to stderr, past libtest's capture, so that a passing run
 /// shows it and `scripts/test` counts it. When `EPICYCLE_REQUIRE` (comma-separated; `.ci/run`
@@ -99,6 +98,7 @@ fn skip(what: &str, reason: &str) {
     let _ = writeln!(std::io::stderr(), "SKIPPED: {test}: {reason}");
 }
 
+/// Chromium's flags for a quiet, offline headless run with its own profile folder.
 fn chromium(profile: &Path) -> Command {
     let mut command = Command::new(CHROMIUM);
     command
@@ -116,25 +116,47 @@ fn chromium(profile: &Path) -> Command {
     command
 }
 
+/// Whether Chromium is here (otherwise the calling test is skipped, or fails under
+/// `EPICYCLE_REQUIRE=chromium`).
+fn have_chromium() -> bool {
+    let here = Path::new(CHROMIUM).exists();
+    if !here {
+        skip(
+            "chromium",
+            &format!("{CHROMIUM} not found (apt-get install -y chromium)"),
+        );
+    }
+    here
+}
+
+/// A scratch folder named after `tag` holding `demo.html`, the replay page of the `exchange`
+/// scenario (seed 1, default options); returns the folder, the page and the recording.
+fn exchange_page(
+    tag: &str,
+) -> (
+    std::path::PathBuf,
+    std::path::PathBuf,
+    epicycle_sim::record::Recording,
+) {
+    let dir = std::env::temp_dir().join(format!("epicycle-viewer-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let html = dir.join("demo.html");
+    let (_, recording) =
+        epicycle_sim::simulate("exchange", 1, &epicycle_sim::ScenarioOptions::default()).unwrap();
+    epicycle_sim::write_replay_html(&recording, &html).unwrap();
+    (dir, html, recording)
+}
+
 /// The replay must play on its own at the default speed: after 4 s of (virtual) browser time the
 /// clock shown under the field has moved well past the first recorded frame. The viewer used to
 /// rebuild its clock from the current frame's time at every tick, and a tick is shorter than a
 /// recorded step, so the page stayed at the first frame.
 #[test]
 fn replay_clock_advances_at_default_speed() {
-    if !Path::new(CHROMIUM).exists() {
-        skip(
-            "chromium",
-            &format!("{CHROMIUM} not found (apt-get install -y chromium)"),
-        );
+    if !have_chromium() {
         return;
     }
-    let dir = std::env::temp_dir().join(format!("epicycle-viewer-clock-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let html = dir.join("demo.html");
-    let (_, recording) =
-        epicycle_sim::simulate("exchange", 1, &epicycle_sim::ScenarioOptions::default()).unwrap();
-    epicycle_sim::write_replay_html(&recording, &html).unwrap();
+    let (dir, html, recording) = exchange_page("clock");
     let output = chromium(&dir.join("profile"))
         .arg("--virtual-time-budget=4000")
         .arg("--dump-dom")
@@ -166,20 +188,11 @@ fn replay_clock_advances_at_default_speed() {
 
 #[test]
 fn replay_page_renders_in_headless_chromium() {
-    if !Path::new(CHROMIUM).exists() {
-        skip(
-            "chromium",
-            &format!("{CHROMIUM} not found (apt-get install -y chromium)"),
-        );
+    if !have_chromium() {
         return;
     }
-    let dir = std::env::temp_dir().join(format!("epicycle-viewer-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let html = dir.join("demo.html");
+    let (dir, html, _) = exchange_page("screenshot");
     let png = dir.join("out.png");
-    let (_, recording) =
-        epicycle_sim::simulate("exchange", 1, &epicycle_sim::ScenarioOptions::default()).unwrap();
-    epicycle_sim::write_replay_html(&recording, &html).unwrap();
     let status = chromium(&dir.join("profile"))
         .arg(format!("--screenshot={}", png.display()))
         .arg("--window-size=1000,700")
