@@ -1,0 +1,351 @@
+//! Running a plan: the graph of (plan node, world) configurations reachable from the initial
+//! worlds, and the guarantee read off it.
+
+use crate::plan::{Claim, Node, Plan};
+use crate::world::{
+    alternatives, atom_name, binding, effect_atoms, formula_atoms, holds, lit_name, product, Lit,
+    Rules, Unsupported, World,
+};
+use epicycle_lang::model::{GroundAtom, Model};
+use std::collections::{BTreeSet, HashMap, VecDeque};
+
+/// One configuration's expansion.
+pub struct Expanded {
+    /// The node is a goal node and the goal holds in the world.
+    pub goal: bool,
+    /// What is wrong here, if anything.
+    pub fail: Option<String>,
+    /// The successor configurations.
+    pub succ: Vec<usize>,
+}
+
+/// The configuration graph.
+pub struct Graph<'a> {
+    model: &'a Model,
+    plan: &'a Plan,
+    rules: &'a Rules<'a>,
+    non_inertial: Vec<GroundAtom>,
+    /// Interned worlds.
+    pub worlds: Vec<World>,
+    world_ids: HashMap<World, usize>,
+    /// Configurations: (node, world id).
+    pub configs: Vec<(usize, usize)>,
+    config_ids: HashMap<(usize, usize), usize>,
+    /// Expansions, parallel to `configs`.
+    pub expanded: Vec<Expanded>,
+    /// The configuration each one was first reached from (for printing runs).
+    pub parent: Vec<Option<usize>>,
+    sensed: HashMap<usize, BTreeSet<GroundAtom>>,
+}
+
+impl<'a> Graph<'a> {
+    /// An empty graph.
+    pub fn new(
+        model: &'a Model,
+        plan: &'a Plan,
+        rules: &'a Rules<'a>,
+        non_inertial: Vec<GroundAtom>,
+    ) -> Self {
+        Graph {
+            model,
+            plan,
+            rules,
+            non_inertial,
+            worlds: Vec::new(),
+            world_ids: HashMap::new(),
+            configs: Vec::new(),
+            config_ids: HashMap::new(),
+            expanded: Vec::new(),
+            parent: Vec::new(),
+            sensed: HashMap::new(),
+        }
+    }
+
+    fn intern(&mut self, node: usize, w: World, parent: Option<usize>) -> (usize, bool) {
+        let wid = match self.world_ids.get(&w) {
+            Some(&id) => id,
+            None => {
+                self.worlds.push(w.clone());
+                self.world_ids.insert(w, self.worlds.len() - 1);
+                self.worlds.len() - 1
+            }
+        };
+        if let Some(&c) = self.config_ids.get(&(node, wid)) {
+            return (c, false);
+        }
+        self.configs.push((node, wid));
+        self.parent.push(parent);
+        self.config_ids.insert((node, wid), self.configs.len() - 1);
+        (self.configs.len() - 1, true)
+    }
+
+    /// Adds the initial configuration of world `w` and everything reachable from it.
+    pub fn explore(&mut self, w: World, limit: usize) -> Result<usize, Unsupported> {
+        let (start, new) = self.intern(self.plan.initial, w, None);
+        let mut queue = VecDeque::new();
+        if new {
+            queue.push_back(start);
+        }
+        while let Some(c) = queue.pop_front() {
+            let (node, wid) = self.configs[c];
+            let w = self.worlds[wid].clone();
+            let (mut ex, next) = self.expand(node, &w)?;
+            for (to, w2) in next {
+                let (id, new) = self.intern(to, w2, Some(c));
+                if new {
+                    if self.configs.len() > limit {
+                        return Err(Unsupported(format!(
+                            "more than {limit} (plan node, world) configurations"
+                        )));
+                    }
+                    queue.push_back(id);
+                }
+                ex.succ.push(id);
+            }
+            ex.succ.sort_unstable();
+            ex.succ.dedup();
+            debug_assert_eq!(self.expanded.len(), c);
+            self.expanded.push(ex);
+        }
+        Ok(start)
+    }
+
+    fn sensed(&mut self, node: usize) -> &BTreeSet<GroundAtom> {
+        let (model, plan) = (self.model, self.plan);
+        self.sensed.entry(node).or_insert_with(|| {
+            let mut out = BTreeSet::new();
+            for (_, a) in &plan.nodes[node].actions {
+                let Ok((i, args)) = a else { continue };
+                let s = &model.actions[*i];
+                let mut b = binding(&s.scope);
+                b[..args.len()].copy_from_slice(args);
+                for f in &s.observe {
+                    formula_atoms(f, &s.scope, &mut b, &mut out);
+                }
+                match (&s.sensing_model, &model.default_sensing_model) {
+                    (Some(e), _) => effect_atoms(e, &s.scope, &mut b, &mut out),
+                    (None, Some((scope, e))) => {
+                        effect_atoms(e, scope, &mut binding(scope), &mut out)
+                    }
+                    (None, None) => {}
+                }
+            }
+            out
+        })
+    }
+
+    /// Expands one configuration: its status and its successor (node, world) pairs.
+    fn expand(
+        &mut self,
+        n: usize,
+        w: &World,
+    ) -> Result<(Expanded, Vec<(usize, World)>), Unsupported> {
+        let node: &Node = &self.plan.nodes[n];
+        let failed = |why: String| {
+            Ok((
+                Expanded {
+                    goal: false,
+                    fail: Some(why),
+                    succ: Vec::new(),
+                },
+                Vec::new(),
+            ))
+        };
+        if let Some(l) = node.known.iter().find(|l| w.contains(&l.0) != l.1) {
+            return failed(format!(
+                "the node claims to know {}, which is false in this world",
+                lit_name(self.model, l)
+            ));
+        }
+        if node.goal {
+            let (scope, goal) = &self.model.goal;
+            if holds(goal, scope, w, &mut binding(scope)) {
+                let done = Expanded {
+                    goal: true,
+                    fail: None,
+                    succ: Vec::new(),
+                };
+                return Ok((done, Vec::new()));
+            }
+            return failed("a goal node, but the goal does not hold in this world".into());
+        }
+        if node.actions.is_empty() {
+            return failed("not a goal node, and it has no step".into());
+        }
+        // The step: every action's alternatives in `w`, combined.
+        let mut combos: Vec<Vec<Lit>> = vec![Vec::new()];
+        for (name, a) in &node.actions {
+            let (i, args) = match a {
+                Ok(a) => a,
+                Err(e) => return failed(e.clone()),
+            };
+            let s = &self.model.actions[*i];
+            let mut b = binding(&s.scope);
+            b[..args.len()].copy_from_slice(args);
+            if !holds(&s.precondition, &s.scope, w, &mut b) {
+                return failed(format!(
+                    "{name} is not applicable: its precondition is false"
+                ));
+            }
+            combos = product(combos, alternatives(&s.effect, &s.scope, w, &mut b)?)?;
+        }
+        let mut next: BTreeSet<World> = BTreeSet::new();
+        let k = self.non_inertial.len();
+        for combo in &combos {
+            for bits in 0u64..(1u64 << k) {
+                let mut w2 = w.clone();
+                for (j, a) in self.non_inertial.iter().enumerate() {
+                    if bits >> j & 1 == 1 {
+                        w2.insert(a.clone());
+                    } else {
+                        w2.remove(a);
+                    }
+                }
+                // Deletes before adds, as within one PDDL action.
+                for (a, _) in combo.iter().filter(|l| !l.1) {
+                    w2.remove(a);
+                }
+                for (a, _) in combo.iter().filter(|l| l.1) {
+                    w2.insert(a.clone());
+                }
+                let fired: Vec<Lit> = combo
+                    .iter()
+                    .map(|(a, _)| (a.clone(), w2.contains(a)))
+                    .collect();
+                if let Some(w3) = self.rules.close(w2, &fired) {
+                    next.insert(w3);
+                }
+            }
+        }
+        if next.is_empty() {
+            return failed("every outcome of the step is impossible in this world".into());
+        }
+        let sensed = self.sensed(n).clone();
+        let node: &Node = &self.plan.nodes[n];
+        for e in &node.edges {
+            for o in &e.observed {
+                match o {
+                    Err(why) => return failed(format!("an edge observes {why}")),
+                    Ok(l) if !sensed.contains(&l.0) => {
+                        return failed(format!(
+                            "an edge observes {}, which the step does not sense",
+                            atom_name(self.model, &l.0)
+                        ))
+                    }
+                    Ok(_) => {}
+                }
+            }
+        }
+        let mut out = Vec::new();
+        let mut fail = None;
+        for w2 in next {
+            let mut matched = false;
+            for e in &node.edges {
+                let seen = e
+                    .observed
+                    .iter()
+                    .flatten()
+                    .all(|l| w2.contains(&l.0) == l.1);
+                let fits = self.plan.nodes[e.to]
+                    .known
+                    .iter()
+                    .all(|l| w2.contains(&l.0) == l.1);
+                if seen && fits {
+                    matched = true;
+                    out.push((e.to, w2.clone()));
+                }
+            }
+            if !matched && fail.is_none() {
+                fail = Some(format!(
+                    "no edge fits an outcome of the step: the world becomes {}",
+                    diff(self.model, w, &w2)
+                ));
+            }
+        }
+        let ex = Expanded {
+            goal: false,
+            fail,
+            succ: Vec::new(),
+        };
+        Ok((ex, out))
+    }
+}
+
+/// The change from `a` to `b`, as `+(p) -(q)` (or `unchanged`).
+pub fn diff(model: &Model, a: &World, b: &World) -> String {
+    let mut parts: Vec<String> = b
+        .difference(a)
+        .map(|x| format!("+{}", atom_name(model, x)))
+        .collect();
+    parts.extend(a.difference(b).map(|x| format!("-{}", atom_name(model, x))));
+    if parts.is_empty() {
+        "unchanged".into()
+    } else {
+        parts.join(" ")
+    }
+}
+
+/// Configurations that break the claim (`bad`) and those from which a bad one is reachable
+/// (`tainted`, which includes `bad`). For `weak`, `tainted` is the set that cannot reach the
+/// goal.
+pub fn judge(g: &Graph, claim: Claim) -> (Vec<Option<String>>, Vec<bool>) {
+    let n = g.configs.len();
+    let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (c, ex) in g.expanded.iter().enumerate() {
+        for &s in &ex.succ {
+            preds[s].push(c);
+        }
+    }
+    // Backward closure from a seed set.
+    let closure = |seed: Vec<usize>| {
+        let mut mark = vec![false; n];
+        let mut stack = seed;
+        while let Some(c) = stack.pop() {
+            if !std::mem::replace(&mut mark[c], true) {
+                stack.extend(preds[c].iter().copied());
+            }
+        }
+        mark
+    };
+    let goals: Vec<usize> = (0..n).filter(|&c| g.expanded[c].goal).collect();
+    let reach_goal = closure(goals);
+    let mut bad: Vec<Option<String>> = g.expanded.iter().map(|e| e.fail.clone()).collect();
+    if claim == Claim::Weak {
+        return (bad, reach_goal.iter().map(|r| !r).collect());
+    }
+    match claim {
+        Claim::StrongCyclic => {
+            for c in 0..n {
+                if bad[c].is_none() && !reach_goal[c] {
+                    bad[c] = Some("the goal cannot be reached from here in this world".into());
+                }
+            }
+        }
+        Claim::Strong => {
+            // Peel the configurations all of whose successors end: what remains reaches a
+            // cycle.
+            let mut open: Vec<usize> = g.expanded.iter().map(|e| e.succ.len()).collect();
+            let mut ends = vec![false; n];
+            let mut stack: Vec<usize> = (0..n).filter(|&c| open[c] == 0).collect();
+            while let Some(c) = stack.pop() {
+                ends[c] = true;
+                for &p in &preds[c] {
+                    open[p] -= 1;
+                    if open[p] == 0 {
+                        stack.push(p);
+                    }
+                }
+            }
+            for c in 0..n {
+                if bad[c].is_none() && !ends[c] {
+                    bad[c] = Some(
+                        "from here the run can loop (come back to a node in the same world)".into(),
+                    );
+                }
+            }
+        }
+        Claim::Weak => unreachable!("handled above"),
+    }
+    let seed: Vec<usize> = (0..n).filter(|&c| bad[c].is_some()).collect();
+    (bad, closure(seed))
+}
