@@ -4,7 +4,7 @@ use crate::exit::{self, Exit};
 use crate::lang::{load, TextOrJson};
 use crate::output::{emit, mib, peak_memory_bytes};
 use clap::{Args, ValueEnum};
-use epicycle_plan::{Guarantee, Plan, Request, SearchConfig, SolveOutcome};
+use epicycle_plan::{Certificate, Guarantee, Plan, Request, SearchConfig, SolveOutcome};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -72,6 +72,11 @@ pub struct SolveArgs {
     /// Print the summary line as JSON on stderr.
     #[arg(long)]
     pub json_summary: bool,
+    /// Re-prove an `unsolvable` answer by exhaustive search without heuristic pruning, however
+    /// long it takes (within `--time-limit`). Without it the re-proof runs only for the time
+    /// left (`docs/answers.md`).
+    #[arg(long)]
+    pub certify: bool,
 }
 
 #[derive(Args)]
@@ -85,6 +90,13 @@ pub struct VerifyArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t)]
     format: TextOrJson,
+    /// Check with the second semantics instead: run the plan in every initial world
+    /// (`docs/answers.md`); exit 31 when the checker cannot interpret the problem.
+    #[arg(long)]
+    worlds: bool,
+    /// With `--worlds`: check every initial world up to this many, else a seeded sample.
+    #[arg(long, default_value_t = 4096, requires = "worlds")]
+    max_worlds: usize,
 }
 
 /// Runs the search with the CLI's settings; shared with `run` and `demo`.
@@ -133,9 +145,40 @@ pub fn solve(args: SolveArgs) -> Exit {
     };
     let task = &loaded.task;
     let config = search_config(&args);
-    let result = epicycle_plan::solve(task, &config);
+    #[allow(unused_mut)] // the test hook below
+    let mut result = epicycle_plan::solve(task, &config);
     if std::io::stderr().is_terminal() && result.stats.elapsed >= Duration::from_secs(1) {
         eprintln!();
+    }
+    // Test-only hook (builds with debug assertions): pretend the search said `unsolvable`, so
+    // that tests can see a disagreement with the re-proof reported.
+    #[cfg(debug_assertions)]
+    if std::env::var_os("EPICYCLE_TEST_CLAIM_UNSOLVABLE").is_some() {
+        result.outcome = SolveOutcome::Unsolvable;
+    }
+    let certificate = match result.outcome {
+        SolveOutcome::Unsolvable => Some(certify(task, &config, &args, result.stats.elapsed)),
+        _ => None,
+    };
+    if let Some(Certificate::Disagreement { plan }) = &certificate {
+        eprintln!(
+            "error: internal error — please report it with this message\n  epicycle {}\n  \
+             the search answered `unsolvable`, but the exhaustive re-proof found a {} plan \
+             ({} nodes); no answer is given\n  domain: {}\n  problem: {}\n  the plan found:",
+            env!("CARGO_PKG_VERSION"),
+            plan.guarantee,
+            plan.nodes.len(),
+            args.domain.display(),
+            args.problem.display()
+        );
+        eprintln!("{}", plan.to_json(task));
+        if args.json_summary {
+            eprintln!(
+                "{}",
+                serde_json::json!({"outcome": "internal-error", "certificate": {"reproved": false, "disagreement": true, "guarantee": plan.guarantee.name()}})
+            );
+        }
+        return exit::INTERNAL_ERROR;
     }
     let stats = &result.stats;
     let peak = peak_memory_bytes().unwrap_or(0);
@@ -169,6 +212,7 @@ pub fn solve(args: SolveArgs) -> Exit {
             "beliefs": stats.cases.as_ref().map(|c| c.beliefs),
             "seconds": stats.elapsed.as_secs_f64(),
             "peak_memory_bytes": peak,
+            "certificate": certificate.as_ref().map(certificate_json),
         });
         eprintln!("{v}");
     } else {
@@ -179,6 +223,15 @@ pub fn solve(args: SolveArgs) -> Exit {
                 "states and beliefs",
             ),
             None => (String::new(), "states"),
+        };
+        let outcome = match &certificate {
+            Some(Certificate::Reproved { states }) => {
+                format!("{outcome} (re-proved, {states} states)")
+            }
+            Some(Certificate::NotReproved { reason }) => {
+                format!("{outcome} (not re-proved: {reason})")
+            }
+            _ => outcome.to_string(),
         };
         eprintln!(
             "{outcome}{}{note}{by_cases}: {nodes} plan nodes, {} {states} expanded ({} generated), {:.3} s, peak memory {}",
@@ -203,6 +256,42 @@ pub fn solve(args: SolveArgs) -> Exit {
         Err(message) => {
             eprintln!("{message}");
             exit::UNSUPPORTED
+        }
+    }
+}
+
+/// Re-proves an `unsolvable` answer: with `--certify` for the whole time limit, otherwise for
+/// the time left of it (without a limit: twice the search's time, between 1 and 60 s).
+fn certify(
+    task: &epicycle_task::Task,
+    config: &SearchConfig,
+    args: &SolveArgs,
+    spent: Duration,
+) -> Certificate {
+    let left = args
+        .time_limit
+        .map(|l| Duration::from_secs_f64(l).saturating_sub(spent));
+    let budget = match (args.certify, left) {
+        (true, left) => left,
+        (false, Some(left)) => Some(left),
+        (false, None) => Some((2 * spent).clamp(Duration::from_secs(1), Duration::from_secs(60))),
+    };
+    if budget.is_some_and(|b| b.is_zero()) {
+        return Certificate::NotReproved {
+            reason: "no time left".into(),
+        };
+    }
+    epicycle_plan::certify(task, config, budget)
+}
+
+fn certificate_json(c: &Certificate) -> serde_json::Value {
+    match c {
+        Certificate::Reproved { states } => serde_json::json!({"reproved": true, "states": states}),
+        Certificate::NotReproved { reason } => {
+            serde_json::json!({"reproved": false, "reason": reason})
+        }
+        Certificate::Disagreement { plan } => {
+            serde_json::json!({"reproved": false, "disagreement": true, "guarantee": plan.guarantee.name()})
         }
     }
 }
@@ -234,6 +323,9 @@ pub fn dot_to_svg(dot: &str) -> Result<String, String> {
 }
 
 pub fn verify(args: VerifyArgs) -> Exit {
+    if args.worlds {
+        return verify_worlds(&args);
+    }
     let Some(loaded) = load(&args.domain, &args.problem, args.format) else {
         return exit::INPUT_ERROR;
     };
@@ -281,6 +373,69 @@ pub fn verify(args: VerifyArgs) -> Exit {
         (TextOrJson::Text, Err(e)) => println!("invalid: {e}"),
     }
     if verdict.is_ok() {
+        exit::OK
+    } else {
+        exit::INVALID_PLAN
+    }
+}
+
+/// `verify --worlds`: the independent checker (`epicycle-check`), on the lowered model only.
+fn verify_worlds(args: &VerifyArgs) -> Exit {
+    let model = match epicycle_check::model_from_files(&args.domain, &args.problem) {
+        Ok(m) => m,
+        Err(diagnostics) => {
+            eprint!("{diagnostics}");
+            return exit::INPUT_ERROR;
+        }
+    };
+    let text = match std::fs::read_to_string(&args.plan) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("error: cannot read {}: {e}", args.plan.display());
+            return exit::INPUT_ERROR;
+        }
+    };
+    let options = epicycle_check::Options {
+        max_worlds: args.max_worlds.max(1),
+        ..Default::default()
+    };
+    let report = match epicycle_check::check(&model, &text, &options) {
+        Ok(r) => r,
+        Err(e) => {
+            let (code, kind) = match e {
+                epicycle_check::CheckError::Plan(_) => (exit::INPUT_ERROR, "error"),
+                epicycle_check::CheckError::Unsupported(_) => (exit::UNSUPPORTED, "unsupported"),
+            };
+            match args.format {
+                TextOrJson::Json => {
+                    println!(
+                        "{}",
+                        serde_json::json!({"valid": null, kind: e.to_string()})
+                    )
+                }
+                TextOrJson::Text => println!("{e}"),
+            }
+            return code;
+        }
+    };
+    match args.format {
+        TextOrJson::Json => {
+            let f = report.first_failure.as_ref().map(|f| {
+                serde_json::json!({"index": f.index, "world": f.world, "node": f.node,
+                    "reason": f.reason,
+                    "run": f.run.iter().map(|s| serde_json::json!({"node": s.node, "actions": s.actions, "change": s.change})).collect::<Vec<_>>()})
+            });
+            println!(
+                "{}",
+                serde_json::json!({"valid": report.valid(), "guarantee": report.guarantee,
+                    "worlds_checked": report.worlds_checked, "exhaustive": report.exhaustive,
+                    "worlds_failing": report.worlds_failing,
+                    "configurations": report.configurations, "first_failure": f})
+            )
+        }
+        TextOrJson::Text => print!("{}", epicycle_check::render(&report)),
+    }
+    if report.valid() {
         exit::OK
     } else {
         exit::INVALID_PLAN

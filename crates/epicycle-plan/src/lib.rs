@@ -23,5 +23,8 @@ mod verify;
 pub use plan::{
     dot_to_svg, Guarantee, NodeId, Plan, PlanEdge, PlanFormatError, PlanNode, Reasoning, SvgError,
 };
-pub use search::{solve, Progress, Request, SearchConfig, SearchStats, SolveOutcome, SolveResult};
+pub use search::{
+    certify, solve, Certificate, Progress, Request, SearchConfig, SearchStats, SolveOutcome,
+    SolveResult,
+};
 pub use verify::{verify, Verdict, Violation};

@@ -9,12 +9,15 @@
 //! while after finding a strong cyclic one.
 
 pub mod cases;
+mod certify;
 mod contingent;
 pub mod graph;
 pub mod label;
 mod partial;
 mod policy;
 mod symmetry;
+
+pub use certify::{certify, Certificate};
 
 use crate::heuristics::AdditiveHeuristic;
 use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode};
@@ -225,6 +228,9 @@ struct Search<'a> {
     mutex: Option<crate::heuristics::MutexGroups>,
     /// Classes of interchangeable objects, for the weak searches.
     symmetry: Option<symmetry::Symmetry>,
+    /// For [`certify`]: every state's heuristic value is 0, so no state is pruned as a dead
+    /// end, and the explicit search runs.
+    no_pruning: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -262,11 +268,13 @@ impl<'a> Search<'a> {
             compile_forbidden: fully_known,
             mutex: fully_known.then(|| crate::heuristics::MutexGroups::new(task)),
             symmetry: symmetry::Symmetry::new(task),
+            no_pruning: false,
         }
     }
 
     fn run(mut self) -> SolveResult {
-        self.explicit = self.config.optimal
+        self.explicit = self.no_pruning
+            || self.config.optimal
             || matches!(
                 self.config.request,
                 Request::Exactly(Guarantee::Strong) | Request::Exactly(Guarantee::Weak)
@@ -512,6 +520,10 @@ impl<'a> Search<'a> {
         let h = self.graph.info[s as usize].h;
         if h != NOT_EVALUATED {
             return h;
+        }
+        if self.no_pruning {
+            self.graph.info[s as usize].h = 0;
+            return 0;
         }
         let h = if self.explicit {
             self.heuristic.evaluate(&self.graph.states[s as usize])

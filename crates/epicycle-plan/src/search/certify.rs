@@ -1,0 +1,78 @@
+//! Re-proving an `unsolvable` answer: the explicit search over full knowledge states with no
+//! heuristic at all (every state's value is 0, so nothing is pruned as a dead end and states
+//! are expanded breadth-first), labelled with the same fixpoints, until the reachable graph is
+//! exhausted or the budget ends. It shares the successor function with the search, not the
+//! relaxation, the dead-end learning, the partial states or the policy search.
+
+use super::{cases, Request, Search, SearchConfig, SolveOutcome};
+use crate::plan::{Guarantee, Plan};
+use epicycle_task::Task;
+use std::time::Duration;
+
+/// What the re-proof found.
+#[derive(Clone, Debug)]
+pub enum Certificate {
+    /// The whole reachable graph of this many knowledge states holds no plan of the guarantee.
+    Reproved {
+        /// Knowledge states in the exhausted graph.
+        states: usize,
+    },
+    /// No verdict (a limit, or the knowledge level is not exact for the task).
+    NotReproved {
+        /// Why.
+        reason: String,
+    },
+    /// The exhaustive search found a plan: the `unsolvable` answer was wrong.
+    Disagreement {
+        /// The plan found.
+        plan: Plan,
+    },
+}
+
+/// Re-proves that `task` has no plan of the guarantee `request` asks for (`auto`: no strong
+/// cyclic plan), within `budget`. `config` gives the step width and the memory limit.
+pub fn certify(task: &Task, config: &SearchConfig, budget: Option<Duration>) -> Certificate {
+    let guarantee = match config.request {
+        Request::Auto => Guarantee::StrongCyclic,
+        Request::Exactly(g) => g,
+    };
+    let config = SearchConfig {
+        request: Request::Exactly(guarantee),
+        optimal: false,
+        max_parallel: config.max_parallel,
+        time_limit: budget,
+        memory_limit: config.memory_limit,
+        progress: None,
+        partial_states: false,
+    };
+    let mut search = Search::new(task, &config);
+    search.no_pruning = true;
+    let result = search.run();
+    let states = result.stats.states;
+    match result.outcome {
+        SolveOutcome::Solved(plan) => Certificate::Disagreement { plan },
+        SolveOutcome::Unsolvable if task.approximate => Certificate::NotReproved {
+            reason: "the task approximates a sensing model".into(),
+        },
+        SolveOutcome::Unsolvable
+            if cases::has_unknowns(task) && !cases::knowledge_is_exact(task) =>
+        {
+            Certificate::NotReproved {
+                reason: format!(
+                    "no plan over {states} knowledge states, but the knowledge level is not \
+                     exact for this task (a plan may need reasoning by cases)"
+                ),
+            }
+        }
+        SolveOutcome::Unsolvable => Certificate::Reproved { states },
+        SolveOutcome::Incomplete => Certificate::NotReproved {
+            reason: "the steps were not all enumerated".into(),
+        },
+        SolveOutcome::Timeout => Certificate::NotReproved {
+            reason: format!("the time ran out after {states} states"),
+        },
+        SolveOutcome::OutOfMemory => Certificate::NotReproved {
+            reason: format!("the memory limit was reached after {states} states"),
+        },
+    }
+}
