@@ -197,8 +197,8 @@ pub fn check(model: &Model, plan_json: &str, options: &Options) -> Result<Report
     for w in &worlds.worlds {
         starts.push(graph.explore(w.clone(), options.max_configurations)?);
     }
-    let (bad, tainted) = run::judge(&graph, plan.claim);
-    let failing: Vec<usize> = (0..starts.len()).filter(|&i| tainted[starts[i]]).collect();
+    let solved = run::judge(&graph, plan.claim);
+    let failing: Vec<usize> = (0..starts.len()).filter(|&i| !solved[starts[i]]).collect();
     let first_failure = failing.first().map(|&i| {
         let world = belief
             .free
@@ -212,7 +212,7 @@ pub fn check(model: &Model, plan_json: &str, options: &Options) -> Result<Report
                 }
             })
             .collect();
-        let (node, reason, run) = explain(&graph, &plan, starts[i], &bad, &tainted, model);
+        let (node, reason, run) = explain(&graph, &plan, starts[i], &solved, model);
         Failure {
             index: i,
             world,
@@ -231,14 +231,14 @@ pub fn check(model: &Model, plan_json: &str, options: &Options) -> Result<Report
     })
 }
 
-/// The run from `start` to the nearest bad configuration (for `weak`: there is none; the run
-/// is the initial node alone).
+/// The run from `start` to the nearest configuration with a local fault, through unsolved
+/// ones; without one, the claim fails by looping (strong) or by losing the goal (strong
+/// cyclic, weak), and the run is the initial node.
 fn explain(
     g: &run::Graph,
     plan: &plan::Plan,
     start: usize,
-    bad: &[Option<String>],
-    tainted: &[bool],
+    solved: &[bool],
     model: &Model,
 ) -> (usize, String, Vec<RunStep>) {
     let step = |c: usize, prev: Option<usize>| {
@@ -255,27 +255,38 @@ fn explain(
             }),
         }
     };
-    if plan.claim == plan::Claim::Weak {
-        let why = "no run from the initial node reaches the goal in this world".to_string();
-        return (g.configs[start].0, why, vec![step(start, None)]);
-    }
-    // Breadth-first through tainted configurations to the nearest bad one.
     let mut parent = vec![usize::MAX; g.configs.len()];
     let mut queue = std::collections::VecDeque::from([start]);
     parent[start] = start;
-    let mut end = start;
+    let mut end = None;
     while let Some(c) = queue.pop_front() {
-        if bad[c].is_some() {
-            end = c;
+        if g.expanded[c].fail.is_some() {
+            end = Some(c);
             break;
         }
-        for &s in &g.expanded[c].succ {
-            if tainted[s] && parent[s] == usize::MAX {
+        for &s in g.expanded[c].alts.iter().flatten() {
+            if !solved[s] && parent[s] == usize::MAX {
                 parent[s] = c;
                 queue.push_back(s);
             }
         }
     }
+    let Some(end) = end else {
+        let why = match plan.claim {
+            plan::Claim::Strong => {
+                "every choice of edges lets some run loop or stop short of the goal"
+            }
+            plan::Claim::StrongCyclic => {
+                "some run reaches a point from which the goal cannot be reached"
+            }
+            plan::Claim::Weak => "no run from the initial node reaches the goal",
+        };
+        return (
+            g.configs[start].0,
+            format!("{why} in this world"),
+            vec![step(start, None)],
+        );
+    };
     let mut path = vec![end];
     while *path.last().expect("non-empty") != start {
         let c = *path.last().expect("non-empty");
@@ -287,7 +298,7 @@ fn explain(
         .enumerate()
         .map(|(k, &c)| step(c, (k > 0).then(|| path[k - 1])))
         .collect();
-    let reason = bad[end].clone().unwrap_or_default();
+    let reason = g.expanded[end].fail.clone().unwrap_or_default();
     (g.configs[end].0, reason, run)
 }
 

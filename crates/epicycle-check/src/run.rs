@@ -15,8 +15,9 @@ pub struct Expanded {
     pub goal: bool,
     /// What is wrong here, if anything.
     pub fail: Option<String>,
-    /// The successor configurations.
-    pub succ: Vec<usize>,
+    /// Per successor world of the step (an alternative), the configurations of the edges that
+    /// fit it: the executor, which knows the outcome, takes one of them.
+    pub alts: Vec<Vec<usize>>,
 }
 
 /// The configuration graph.
@@ -90,20 +91,24 @@ impl<'a> Graph<'a> {
             let (node, wid) = self.configs[c];
             let w = self.worlds[wid].clone();
             let (mut ex, next) = self.expand(node, &w)?;
-            for (to, w2) in next {
-                let (id, new) = self.intern(to, w2, Some(c));
-                if new {
-                    if self.configs.len() > limit {
-                        return Err(Unsupported(format!(
-                            "more than {limit} (plan node, world) configurations"
-                        )));
+            for alt in next {
+                let mut ids = Vec::with_capacity(alt.len());
+                for (to, w2) in alt {
+                    let (id, new) = self.intern(to, w2, Some(c));
+                    if new {
+                        if self.configs.len() > limit {
+                            return Err(Unsupported(format!(
+                                "more than {limit} (plan node, world) configurations"
+                            )));
+                        }
+                        queue.push_back(id);
                     }
-                    queue.push_back(id);
+                    ids.push(id);
                 }
-                ex.succ.push(id);
+                ids.sort_unstable();
+                ids.dedup();
+                ex.alts.push(ids);
             }
-            ex.succ.sort_unstable();
-            ex.succ.dedup();
             debug_assert_eq!(self.expanded.len(), c);
             self.expanded.push(ex);
         }
@@ -134,19 +139,21 @@ impl<'a> Graph<'a> {
         })
     }
 
-    /// Expands one configuration: its status and its successor (node, world) pairs.
+    /// Expands one configuration: its status and, per successor world, the fitting (node,
+    /// world) pairs.
+    #[allow(clippy::type_complexity)]
     fn expand(
         &mut self,
         n: usize,
         w: &World,
-    ) -> Result<(Expanded, Vec<(usize, World)>), Unsupported> {
+    ) -> Result<(Expanded, Vec<Vec<(usize, World)>>), Unsupported> {
         let node: &Node = &self.plan.nodes[n];
         let failed = |why: String| {
             Ok((
                 Expanded {
                     goal: false,
                     fail: Some(why),
-                    succ: Vec::new(),
+                    alts: Vec::new(),
                 },
                 Vec::new(),
             ))
@@ -163,7 +170,7 @@ impl<'a> Graph<'a> {
                 let done = Expanded {
                     goal: true,
                     fail: None,
-                    succ: Vec::new(),
+                    alts: Vec::new(),
                 };
                 return Ok((done, Vec::new()));
             }
@@ -236,10 +243,10 @@ impl<'a> Graph<'a> {
                 }
             }
         }
-        let mut out = Vec::new();
+        let mut out: Vec<Vec<(usize, World)>> = Vec::new();
         let mut fail = None;
         for w2 in next {
-            let mut matched = false;
+            let mut fitting = Vec::new();
             for e in &node.edges {
                 let seen = e
                     .observed
@@ -251,11 +258,12 @@ impl<'a> Graph<'a> {
                     .iter()
                     .all(|l| w2.contains(&l.0) == l.1);
                 if seen && fits {
-                    matched = true;
-                    out.push((e.to, w2.clone()));
+                    fitting.push((e.to, w2.clone()));
                 }
             }
-            if !matched && fail.is_none() {
+            if !fitting.is_empty() {
+                out.push(fitting);
+            } else if fail.is_none() {
                 fail = Some(format!(
                     "no edge fits an outcome of the step: the world becomes {}",
                     diff(self.model, w, &w2)
@@ -265,7 +273,7 @@ impl<'a> Graph<'a> {
         let ex = Expanded {
             goal: false,
             fail,
-            succ: Vec::new(),
+            alts: Vec::new(),
         };
         Ok((ex, out))
     }
@@ -285,67 +293,85 @@ pub fn diff(model: &Model, a: &World, b: &World) -> String {
     }
 }
 
-/// Configurations that break the claim (`bad`) and those from which a bad one is reachable
-/// (`tainted`, which includes `bad`). For `weak`, `tainted` is the set that cannot reach the
-/// goal.
-pub fn judge(g: &Graph, claim: Claim) -> (Vec<Option<String>>, Vec<bool>) {
+/// Which configurations the claim holds from (`solved`), and for the others the local fault,
+/// if any (`fault`). The graph is an AND-OR graph: every alternative must be handled, by one
+/// of its fitting edges.
+///
+/// * strong: μX. goal ∪ {c | no fault, every alternative has an edge into X} (no cycles, by
+///   construction of the least fixpoint);
+/// * strong cyclic: νY. μX. goal ∪ {c ∈ Y | no fault, every alternative has an edge into Y,
+///   some edge into X};
+/// * weak: some run reaches a goal configuration.
+pub fn judge(g: &Graph, claim: Claim) -> Vec<bool> {
     let n = g.configs.len();
-    let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut preds: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
     for (c, ex) in g.expanded.iter().enumerate() {
-        for &s in &ex.succ {
-            preds[s].push(c);
-        }
-    }
-    // Backward closure from a seed set.
-    let closure = |seed: Vec<usize>| {
-        let mut mark = vec![false; n];
-        let mut stack = seed;
-        while let Some(c) = stack.pop() {
-            if !std::mem::replace(&mut mark[c], true) {
-                stack.extend(preds[c].iter().copied());
+        for (k, alt) in ex.alts.iter().enumerate() {
+            for &s in alt {
+                preds[s].push((c, k));
             }
         }
-        mark
-    };
-    let goals: Vec<usize> = (0..n).filter(|&c| g.expanded[c].goal).collect();
-    let reach_goal = closure(goals);
-    let mut bad: Vec<Option<String>> = g.expanded.iter().map(|e| e.fail.clone()).collect();
-    if claim == Claim::Weak {
-        return (bad, reach_goal.iter().map(|r| !r).collect());
     }
+    let goal: Vec<usize> = (0..n).filter(|&c| g.expanded[c].goal).collect();
+    let ok = |c: usize| g.expanded[c].fail.is_none();
     match claim {
-        Claim::StrongCyclic => {
-            for c in 0..n {
-                if bad[c].is_none() && !reach_goal[c] {
-                    bad[c] = Some("the goal cannot be reached from here in this world".into());
+        Claim::Weak => {
+            let mut mark = vec![false; n];
+            let mut stack = goal;
+            while let Some(c) = stack.pop() {
+                if !std::mem::replace(&mut mark[c], true) {
+                    stack.extend(preds[c].iter().map(|&(p, _)| p));
                 }
             }
+            mark
         }
         Claim::Strong => {
-            // Peel the configurations all of whose successors end: what remains reaches a
-            // cycle.
-            let mut open: Vec<usize> = g.expanded.iter().map(|e| e.succ.len()).collect();
-            let mut ends = vec![false; n];
-            let mut stack: Vec<usize> = (0..n).filter(|&c| open[c] == 0).collect();
-            while let Some(c) = stack.pop() {
-                ends[c] = true;
-                for &p in &preds[c] {
-                    open[p] -= 1;
-                    if open[p] == 0 {
-                        stack.push(p);
+            let mut x = vec![false; n];
+            let mut done: Vec<Vec<bool>> = g
+                .expanded
+                .iter()
+                .map(|e| vec![false; e.alts.len()])
+                .collect();
+            let mut missing: Vec<usize> = g.expanded.iter().map(|e| e.alts.len()).collect();
+            let mut stack = goal;
+            while let Some(s) = stack.pop() {
+                if std::mem::replace(&mut x[s], true) {
+                    continue;
+                }
+                for &(c, k) in &preds[s] {
+                    if !std::mem::replace(&mut done[c][k], true) {
+                        missing[c] -= 1;
+                        if missing[c] == 0 && ok(c) && !x[c] {
+                            stack.push(c);
+                        }
                     }
                 }
             }
-            for c in 0..n {
-                if bad[c].is_none() && !ends[c] {
-                    bad[c] = Some(
-                        "from here the run can loop (come back to a node in the same world)".into(),
-                    );
+            x
+        }
+        Claim::StrongCyclic => {
+            let mut y: Vec<bool> = (0..n).map(ok).collect();
+            loop {
+                let covered: Vec<bool> = (0..n)
+                    .map(|c| {
+                        let e = &g.expanded[c];
+                        y[c] && (e.goal
+                            || (!e.alts.is_empty()
+                                && e.alts.iter().all(|a| a.iter().any(|&s| y[s]))))
+                    })
+                    .collect();
+                let mut x = vec![false; n];
+                let mut stack: Vec<usize> = goal.iter().copied().filter(|&c| y[c]).collect();
+                while let Some(c) = stack.pop() {
+                    if !std::mem::replace(&mut x[c], true) {
+                        stack.extend(preds[c].iter().map(|&(p, _)| p).filter(|&p| covered[p]));
+                    }
                 }
+                if x == y {
+                    return x;
+                }
+                y = x;
             }
         }
-        Claim::Weak => unreachable!("handled above"),
     }
-    let seed: Vec<usize> = (0..n).filter(|&c| bad[c].is_some()).collect();
-    (bad, closure(seed))
 }

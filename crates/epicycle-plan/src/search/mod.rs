@@ -164,6 +164,11 @@ pub fn solve(task: &Task, config: &SearchConfig) -> SolveResult {
 
 fn solve_task(task: &Task, config: &SearchConfig) -> SolveResult {
     let mut result = Search::new(task, config).run();
+    // Exhausting the knowledge states proves that no strong plan exists only where the
+    // knowledge level is exact (found by the differential fuzzer: a strong plan by cases).
+    if cases::has_unknowns(task) && !cases::knowledge_is_exact(task) {
+        result.stats.strong_impossible = false;
+    }
     let no_plan = matches!(
         result.outcome,
         SolveOutcome::Unsolvable | SolveOutcome::Incomplete

@@ -1,0 +1,592 @@
+//! Differential fuzzing: small random FOND and contingent problems, written as PDDL text (so
+//! the whole front end runs), solved by epicycle and compared with a brute-force oracle written
+//! here on the explicit belief space.
+//!
+//! The oracle: a belief is a set of worlds (bitmasks over the atoms); an action applies when
+//! its precondition holds in every world; each `oneof` outcome (observed, as epicycle assumes
+//! without `:partial-observability`) gives one successor belief, split by the values of the
+//! observed atom. Strong = μX. goal ∪ {b | ∃a: succ(b, a) ⊆ X}; strong cyclic =
+//! νY. μX. goal ∪ {b | ∃a: succ(b, a) ⊆ Y ∧ succ(b, a) ∩ X ≠ ∅} (fair `oneof` outcomes;
+//! sensing only splits a belief into smaller ones, so it never lies on a cycle).
+//!
+//! Checked per case: when a strong cyclic plan exists, `solve` does not say `unsolvable` (and
+//! the re-proof does not re-prove it); when only a strong cyclic plan exists, no plan claims
+//! strong; every plan returned passes `verify` and `verify --worlds`; a strong plan exists when
+//! the search says none does... and the reverse.
+//!
+//! `EPICYCLE_FUZZ_CASES=N` sets the number of cases (default 48); `EPICYCLE_FUZZ_SEED` the first
+//! seed; `EPICYCLE_FUZZ_SECONDS` stops the long run after that long. `cargo test -p epicycle-check --profile ci --test fuzz -- --ignored long_run
+//! --nocapture` runs them all and counts instead of stopping at the first failure.
+
+use epicycle_plan::{Certificate, Guarantee, SearchConfig, SolveOutcome};
+use proptest::prelude::*;
+use std::collections::{BTreeSet, HashMap};
+use std::time::Duration;
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+    fn chance(&mut self, percent: u64) -> bool {
+        self.next() % 100 < percent
+    }
+}
+
+type Lit = (usize, bool);
+
+#[derive(Debug, Default)]
+struct Outcome {
+    lits: Vec<Lit>,
+    when: Option<(Lit, Lit)>,
+}
+
+#[derive(Debug)]
+struct Action {
+    pre: Vec<Lit>,
+    outcomes: Vec<Outcome>,
+    observe: Option<usize>,
+}
+
+/// A ground problem over 0-ary atoms `p0 …` (and rule-derived `d0 …` after them).
+#[derive(Debug)]
+struct Problem {
+    atoms: usize,
+    derived: usize,
+    rules: Vec<(Lit, usize)>,
+    actions: Vec<Action>,
+    /// Per atom: Some(value) known, None unknown.
+    init: Vec<Option<bool>>,
+    oneof: Vec<usize>,
+    goal: Vec<Lit>,
+}
+
+fn lit(rng: &mut Rng, atoms: usize) -> Lit {
+    (rng.below(atoms), rng.chance(60))
+}
+
+fn generate(seed: u64) -> Problem {
+    let mut rng = Rng(seed);
+    let contingent = rng.chance(50);
+    let atoms = 2 + rng.below(5);
+    let derived = if contingent { 0 } else { rng.below(3) };
+    let rules = (0..derived)
+        .map(|d| (lit(&mut rng, atoms), atoms + d))
+        .collect();
+    let mut actions = Vec::new();
+    for _ in 0..1 + rng.below(6) {
+        let pre = (0..rng.below(3)).map(|_| lit(&mut rng, atoms)).collect();
+        let alts = if rng.chance(50) { 1 } else { 2 + rng.below(2) };
+        let outcomes = (0..alts)
+            .map(|_| Outcome {
+                lits: (0..rng.below(3)).map(|_| lit(&mut rng, atoms)).collect(),
+                when: rng
+                    .chance(30)
+                    .then(|| (lit(&mut rng, atoms), lit(&mut rng, atoms))),
+            })
+            .collect();
+        actions.push(Action {
+            pre,
+            outcomes,
+            observe: None,
+        });
+    }
+    let mut init: Vec<Option<bool>> = (0..atoms + derived).map(|_| Some(rng.chance(40))).collect();
+    let mut oneof = Vec::new();
+    if contingent {
+        for v in init.iter_mut().take(atoms) {
+            if rng.chance(35) {
+                *v = None;
+            }
+        }
+        if rng.chance(40) {
+            let known: Vec<usize> = (0..atoms).filter(|&a| init[a].is_some()).collect();
+            if known.len() >= 2 {
+                let a = known[rng.below(known.len())];
+                let b = known[rng.below(known.len())];
+                if a != b {
+                    oneof = vec![a, b];
+                    init[a] = None;
+                    init[b] = None;
+                }
+            }
+        }
+        for _ in 0..1 + rng.below(2) {
+            actions.push(Action {
+                pre: (0..rng.below(2)).map(|_| lit(&mut rng, atoms)).collect(),
+                outcomes: vec![Outcome::default()],
+                observe: Some(rng.below(atoms)),
+            });
+        }
+    }
+    let goal = (0..1 + rng.below(2))
+        .map(|_| lit(&mut rng, atoms + derived))
+        .collect();
+    let mut p = Problem {
+        atoms,
+        derived,
+        rules,
+        actions,
+        init,
+        oneof,
+        goal,
+    };
+    // Rules only where the initial state is known: derived atoms start at the rules' closure
+    // (epicycle rejects a closed-world `false` that a rule contradicts, E0302).
+    if derived > 0 {
+        let w = (0..atoms).fold(0, |w, a| w | (u32::from(p.init[a] == Some(true)) << a));
+        let w = close(&p, w);
+        for d in atoms..atoms + derived {
+            p.init[d] = Some(w >> d & 1 == 1);
+        }
+    }
+    p
+}
+
+fn name(p: &Problem, a: usize) -> String {
+    if a < p.atoms {
+        format!("(p{a})")
+    } else {
+        format!("(d{})", a - p.atoms)
+    }
+}
+
+fn lit_text(p: &Problem, l: Lit) -> String {
+    if l.1 {
+        name(p, l.0)
+    } else {
+        format!("(not {})", name(p, l.0))
+    }
+}
+
+fn conj(p: &Problem, lits: &[Lit]) -> String {
+    let parts: Vec<String> = lits.iter().map(|&l| lit_text(p, l)).collect();
+    format!("(and {})", parts.join(" "))
+}
+
+fn pddl(p: &Problem) -> (String, String) {
+    let preds: String = (0..p.atoms + p.derived).map(|a| name(p, a)).collect();
+    let mut d = format!(
+        "(define (domain fz) (:requirements :non-deterministic :conditional-effects \
+         :negative-preconditions)\n (:predicates {preds})\n"
+    );
+    for (i, (c, t)) in p.rules.iter().enumerate() {
+        d += &format!(
+            " (:rule r{i} :parameters () :when {} :then {})\n",
+            lit_text(p, *c),
+            name(p, *t)
+        );
+    }
+    for (i, a) in p.actions.iter().enumerate() {
+        let alt = |o: &Outcome| {
+            let mut s = conj(p, &o.lits);
+            if let Some((c, e)) = o.when {
+                s.insert_str(
+                    s.len() - 1,
+                    &format!(" (when {} {})", lit_text(p, c), lit_text(p, e)),
+                );
+            }
+            s
+        };
+        let effect = if a.outcomes.len() == 1 {
+            alt(&a.outcomes[0])
+        } else {
+            let alts: Vec<String> = a.outcomes.iter().map(alt).collect();
+            format!("(oneof {})", alts.join(" "))
+        };
+        d += &format!(
+            " (:action a{i} :parameters () :precondition {} :effect {}{})\n",
+            conj(p, &a.pre),
+            effect,
+            a.observe
+                .map_or_else(String::new, |o| format!(" :observe {}", name(p, o)))
+        );
+    }
+    d += ")\n";
+    let mut init = Vec::new();
+    for (a, v) in p.init.iter().enumerate() {
+        match v {
+            Some(true) => init.push(name(p, a)),
+            Some(false) => {}
+            None if p.oneof.contains(&a) => {}
+            None => init.push(format!("(unknown {})", name(p, a))),
+        }
+    }
+    if !p.oneof.is_empty() {
+        let alts: Vec<String> = p.oneof.iter().map(|&a| name(p, a)).collect();
+        init.push(format!("(oneof {})", alts.join(" ")));
+    }
+    let problem = format!(
+        "(define (problem fzp) (:domain fz)\n (:init {})\n (:goal {}))\n",
+        init.join(" "),
+        conj(p, &p.goal)
+    );
+    (d, problem)
+}
+
+type World = u32;
+
+fn holds(w: World, l: Lit) -> bool {
+    (w >> l.0 & 1 == 1) == l.1
+}
+
+fn close(p: &Problem, mut w: World) -> World {
+    loop {
+        let before = w;
+        for &(c, t) in &p.rules {
+            if holds(w, c) {
+                w |= 1 << t;
+            }
+        }
+        if w == before {
+            return w;
+        }
+    }
+}
+
+fn apply(p: &Problem, w: World, o: &Outcome) -> World {
+    let mut lits = o.lits.clone();
+    if let Some((c, e)) = o.when {
+        if holds(w, c) {
+            lits.push(e);
+        }
+    }
+    let mut v = w;
+    for &(a, _) in lits.iter().filter(|l| !l.1) {
+        v &= !(1 << a);
+    }
+    for &(a, _) in lits.iter().filter(|l| l.1) {
+        v |= 1 << a;
+    }
+    close(p, v)
+}
+
+type Belief = BTreeSet<World>;
+
+fn initial(p: &Problem) -> Belief {
+    let n = p.atoms + p.derived;
+    (0..1u32 << n)
+        .filter(|&w| {
+            p.init
+                .iter()
+                .enumerate()
+                .all(|(a, v)| v.is_none_or(|v| holds(w, (a, v))))
+                && (p.oneof.is_empty()
+                    || p.oneof.iter().filter(|&&a| holds(w, (a, true))).count() == 1)
+        })
+        .map(|w| close(p, w))
+        .collect()
+}
+
+/// Whether a strong and a strong cyclic plan exist.
+fn oracle(p: &Problem) -> (bool, bool) {
+    let mut ids: HashMap<Belief, usize> = HashMap::new();
+    let mut beliefs: Vec<Belief> = Vec::new();
+    let mut succ: Vec<Vec<Vec<usize>>> = Vec::new();
+    let start = initial(p);
+    ids.insert(start.clone(), 0);
+    beliefs.push(start);
+    let mut k = 0;
+    while k < beliefs.len() {
+        let b = beliefs[k].clone();
+        let mut per_action = Vec::new();
+        for a in &p.actions {
+            if !b.iter().all(|&w| a.pre.iter().all(|&l| holds(w, l))) {
+                continue;
+            }
+            let mut next = Vec::new();
+            for o in &a.outcomes {
+                let after: Belief = b.iter().map(|&w| apply(p, w, o)).collect();
+                let parts: Vec<Belief> = match a.observe {
+                    None => vec![after],
+                    Some(x) => [true, false]
+                        .iter()
+                        .map(|&v| {
+                            after
+                                .iter()
+                                .copied()
+                                .filter(|&w| holds(w, (x, v)))
+                                .collect()
+                        })
+                        .filter(|s: &Belief| !s.is_empty())
+                        .collect(),
+                };
+                for part in parts {
+                    let id = *ids.entry(part.clone()).or_insert_with(|| {
+                        beliefs.push(part);
+                        beliefs.len() - 1
+                    });
+                    next.push(id);
+                }
+            }
+            per_action.push(next);
+        }
+        succ.push(per_action);
+        k += 1;
+    }
+    let goal: Vec<bool> = beliefs
+        .iter()
+        .map(|b| b.iter().all(|&w| p.goal.iter().all(|&l| holds(w, l))))
+        .collect();
+    let n = beliefs.len();
+    let least = |y: &[bool], cyclic: bool| {
+        let mut x = goal.clone();
+        loop {
+            let mut changed = false;
+            for b in 0..n {
+                if x[b] || !y[b] {
+                    continue;
+                }
+                let ok = succ[b].iter().any(|s| {
+                    !s.is_empty()
+                        && if cyclic {
+                            s.iter().all(|&c| y[c]) && s.iter().any(|&c| x[c])
+                        } else {
+                            s.iter().all(|&c| x[c])
+                        }
+                });
+                if ok {
+                    x[b] = true;
+                    changed = true;
+                }
+            }
+            if !changed {
+                return x;
+            }
+        }
+    };
+    let strong = least(&vec![true; n], false)[0];
+    let mut y = vec![true; n];
+    loop {
+        let x = least(&y, true);
+        if x == y {
+            break;
+        }
+        y = x;
+    }
+    (strong, y[0])
+}
+
+/// What one case gave.
+#[derive(Debug, Default)]
+struct Tally {
+    solved: usize,
+    unsolvable: usize,
+    other: usize,
+    unsupported: usize,
+}
+
+fn check_case(seed: u64, tally: &mut Tally) -> Result<(), String> {
+    let p = generate(seed);
+    let (d, pr) = pddl(&p);
+    let show = || format!("seed {seed}\n{d}{pr}");
+    let loaded = epicycle_lang::load_str(&d, "fz.pddl", &pr, "fzp.pddl")
+        .map_err(|e| format!("does not load: {}\n{}", e.render(), show()))?;
+    let (strong, cyclic) = oracle(&p);
+    let config = SearchConfig {
+        time_limit: Some(Duration::from_secs(10)),
+        ..SearchConfig::default()
+    };
+    let result = epicycle_plan::solve(&loaded.task, &config);
+    match &result.outcome {
+        SolveOutcome::Solved(plan) => {
+            tally.solved += 1;
+            if plan.guarantee == Guarantee::Strong && !strong {
+                return Err(format!("a strong plan, but none exists\n{}", show()));
+            }
+            if !cyclic {
+                return Err(format!(
+                    "a plan, but no strong cyclic plan exists\n{}",
+                    show()
+                ));
+            }
+            if result.stats.strong_impossible && strong {
+                return Err(format!("`no strong plan exists`, but one does\n{}", show()));
+            }
+            if let Err(e) = epicycle_plan::verify(&loaded.task, plan) {
+                return Err(format!("verify rejects the plan: {e}\n{}", show()));
+            }
+            let json = plan.to_json(&loaded.task).to_string();
+            match epicycle_check::check(&loaded.model, &json, &Default::default()) {
+                Ok(r) if r.valid() => {}
+                Ok(r) => {
+                    return Err(format!(
+                        "verify --worlds rejects the plan:\n{}{json}\n{}",
+                        epicycle_check::render(&r),
+                        show()
+                    ))
+                }
+                Err(_) => tally.unsupported += 1,
+            }
+        }
+        SolveOutcome::Unsolvable => {
+            tally.unsolvable += 1;
+            if cyclic {
+                return Err(format!(
+                    "`unsolvable`, but a strong cyclic plan exists\n{}",
+                    show()
+                ));
+            }
+            if let Certificate::Disagreement { .. } =
+                epicycle_plan::certify(&loaded.task, &config, Some(Duration::from_secs(10)))
+            {
+                return Err(format!(
+                    "the re-proof finds a plan the oracle does not\n{}",
+                    show()
+                ));
+            }
+        }
+        _ => tally.other += 1,
+    }
+    Ok(())
+}
+
+fn cases() -> u32 {
+    std::env::var("EPICYCLE_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(48)
+}
+
+fn first_seed() -> u64 {
+    std::env::var("EPICYCLE_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+    #[test]
+    fn epicycle_agrees_with_the_oracle(seed in any::<u64>()) {
+        let mut tally = Tally::default();
+        if let Err(e) = check_case(seed, &mut tally) {
+            prop_assert!(false, "{}", e);
+        }
+    }
+}
+
+/// Seeds in order from `EPICYCLE_FUZZ_SEED`; counts and prints every disagreement.
+#[test]
+#[ignore = "a long run: set EPICYCLE_FUZZ_CASES"]
+fn long_run() {
+    let mut tally = Tally::default();
+    let (start, n) = (first_seed(), u64::from(cases()));
+    let mut failures = Vec::new();
+    let t = std::time::Instant::now();
+    let budget = std::env::var("EPICYCLE_FUZZ_SECONDS")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .map(Duration::from_secs_f64);
+    let mut done = 0;
+    for seed in start..start + n {
+        if budget.is_some_and(|b| t.elapsed() >= b) {
+            break;
+        }
+        done += 1;
+        if let Err(e) = check_case(seed, &mut tally) {
+            eprintln!("DISAGREEMENT {e}");
+            failures.push(seed);
+        }
+        if (seed - start + 1) % 1000 == 0 {
+            eprintln!(
+                "{} cases, {:?}, {} disagreements, {:.0} s",
+                seed - start + 1,
+                tally,
+                failures.len(),
+                t.elapsed().as_secs_f64()
+            );
+        }
+    }
+    eprintln!("done: {done} cases from seed {start}: {tally:?}; disagreements at seeds {failures:?}; {:.0} s", t.elapsed().as_secs_f64());
+    assert!(failures.is_empty(), "disagreements at seeds {failures:?}");
+}
+
+/// Mechanism 2 of issue #20 (reachability that depends on declaration order): `(p0)` is
+/// reachable only through `(when (p1) (p0))` in outcome 2 of `a5`, whose condition outcome 3 of
+/// the same action makes reachable; the grounding prunes it and `solve` says `unsolvable`,
+/// while a strong cyclic plan exists. Fixed on the `soundness` branch.
+#[test]
+#[ignore = "mechanism 2 of issue #20 (order-dependent reachability), fixed on another branch"]
+fn regression_order_dependent_reachability() {
+    check_case(16209, &mut Tally::default()).unwrap();
+}
+
+/// Found by this fuzzer: `solve` said "no strong plan exists" (`strong_impossible`) after
+/// exhausting the knowledge states of a task with a `oneof` in `:init`, where the knowledge
+/// level is not exact; a strong plan exists by cases. Fixed in `search::solve_task`.
+#[test]
+fn regression_strong_impossible_where_knowledge_is_not_exact() {
+    for seed in [3563, 9243, 12478, 17036] {
+        check_case(seed, &mut Tally::default()).unwrap();
+    }
+}
+
+#[test]
+fn the_oracle_sees_strong_and_cyclic_plans() {
+    // A move that may fail: strong cyclic only. The generator's own structures, not PDDL.
+    let p = Problem {
+        atoms: 2,
+        derived: 0,
+        rules: vec![],
+        actions: vec![Action {
+            pre: vec![(0, true)],
+            outcomes: vec![
+                Outcome {
+                    lits: vec![(0, false), (1, true)],
+                    when: None,
+                },
+                Outcome::default(),
+            ],
+            observe: None,
+        }],
+        init: vec![Some(true), Some(false)],
+        oneof: vec![],
+        goal: vec![(1, true)],
+    };
+    assert_eq!(oracle(&p), (false, true));
+    // Sensing which of two atoms holds, then acting: strong.
+    let p = Problem {
+        atoms: 3,
+        derived: 0,
+        rules: vec![],
+        actions: vec![
+            Action {
+                pre: vec![],
+                outcomes: vec![Outcome::default()],
+                observe: Some(0),
+            },
+            Action {
+                pre: vec![(0, true)],
+                outcomes: vec![Outcome {
+                    lits: vec![(2, true)],
+                    when: None,
+                }],
+                observe: None,
+            },
+            Action {
+                pre: vec![(1, true)],
+                outcomes: vec![Outcome {
+                    lits: vec![(2, true)],
+                    when: None,
+                }],
+                observe: None,
+            },
+        ],
+        init: vec![None, None, Some(false)],
+        oneof: vec![0, 1],
+        goal: vec![(2, true)],
+    };
+    assert_eq!(oracle(&p), (true, true));
+    // Without the sensor no plan: neither action is known applicable.
+    let mut q = p;
+    q.actions.remove(0);
+    assert_eq!(oracle(&q), (false, false));
+}
