@@ -121,6 +121,44 @@ def test_verify_rejects_a_missing_sensing_branch(
     assert not v.ok and "has no edge" in v.errors[0]
 
 
+def test_verify_worlds_runs_the_plan_in_every_initial_world(
+    goalkeeper: epicycle.Task, goalkeeper_plan: epicycle.Plan
+) -> None:
+    from conftest import GOALKEEPER
+
+    v = epicycle.verify(goalkeeper, goalkeeper_plan, worlds=True)
+    assert v.ok and v.errors == [] and v.worlds_failing == 0
+    assert v.worlds_checked is not None and v.worlds_checked >= 1 and v.exhaustive
+    # The same from the files.
+    files = (GOALKEEPER / "domain.pddl", GOALKEEPER / "problem.pddl")
+    assert epicycle.verify(files, goalkeeper_plan, worlds=True).ok
+    # The knowledge-level verifier leaves the world fields empty.
+    assert epicycle.verify(goalkeeper, goalkeeper_plan).worlds_checked is None
+
+
+def test_verify_worlds_rejects_a_missing_sensing_branch(
+    goalkeeper: epicycle.Task, goalkeeper_plan: epicycle.Plan
+) -> None:
+    data = json.loads(goalkeeper_plan.to_json())
+    for node in data["nodes"]:
+        node["edges"] = [e for e in node["edges"] if e["observed"] != ["(not (area-free))"]]
+    forged = epicycle.Plan.from_json(goalkeeper, json.dumps(data))
+    v = epicycle.verify(goalkeeper, forged, worlds=True)
+    assert not v.ok and v.worlds_failing and "no edge fits" in v.errors[0]
+
+
+def test_verify_worlds_says_what_it_cannot_interpret() -> None:
+    domain = """(define (domain u) (:predicates (p) (obs) (done))
+      (:action look :parameters () :sensing-model (when (p) (obs)))
+      (:action finish :parameters () :effect (done)))"""
+    problem = "(define (problem u1) (:domain u) (:init (unknown (p))) (:goal (done)))"
+    task = epicycle.ground_str(domain, problem)
+    result = epicycle.solve(task)
+    assert result.plan is not None
+    with pytest.raises(epicycle.UnsupportedError, match="sensing model"):
+        epicycle.verify(task, result.plan, worlds=True)
+
+
 def test_plan_round_trips_through_json(goalkeeper: epicycle.Task, goalkeeper_plan: epicycle.Plan) -> None:
     again = epicycle.Plan.from_json(goalkeeper, goalkeeper_plan.to_json())
     assert again.to_json() == goalkeeper_plan.to_json()

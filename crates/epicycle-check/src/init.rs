@@ -3,9 +3,13 @@
 //! of each state variable true, at least one of each `or` clause, and is closed under the
 //! causal rules.
 
-use crate::world::{effect_atoms, for_each_binding, ground, Lit, Rules, Unsupported, World};
+use crate::world::{
+    effect_atoms, effect_predicates, for_each_binding, ground, Lit, Rules, Statics, Unsupported,
+    World,
+};
 use epicycle_lang::model::{GroundAtom, MInit, Model};
 use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
 
 /// How many alternatives of a constraint must hold.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,6 +34,7 @@ pub struct Belief {
     known: Vec<Lit>,
     /// Atoms whose value the belief leaves open, in a fixed order.
     pub free: Vec<GroundAtom>,
+    statics: Arc<Statics>,
     free_set: BTreeSet<GroundAtom>,
     constraints: Vec<Constraint>,
 }
@@ -96,8 +101,10 @@ impl Belief {
             open.insert(a);
         }
         let fixed: BTreeSet<&GroundAtom> = known.iter().map(|(a, _)| a).collect();
+        let statics = Self::find_statics(model, &known_true, &open);
         let free: Vec<GroundAtom> = open.into_iter().filter(|a| !fixed.contains(a)).collect();
         Belief {
+            statics,
             known_true,
             known,
             free_set: free.iter().cloned().collect(),
@@ -171,14 +178,45 @@ impl Belief {
     }
 
     fn world(&self, assigned: &BTreeMap<&GroundAtom, bool>) -> World {
-        let mut w = self.known_true.clone();
-        w.extend(
-            assigned
-                .iter()
-                .filter(|(_, &v)| v)
-                .map(|(a, _)| (*a).clone()),
-        );
-        w
+        let chosen = assigned
+            .iter()
+            .filter(|(_, &v)| v)
+            .map(|(a, _)| (*a).clone());
+        World::new(&self.statics, self.known_true.iter().cloned().chain(chosen))
+    }
+
+    /// The static predicates and their facts: no effect, rule, event, non-inertial schema,
+    /// state variable or initial uncertainty touches them.
+    fn find_statics(
+        model: &Model,
+        known_true: &BTreeSet<GroundAtom>,
+        open: &BTreeSet<GroundAtom>,
+    ) -> Arc<Statics> {
+        let mut touched = vec![false; model.predicates.len()];
+        for s in model.actions.iter().chain(&model.events) {
+            effect_predicates(&s.effect, &mut touched);
+        }
+        for v in &model.variables {
+            effect_predicates(&v.values, &mut touched);
+        }
+        for r in &model.rules {
+            for (a, _) in &r.literals {
+                touched[a.predicate as usize] = true;
+            }
+        }
+        for (_, a) in &model.non_inertial {
+            touched[a.predicate as usize] = true;
+        }
+        for a in open {
+            touched[a.0 as usize] = true;
+        }
+        let predicates: Vec<bool> = touched.iter().map(|t| !t).collect();
+        let facts = known_true
+            .iter()
+            .filter(|a| predicates[a.0 as usize])
+            .cloned()
+            .collect();
+        Arc::new(Statics { predicates, facts })
     }
 
     /// Every initial world when there are at most `limit`; otherwise `limit` draws of a seeded

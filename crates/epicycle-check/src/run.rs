@@ -282,10 +282,10 @@ impl<'a> Graph<'a> {
 /// The change from `a` to `b`, as `+(p) -(q)` (or `unchanged`).
 pub fn diff(model: &Model, a: &World, b: &World) -> String {
     let mut parts: Vec<String> = b
-        .difference(a)
+        .minus(a)
         .map(|x| format!("+{}", atom_name(model, x)))
         .collect();
-    parts.extend(a.difference(b).map(|x| format!("-{}", atom_name(model, x))));
+    parts.extend(a.minus(b).map(|x| format!("-{}", atom_name(model, x))));
     if parts.is_empty() {
         "unchanged".into()
     } else {

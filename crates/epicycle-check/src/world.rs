@@ -4,9 +4,96 @@
 
 use epicycle_lang::model::{GroundAtom, MAtom, MEffect, MFormula, MTerm, Model, Scope};
 use std::collections::BTreeSet;
+use std::sync::Arc;
 
-/// A world: the ground atoms that are true (every other atom is false).
-pub type World = BTreeSet<GroundAtom>;
+/// The atoms of static predicates (no effect, rule, event or initial uncertainty touches
+/// them): the same in every world, so stored once.
+#[derive(Debug, Default)]
+pub struct Statics {
+    /// Per predicate, whether it is static.
+    pub predicates: Vec<bool>,
+    /// The true atoms of static predicates.
+    pub facts: BTreeSet<GroundAtom>,
+}
+
+/// A world: the ground atoms that are true (every other atom is false). Compared and hashed
+/// by its atoms of non-static predicates.
+#[derive(Clone, Debug)]
+pub struct World {
+    dynamic: BTreeSet<GroundAtom>,
+    statics: Arc<Statics>,
+}
+
+impl World {
+    /// The world where `atoms` (and the static facts) are true.
+    pub fn new(statics: &Arc<Statics>, atoms: impl IntoIterator<Item = GroundAtom>) -> World {
+        let dynamic = atoms
+            .into_iter()
+            .filter(|a| !statics.predicates[a.0 as usize])
+            .collect();
+        World {
+            dynamic,
+            statics: statics.clone(),
+        }
+    }
+
+    /// Whether `a` is true.
+    pub fn contains(&self, a: &GroundAtom) -> bool {
+        if self.statics.predicates[a.0 as usize] {
+            self.statics.facts.contains(a)
+        } else {
+            self.dynamic.contains(a)
+        }
+    }
+
+    /// Makes `a` true (a static atom cannot change: effects never name one).
+    pub fn insert(&mut self, a: GroundAtom) {
+        if !self.statics.predicates[a.0 as usize] {
+            self.dynamic.insert(a);
+        }
+    }
+
+    /// Makes `a` false.
+    pub fn remove(&mut self, a: &GroundAtom) {
+        self.dynamic.remove(a);
+    }
+
+    /// The non-static atoms true here and not in `other`.
+    pub fn minus<'a>(&'a self, other: &'a World) -> impl Iterator<Item = &'a GroundAtom> {
+        self.dynamic.difference(&other.dynamic)
+    }
+}
+
+impl PartialEq for World {
+    fn eq(&self, other: &Self) -> bool {
+        self.dynamic == other.dynamic
+    }
+}
+impl Eq for World {}
+impl std::hash::Hash for World {
+    fn hash<H: std::hash::Hasher>(&self, h: &mut H) {
+        self.dynamic.hash(h)
+    }
+}
+impl PartialOrd for World {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for World {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.dynamic.cmp(&other.dynamic)
+    }
+}
+
+/// The predicates an effect may change.
+pub fn effect_predicates(e: &MEffect, out: &mut Vec<bool>) {
+    match e {
+        MEffect::Literal(a, _) => out[a.predicate as usize] = true,
+        MEffect::And(es) | MEffect::OneOf(es) => es.iter().for_each(|e| effect_predicates(e, out)),
+        MEffect::When(_, e) | MEffect::Forall(_, e) => effect_predicates(e, out),
+    }
+}
 
 /// A ground literal: an atom and its value.
 pub type Lit = (GroundAtom, bool);

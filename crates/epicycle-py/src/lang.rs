@@ -114,6 +114,8 @@ fn raise(py: Python<'_>, diagnostics: &[RustDiagnostic], sources: &SourceMap) ->
 #[pyclass(frozen, module = "epicycle._native", name = "Task")]
 pub struct Task {
     pub(crate) task: Arc<RustTask>,
+    /// The lifted model, for `verify(..., worlds=True)`.
+    pub(crate) model: Arc<epicycle_lang::Model>,
     warnings: Vec<Diagnostic>,
     ground_seconds: f64,
 }
@@ -123,6 +125,7 @@ impl Task {
         let warnings = convert(&loaded.diagnostics, &loaded.sources);
         Task {
             task: Arc::new(loaded.task),
+            model: Arc::new(loaded.model),
             warnings,
             ground_seconds: loaded.stats.ground_time.as_secs_f64(),
         }
@@ -269,7 +272,7 @@ fn loaded(py: Python<'_>, result: Result<Loaded, LoadError>) -> PyResult<Task> {
 
 /// Parses, lowers and grounds a domain file and a problem file.
 #[pyfunction]
-fn ground(py: Python<'_>, domain: PathBuf, problem: PathBuf) -> PyResult<Task> {
+pub(crate) fn ground(py: Python<'_>, domain: PathBuf, problem: PathBuf) -> PyResult<Task> {
     let result = py.detach(|| epicycle_lang::load(&domain, &problem));
     loaded(py, result)
 }
