@@ -7,7 +7,8 @@ use crate::world::{
     Rules, Unsupported, World,
 };
 use epicycle_lang::model::{GroundAtom, Model};
-use std::collections::{BTreeSet, HashMap, VecDeque};
+use rustc_hash::FxHashMap as HashMap;
+use std::collections::{BTreeSet, VecDeque};
 
 /// One configuration's expansion.
 pub struct Expanded {
@@ -53,12 +54,12 @@ impl<'a> Graph<'a> {
             rules,
             non_inertial,
             worlds: Vec::new(),
-            world_ids: HashMap::new(),
+            world_ids: HashMap::default(),
             configs: Vec::new(),
-            config_ids: HashMap::new(),
+            config_ids: HashMap::default(),
             expanded: Vec::new(),
             parent: Vec::new(),
-            sensed: HashMap::new(),
+            sensed: HashMap::default(),
         }
     }
 
