@@ -517,6 +517,27 @@ fn long_run() {
 #[ignore = "mechanism 2 of issue #20 (order-dependent reachability), fixed on another branch"]
 fn regression_order_dependent_reachability() {
     check_case(16209, &mut Tally::default()).unwrap();
+    // More of the same from the long run: 79097 becomes solvable when the actions are
+    // declared in reverse order; 99670 needs three rounds inside one action (`a2`: outcome 2
+    // adds (p0), outcome 1's `when (p0)` adds (p3), outcome 3's `when (p3)` adds (p4)).
+    for seed in [79097, 99670, 147749] {
+        check_case(seed, &mut Tally::default()).unwrap();
+    }
+}
+
+/// Not one of the six mechanisms of issue #20; found by this fuzzer. At the knowledge level a
+/// causal rule whose condition becomes unknown leaves its consequence known: in seed 98354 the
+/// partial-state node knows only `(not (p1)) (not (d0))`, the step `a1` may make (p1) true
+/// (`when (p0) (p1)`, (p0) unknown there), and rule `r0` (`(p1)` → `(d0)`) should make (d0)
+/// unknown, but (not (d0)) persists, so the plan claims the goal `(not (d0))`; `verify`
+/// accepts it, `verify --worlds` shows the world where (d0) holds. With `--full-states` the
+/// same problems get valid plans.
+#[test]
+#[ignore = "knowledge-level successor: rules with an unknown condition (epicycle-task), open"]
+fn regression_rule_with_unknown_condition() {
+    for seed in [98354, 33840, 86865, 103300, 264862, 275984] {
+        check_case(seed, &mut Tally::default()).unwrap();
+    }
 }
 
 /// Found by this fuzzer: `solve` said "no strong plan exists" (`strong_impossible`) after
