@@ -191,6 +191,11 @@ pub fn check(model: &Model, plan_json: &str, options: &Options) -> Result<Report
     let rules = Rules::new(model)?;
     let belief = init::Belief::new(model);
     let worlds = belief.worlds(&rules, options.max_worlds, options.seed);
+    if worlds.worlds.is_empty() {
+        return Err(CheckError::Unsupported(
+            "no initial world satisfies the `:init` constraints and the rules".into(),
+        ));
+    }
     let non_inertial = init::non_inertial_atoms(model).into_iter().collect();
     let mut graph = run::Graph::new(model, &plan, &rules, non_inertial);
     let mut starts = Vec::with_capacity(worlds.worlds.len());

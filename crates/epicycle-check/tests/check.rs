@@ -262,3 +262,16 @@ fn malformed_plans_are_errors() {
         ));
     }
 }
+
+#[test]
+fn a_belief_without_worlds_is_no_pass() {
+    let d = "(define (domain e) (:predicates (a) (b) (done))
+      (:action finish :parameters () :effect (done)))";
+    let p = "(define (problem e1) (:domain e) (:init (a) (b) (oneof (a) (b))) (:goal (done)))";
+    let model = model_from_str(d, p).unwrap();
+    let plan = fond_plan(json!([]), "strong").to_string();
+    assert!(matches!(
+        check(&model, &plan, &Options::default()),
+        Err(CheckError::Unsupported(why)) if why.contains("no initial world")
+    ));
+}
