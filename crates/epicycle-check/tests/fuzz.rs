@@ -520,7 +520,10 @@ fn regression_order_dependent_reachability() {
     // More of the same from the long run: 79097 becomes solvable when the actions are
     // declared in reverse order; 99670 needs three rounds inside one action (`a2`: outcome 2
     // adds (p0), outcome 1's `when (p0)` adds (p3), outcome 3's `when (p3)` adds (p4)).
-    for seed in [79097, 99670, 147749] {
+    // 385605 and 86865: the same pruning gives plans `verify` accepts and `verify --worlds`
+    // rejects (reordering the outcomes makes them valid); 450105: reordering the outcomes of
+    // its single action turns `unsolvable` into a plan.
+    for seed in [79097, 99670, 147749, 385605, 86865, 450105] {
         check_case(seed, &mut Tally::default()).unwrap();
     }
 }
@@ -535,7 +538,9 @@ fn regression_order_dependent_reachability() {
 #[test]
 #[ignore = "knowledge-level successor: rules with an unknown condition (epicycle-task), open"]
 fn regression_rule_with_unknown_condition() {
-    for seed in [98354, 33840, 86865, 103300, 264862, 275984] {
+    for seed in [
+        98354, 33840, 103300, 264862, 275984, 346540, 369300, 410050, 426129,
+    ] {
         check_case(seed, &mut Tally::default()).unwrap();
     }
 }
