@@ -501,7 +501,12 @@ fn verify(
     Ok(verify_knowledge(py, task, plan))
 }
 
-fn verify_worlds(py: Python<'_>, task: &Task, plan: &Plan, max_worlds: usize) -> PyResult<Verification> {
+fn verify_worlds(
+    py: Python<'_>,
+    task: &Task,
+    plan: &Plan,
+    max_worlds: usize,
+) -> PyResult<Verification> {
     let json = plan.plan.to_json(&plan.task).to_string();
     let model = task.model.clone();
     let options = epicycle_check::Options {
