@@ -23,213 +23,7 @@ use proptest::prelude::*;
 use std::collections::{BTreeSet, HashMap};
 use std::time::Duration;
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-    fn chance(&mut self, percent: u64) -> bool {
-        self.next() % 100 < percent
-    }
-}
-
-type Lit = (usize, bool);
-
-#[derive(Debug, Default)]
-struct Outcome {
-    lits: Vec<Lit>,
-    when: Option<(Lit, Lit)>,
-}
-
-#[derive(Debug)]
-struct Action {
-    pre: Vec<Lit>,
-    outcomes: Vec<Outcome>,
-    observe: Option<usize>,
-}
-
-/// A ground problem over 0-ary atoms `p0 …` (and rule-derived `d0 …` after them).
-#[derive(Debug)]
-struct Problem {
-    atoms: usize,
-    derived: usize,
-    rules: Vec<(Lit, usize)>,
-    actions: Vec<Action>,
-    /// Per atom: Some(value) known, None unknown.
-    init: Vec<Option<bool>>,
-    oneof: Vec<usize>,
-    goal: Vec<Lit>,
-}
-
-fn lit(rng: &mut Rng, atoms: usize) -> Lit {
-    (rng.below(atoms), rng.chance(60))
-}
-
-fn generate(seed: u64) -> Problem {
-    let mut rng = Rng(seed);
-    let contingent = rng.chance(50);
-    let atoms = 2 + rng.below(5);
-    let derived = if contingent { 0 } else { rng.below(3) };
-    let rules = (0..derived)
-        .map(|d| (lit(&mut rng, atoms), atoms + d))
-        .collect();
-    let mut actions = Vec::new();
-    for _ in 0..1 + rng.below(6) {
-        let pre = (0..rng.below(3)).map(|_| lit(&mut rng, atoms)).collect();
-        let alts = if rng.chance(50) { 1 } else { 2 + rng.below(2) };
-        let outcomes = (0..alts)
-            .map(|_| Outcome {
-                lits: (0..rng.below(3)).map(|_| lit(&mut rng, atoms)).collect(),
-                when: rng
-                    .chance(30)
-                    .then(|| (lit(&mut rng, atoms), lit(&mut rng, atoms))),
-            })
-            .collect();
-        actions.push(Action {
-            pre,
-            outcomes,
-            observe: None,
-        });
-    }
-    let mut init: Vec<Option<bool>> = (0..atoms + derived).map(|_| Some(rng.chance(40))).collect();
-    let mut oneof = Vec::new();
-    if contingent {
-        for v in init.iter_mut().take(atoms) {
-            if rng.chance(35) {
-                *v = None;
-            }
-        }
-        if rng.chance(40) {
-            let known: Vec<usize> = (0..atoms).filter(|&a| init[a].is_some()).collect();
-            if known.len() >= 2 {
-                let a = known[rng.below(known.len())];
-                let b = known[rng.below(known.len())];
-                if a != b {
-                    oneof = vec![a, b];
-                    init[a] = None;
-                    init[b] = None;
-                }
-            }
-        }
-        for _ in 0..1 + rng.below(2) {
-            actions.push(Action {
-                pre: (0..rng.below(2)).map(|_| lit(&mut rng, atoms)).collect(),
-                outcomes: vec![Outcome::default()],
-                observe: Some(rng.below(atoms)),
-            });
-        }
-    }
-    let goal = (0..1 + rng.below(2))
-        .map(|_| lit(&mut rng, atoms + derived))
-        .collect();
-    let mut p = Problem {
-        atoms,
-        derived,
-        rules,
-        actions,
-        init,
-        oneof,
-        goal,
-    };
-    // Rules only where the initial state is known: derived atoms start at the rules' closure
-    // (epicycle rejects a closed-world `false` that a rule contradicts, E0302).
-    if derived > 0 {
-        let w = (0..atoms).fold(0, |w, a| w | (u32::from(p.init[a] == Some(true)) << a));
-        let w = close(&p, w);
-        for d in atoms..atoms + derived {
-            p.init[d] = Some(w >> d & 1 == 1);
-        }
-    }
-    p
-}
-
-fn name(p: &Problem, a: usize) -> String {
-    if a < p.atoms {
-        format!("(p{a})")
-    } else {
-        format!("(d{})", a - p.atoms)
-    }
-}
-
-fn lit_text(p: &Problem, l: Lit) -> String {
-    if l.1 {
-        name(p, l.0)
-    } else {
-        format!("(not {})", name(p, l.0))
-    }
-}
-
-fn conj(p: &Problem, lits: &[Lit]) -> String {
-    let parts: Vec<String> = lits.iter().map(|&l| lit_text(p, l)).collect();
-    format!("(and {})", parts.join(" "))
-}
-
-fn pddl(p: &Problem) -> (String, String) {
-    let preds: String = (0..p.atoms + p.derived).map(|a| name(p, a)).collect();
-    let mut d = format!(
-        "(define (domain fz) (:requirements :non-deterministic :conditional-effects \
-         :negative-preconditions)\n (:predicates {preds})\n"
-    );
-    for (i, (c, t)) in p.rules.iter().enumerate() {
-        d += &format!(
-            " (:rule r{i} :parameters () :when {} :then {})\n",
-            lit_text(p, *c),
-            name(p, *t)
-        );
-    }
-    for (i, a) in p.actions.iter().enumerate() {
-        let alt = |o: &Outcome| {
-            let mut s = conj(p, &o.lits);
-            if let Some((c, e)) = o.when {
-                s.insert_str(
-                    s.len() - 1,
-                    &format!(" (when {} {})", lit_text(p, c), lit_text(p, e)),
-                );
-            }
-            s
-        };
-        let effect = if a.outcomes.len() == 1 {
-            alt(&a.outcomes[0])
-        } else {
-            let alts: Vec<String> = a.outcomes.iter().map(alt).collect();
-            format!("(oneof {})", alts.join(" "))
-        };
-        d += &format!(
-            " (:action a{i} :parameters () :precondition {} :effect {}{})\n",
-            conj(p, &a.pre),
-            effect,
-            a.observe
-                .map_or_else(String::new, |o| format!(" :observe {}", name(p, o)))
-        );
-    }
-    d += ")\n";
-    let mut init = Vec::new();
-    for (a, v) in p.init.iter().enumerate() {
-        match v {
-            Some(true) => init.push(name(p, a)),
-            Some(false) => {}
-            None if p.oneof.contains(&a) => {}
-            None => init.push(format!("(unknown {})", name(p, a))),
-        }
-    }
-    if !p.oneof.is_empty() {
-        let alts: Vec<String> = p.oneof.iter().map(|&a| name(p, a)).collect();
-        init.push(format!("(oneof {})", alts.join(" ")));
-    }
-    let problem = format!(
-        "(define (problem fzp) (:domain fz)\n (:init {})\n (:goal {}))\n",
-        init.join(" "),
-        conj(p, &p.goal)
-    );
-    (d, problem)
-}
+include!("fuzz/generate.rs");
 
 type World = u32;
 
@@ -448,18 +242,16 @@ fn check_case(seed: u64, tally: &mut Tally) -> Result<(), String> {
     Ok(())
 }
 
-fn cases() -> u32 {
-    std::env::var("EPICYCLE_FUZZ_CASES")
+/// A number from the environment variable `var`, else `default`.
+fn env<T: std::str::FromStr>(var: &str, default: T) -> T {
+    std::env::var(var)
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(48)
+        .unwrap_or(default)
 }
 
-fn first_seed() -> u64 {
-    std::env::var("EPICYCLE_FUZZ_SEED")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0)
+fn cases() -> u32 {
+    env("EPICYCLE_FUZZ_CASES", 48)
 }
 
 proptest! {
@@ -478,12 +270,11 @@ proptest! {
 #[ignore = "a long run: set EPICYCLE_FUZZ_CASES"]
 fn long_run() {
     let mut tally = Tally::default();
-    let (start, n) = (first_seed(), u64::from(cases()));
+    let (start, n) = (env("EPICYCLE_FUZZ_SEED", 0u64), u64::from(cases()));
     let mut failures = Vec::new();
     let t = std::time::Instant::now();
-    let budget = std::env::var("EPICYCLE_FUZZ_SECONDS")
-        .ok()
-        .and_then(|v| v.parse::<f64>().ok())
+    let budget = Some(env("EPICYCLE_FUZZ_SECONDS", f64::INFINITY))
+        .filter(|s| s.is_finite())
         .map(Duration::from_secs_f64);
     let mut done = 0;
     for seed in start..start + n {
