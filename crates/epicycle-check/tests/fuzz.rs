@@ -303,9 +303,9 @@ fn long_run() {
 /// Mechanism 2 of issue #20 (reachability that depends on declaration order): `(p0)` is
 /// reachable only through `(when (p1) (p0))` in outcome 2 of `a5`, whose condition outcome 3 of
 /// the same action makes reachable; the grounding prunes it and `solve` says `unsolvable`,
-/// while a strong cyclic plan exists. Fixed on the `soundness` branch.
+/// while a strong cyclic plan exists. Fixed in `ground/reach.rs` (a true fixpoint). Seed 86865
+/// below also needed the rule fix of the next test.
 #[test]
-#[ignore = "mechanism 2 of issue #20 (order-dependent reachability), fixed on another branch"]
 fn regression_order_dependent_reachability() {
     check_case(16209, &mut Tally::default()).unwrap();
     // More of the same from the long run: 79097 becomes solvable when the actions are
@@ -325,9 +325,9 @@ fn regression_order_dependent_reachability() {
 /// (`when (p0) (p1)`, (p0) unknown there), and rule `r0` (`(p1)` → `(d0)`) should make (d0)
 /// unknown, but (not (d0)) persists, so the plan claims the goal `(not (d0))`; `verify`
 /// accepts it, `verify --worlds` shows the world where (d0) holds. With `--full-states` the
-/// same problems get valid plans.
+/// same problems get valid plans. Fixed in `Task::close` (epicycle-task's successor function):
+/// a rule that may fire makes a persisted literal it would override unknown.
 #[test]
-#[ignore = "knowledge-level successor: rules with an unknown condition (epicycle-task), open"]
 fn regression_rule_with_unknown_condition() {
     for seed in [
         98354, 33840, 103300, 264862, 275984, 346540, 369300, 410050, 426129,

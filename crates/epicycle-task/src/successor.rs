@@ -9,7 +9,9 @@
 //!    effect's value; fired effects override (deletes before adds within an action), except
 //!    that a fired delete does not override an add of the same action that may fire;
 //! 3. **closure**: causal rules and `:init` constraints to a fixpoint; a rule may override a
-//!    persisted literal, but a contradiction with an effect makes the outcome impossible;
+//!    persisted literal, but a contradiction with an effect makes the outcome impossible; a
+//!    rule that may fire (its condition unknown) makes a persisted literal it would override
+//!    unknown;
 //! 4. **observation**: one successor per consistent combination of values of the observed
 //!    fluents still unknown, split one fluent at a time and closed in between (a value the
 //!    closure then implies is no split of its own); here every known literal is firm, so
@@ -309,6 +311,9 @@ impl Task {
         if self.rules.is_empty() && self.clauses.is_empty() {
             return true;
         }
+        if let Some(f) = firm.as_deref() {
+            self.forget_overridable(state, f);
+        }
         loop {
             let mut changed = false;
             for r in &self.rules {
@@ -339,6 +344,34 @@ impl Task {
             changed |= state.known_count() != before;
             if !changed {
                 return true;
+            }
+        }
+    }
+
+    /// A rule that may fire (its condition neither known nor known false) holds in the worlds
+    /// where its condition does, so a persisted literal it would override is known no more;
+    /// to a fixpoint, since a forgotten literal may leave another rule's condition open. A firm
+    /// literal (set by an effect, in `firm`) stays: the worlds where the rule would override
+    /// it contradict the effect and are no successors. Knowledge only shrinks here, so the
+    /// closure after it, which only adds, cannot undo it in a loop.
+    fn forget_overridable(&self, state: &mut KnowledgeState, firm: &KnowledgeState) {
+        loop {
+            let mut changed = false;
+            for r in &self.rules {
+                let open = !r.condition.iter().all(|&l| state.knows(l))
+                    && !r.condition.iter().any(|&l| state.knows(l.negated()));
+                if !open {
+                    continue;
+                }
+                for &l in &r.literals {
+                    if state.knows(l.negated()) && !firm.knows(l.negated()) {
+                        state.forget(l.fluent);
+                        changed = true;
+                    }
+                }
+            }
+            if !changed {
+                return;
             }
         }
     }
