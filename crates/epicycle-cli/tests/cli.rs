@@ -1,19 +1,9 @@
 //! End-to-end tests of the `epicycle` binary: exit codes, plan files, the verifier.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn epicycle(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_epicycle"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("runs")
-}
+mod common;
+use common::{epicycle, skip};
 
 fn example(name: &str) -> (String, String) {
     (
@@ -162,23 +152,6 @@ fn svg_needs_graphviz_and_says_so_when_missing() {
             "Graphviz `dot` not found: the SVG itself was not checked (apt-get install -y graphviz)",
         );
     }
-}
-
-/// Skips the calling test because `what` (a tool or feature) is missing: prints
-/// `SKIPPED: <test>: <reason>` straight to stderr, past libtest's capture, so that a passing run
-/// shows it and `scripts/test` counts it. When `EPICYCLE_REQUIRE` (comma-separated; `.ci/run`
-/// sets it) names `what`, the missing tool is a failure instead.
-fn skip(what: &str, reason: &str) {
-    use std::io::Write;
-    let required = std::env::var("EPICYCLE_REQUIRE").unwrap_or_default();
-    if required
-        .split(',')
-        .any(|r| r.trim().eq_ignore_ascii_case(what))
-    {
-        panic!("{reason}, and EPICYCLE_REQUIRE={required} requires {what}");
-    }
-    let test = std::thread::current().name().unwrap_or("?").to_string();
-    let _ = writeln!(std::io::stderr(), "SKIPPED: {test}: {reason}");
 }
 
 #[test]

@@ -1,20 +1,9 @@
 //! Every example under `examples/` runs on its own defaults (`run.toml` beside it) and reaches
 //! the goal in at least 95 % of the episodes; a failure report says why and which flag to change.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn epicycle(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_epicycle"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("runs")
-}
+use std::process::Output;
+mod common;
+use common::{epicycle, root};
 
 /// The folders under `examples/` (one level of nesting, as in `examples/soccer/<role>`) that
 /// hold a `domain.pddl` and a `problem.pddl`.

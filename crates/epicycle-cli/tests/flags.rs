@@ -2,13 +2,10 @@
 //! error naming the flag (exit 30) or a run (exit 0), never a panic (exit 32).
 
 use proptest::prelude::*;
-use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
+use common::root;
 
 const D: &str = "examples/goalkeeper/domain.pddl";
 const P: &str = "examples/goalkeeper/problem.pddl";

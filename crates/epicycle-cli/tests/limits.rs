@@ -7,18 +7,8 @@ use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn epicycle(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_epicycle"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("runs")
-}
+mod common;
+use common::{epicycle, root};
 
 fn tempdir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("epicycle-limits-{}-{name}", std::process::id()));
