@@ -116,6 +116,25 @@ fn chromium(profile: &Path) -> Command {
     command
 }
 
+/// Screenshots `url` at `width` × `height` into `png` (Chromium's profile in `dir`) and returns
+/// its pixels.
+fn screenshot(dir: &Path, png: &Path, url: &str, width: usize, height: usize) -> Vec<[u8; 3]> {
+    let status = chromium(&dir.join("profile"))
+        .arg(format!("--screenshot={}", png.display()))
+        .arg(format!("--window-size={width},{height}"))
+        .arg(url)
+        .output()
+        .unwrap();
+    assert!(
+        png.exists(),
+        "no screenshot: {}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let pixels = decode_png(&std::fs::read(png).unwrap());
+    assert_eq!(pixels.len(), width * height);
+    pixels
+}
+
 /// Whether Chromium is here (otherwise the calling test is skipped, or fails under
 /// `EPICYCLE_REQUIRE=chromium`).
 fn have_chromium() -> bool {
@@ -193,19 +212,13 @@ fn replay_page_renders_in_headless_chromium() {
     }
     let (dir, html, _) = exchange_page("screenshot");
     let png = dir.join("out.png");
-    let status = chromium(&dir.join("profile"))
-        .arg(format!("--screenshot={}", png.display()))
-        .arg("--window-size=1000,700")
-        .arg(format!("file://{}#t=7", html.display()))
-        .output()
-        .unwrap();
-    assert!(
-        png.exists(),
-        "no screenshot: {}",
-        String::from_utf8_lossy(&status.stderr)
+    let pixels = screenshot(
+        &dir,
+        &png,
+        &format!("file://{}#t=7", html.display()),
+        1000,
+        700,
     );
-    let pixels = decode_png(&std::fs::read(&png).unwrap());
-    assert_eq!(pixels.len(), 1000 * 700);
     let mut colours: Vec<[u8; 3]> = pixels.clone();
     colours.sort_unstable();
     colours.dedup();
@@ -282,19 +295,7 @@ fn replay_panel_shows_beliefs_messages_and_sensing() {
         "radio counters: {radio:.80}"
     );
     assert!(radio.contains("loss 0.2"), "{radio:.80}");
-    let status = chromium(&dir.join("profile"))
-        .arg(format!("--screenshot={}", png.display()))
-        .arg("--window-size=1200,700")
-        .arg(&url)
-        .output()
-        .unwrap();
-    assert!(
-        png.exists(),
-        "no screenshot: {}",
-        String::from_utf8_lossy(&status.stderr)
-    );
-    let pixels = decode_png(&std::fs::read(&png).unwrap());
-    assert_eq!(pixels.len(), 1200 * 700);
+    let pixels = screenshot(&dir, &png, &url, 1200, 700);
     // The belief chips' fills (viewer/index.html): known true #2b8a3e, known false #862e2e,
     // counted in the side panel only (x > 660), where the pitch green is not drawn.
     let chip = |rgb: [u8; 3]| {
