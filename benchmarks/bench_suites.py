@@ -149,6 +149,24 @@ def instances(bench, suite, domains=(), reference=None):
     return rows
 
 
+def split_halves():
+    """{(suite, domain): half} from benchmarks/split.tsv (suite is `fond` or `contingent`)."""
+    halves = {}
+    for line in (ROOT / "benchmarks" / "split.tsv").read_text().splitlines():
+        if line.startswith("#") or line.startswith("suite\t") or not line.strip():
+            continue
+        suite, domain, _family, half = line.split("\t")
+        halves[(suite, domain)] = half
+    return halves
+
+
+def in_half(suite, rows, half):
+    """The rows of `suite` (a suite name such as fond-ref) whose domain is in `half`."""
+    kind = "fond" if suite.startswith("fond") else "contingent"
+    halves = split_halves()
+    return [r for r in rows if halves.get((kind, r[0])) == half]
+
+
 def resolve(path):
     """A file named in a results CSV (relative to the repository), unpacking the archives if it
     lives there."""
