@@ -1,6 +1,10 @@
-//! The documented exit codes (`docs/exit-codes.md`).
+//! The documented exit codes (`docs/exit-codes.md`), as defined once in
+//! [`epicycle_plan::vocab::ExitCode`].
 
-/// A process exit code with a meaning.
+use epicycle_plan::vocab::ExitCode;
+
+/// A process exit code with a meaning. The outcomes' codes come from
+/// [`OutcomeKind::exit_code`](epicycle_plan::vocab::OutcomeKind::exit_code).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Exit(pub u8);
 
@@ -10,26 +14,22 @@ impl From<Exit> for std::process::ExitCode {
     }
 }
 
+impl From<ExitCode> for Exit {
+    fn from(e: ExitCode) -> Self {
+        Exit(e.code())
+    }
+}
+
 /// Success: parsed, grounded, a plan found, a plan valid.
-pub const OK: Exit = Exit(0);
+pub const OK: Exit = Exit(ExitCode::Ok.code());
 /// `verify`: the plan does not have the guarantee it claims.
-pub const INVALID_PLAN: Exit = Exit(1);
-/// No plan of the requested guarantee exists (the reachable graph was exhausted).
-pub const UNSOLVABLE: Exit = Exit(10);
-/// The search ended without a plan and without a proof.
-pub const INCOMPLETE: Exit = Exit(11);
-/// The time limit was reached.
-pub const TIMEOUT: Exit = Exit(20);
-/// The memory limit was reached.
-pub const OUT_OF_MEMORY: Exit = Exit(21);
-/// The run was interrupted (the budget was cancelled; 128 + SIGINT, the shell's convention).
-pub const INTERRUPTED: Exit = Exit(130);
+pub const INVALID_PLAN: Exit = Exit(ExitCode::InvalidPlan.code());
+/// The input has errors (diagnostics were printed).
+pub const INPUT_ERROR: Exit = Exit(ExitCode::InputError.code());
+/// The input uses something epicycle does not support.
+pub const UNSUPPORTED: Exit = Exit(ExitCode::Unsupported.code());
+/// A bug in epicycle.
+pub const INTERNAL_ERROR: Exit = Exit(ExitCode::InternalError.code());
 /// stdout or stderr was closed by its reader (128 + SIGPIPE, what a shell shows for a pipe
 /// writer the reader left); nothing more is printed.
-pub const BROKEN_PIPE: Exit = Exit(141);
-/// The input has errors (diagnostics were printed).
-pub const INPUT_ERROR: Exit = Exit(30);
-/// The input uses something epicycle does not support.
-pub const UNSUPPORTED: Exit = Exit(31);
-/// A bug in epicycle.
-pub const INTERNAL_ERROR: Exit = Exit(32);
+pub const BROKEN_PIPE: Exit = Exit(ExitCode::BrokenPipe.code());

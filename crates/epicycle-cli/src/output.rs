@@ -1,6 +1,7 @@
 //! Writing results: to stdout, or atomically to a file; reporting a run its budget stopped.
 
 use crate::exit::{self, Exit};
+use epicycle_plan::vocab::OutcomeKind;
 use epicycle_task::Exhausted;
 use std::io::Write;
 use std::path::Path;
@@ -49,11 +50,8 @@ pub fn since_start() -> Duration {
 
 /// The summary word and exit code of a budget that ran out.
 pub fn exhausted(reason: Exhausted) -> (&'static str, Exit) {
-    match reason {
-        Exhausted::Time => ("timeout", exit::TIMEOUT),
-        Exhausted::Memory => ("out-of-memory", exit::OUT_OF_MEMORY),
-        Exhausted::Cancelled => ("cancelled", exit::INTERRUPTED),
-    }
+    let outcome = OutcomeKind::exhausted(reason);
+    (outcome.name(), outcome.exit_code().into())
 }
 
 /// Reports a run its budget stopped before the search (or after it, while writing): the

@@ -196,14 +196,12 @@ pub fn solve(args: SolveArgs, budget: &Budget) -> Exit {
         }
         _ => "",
     };
-    let (outcome, code, guarantee, nodes) = match &result.outcome {
-        SolveOutcome::Solved(plan) => ("solved", exit::OK, Some(plan.guarantee), plan.nodes.len()),
-        SolveOutcome::Unsolvable => ("unsolvable", exit::UNSOLVABLE, None, 0),
-        SolveOutcome::Incomplete => ("incomplete", exit::INCOMPLETE, None, 0),
-        SolveOutcome::Timeout => ("timeout", exit::TIMEOUT, None, 0),
-        SolveOutcome::OutOfMemory => ("out-of-memory", exit::OUT_OF_MEMORY, None, 0),
-        SolveOutcome::Cancelled => ("cancelled", exit::INTERRUPTED, None, 0),
-    };
+    let (kind, solved) = (result.outcome.kind(), result.outcome.plan());
+    let (outcome, code) = (kind.name(), Exit::from(kind.exit_code()));
+    let (guarantee, nodes) = (
+        solved.map(|p| p.guarantee),
+        solved.map_or(0, |p| p.nodes.len()),
+    );
     let note = match (guarantee, stats.strong_impossible) {
         (Some(Guarantee::StrongCyclic), true) => " (no strong plan exists)",
         (Some(Guarantee::StrongCyclic), false) if args.guarantee == GuaranteeArg::Auto => {

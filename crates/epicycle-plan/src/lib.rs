@@ -19,6 +19,7 @@ mod plan;
 mod render;
 pub mod search;
 mod verify;
+pub mod vocab;
 
 pub use plan::{
     dot_to_svg, Guarantee, NodeId, Plan, PlanEdge, PlanFormatError, PlanNode, Reasoning, SvgError,
