@@ -5,18 +5,19 @@ The pipeline is the Rust one, one function per stage::
     import epicycle
     task = epicycle.ground("examples/goalkeeper/domain.pddl", "examples/goalkeeper/problem.pddl")
     result = epicycle.solve(task)                 # the GIL is released during the search
-    plan = result.plan                            # None unless result.status == "solved"
+    plan = result.plan                            # None unless result.status is Outcome.SOLVED
     assert epicycle.verify(task, plan).ok
     print(plan.to_text())
 
 Also: `Executor` (Python world models and behaviours), `run_episodes` (the symbolic world),
 `epicycle.coord` (role assignment with Python utility functions), `epicycle.sim` (the soccer
-scenarios) and `epicycle.up` (the Unified Planning engine). See docs/python.md.
+scenarios) `epicycle.up` (the Unified Planning engine) and `epicycle.vocab` (the outcome, guarantee,
+limit and exit-code enums, as the CLI spells them). See docs/python.md.
 """
 
 from __future__ import annotations
 
-from . import coord, protocols, sim
+from . import coord, protocols, sim, vocab
 from ._native import (
     Diagnostic,
     Edge,
@@ -44,16 +45,21 @@ from .errors import (
     SimulationError,
     UnsupportedError,
 )
+from .vocab import ExitCode, Guarantee, Limit, Outcome
 
 __all__ = [
     "ConfigError",
     "Diagnostic",
     "Edge",
     "EpicycleError",
+    "ExitCode",
     "Executor",
     "GroundError",
+    "Guarantee",
     "InputError",
+    "Limit",
     "Node",
+    "Outcome",
     "ParseError",
     "Plan",
     "PlanFormatError",
@@ -72,4 +78,5 @@ __all__ = [
     "sim",
     "solve",
     "verify",
+    "vocab",
 ]

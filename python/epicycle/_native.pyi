@@ -5,6 +5,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 from typing_extensions import Literal, Self, TypeAlias, final
 
 from .protocols import BehaviourMaker, StrPath, Utilities, UtilityFunction, WorldModel
+from .vocab import Guarantee, Outcome
 
 __all__ = [
     "Coordinator",
@@ -29,14 +30,11 @@ __all__ = [
     "run_team",
     "solve",
     "verify",
+    "vocabulary",
 ]
 
 __version__: str
 
-_Status: TypeAlias = Literal[
-    "solved", "unsolvable", "incomplete", "timeout", "memory-limit", "cancelled"
-]
-_Guarantee: TypeAlias = Literal["strong", "strong-cyclic", "weak"]
 _ExecStatus: TypeAlias = Literal["idle", "running", "succeeded", "failed", "halted"]
 
 @final
@@ -134,7 +132,7 @@ class Plan:
     @staticmethod
     def from_json(task: Task, text: str) -> Plan: ...
     @property
-    def guarantee(self) -> _Guarantee: ...
+    def guarantee(self) -> Guarantee: ...
     @property
     def reasoning(self) -> Literal["knowledge", "cases"]: ...
     @property
@@ -156,7 +154,7 @@ class Plan:
 @final
 class SolveResult:
     @property
-    def status(self) -> _Status: ...
+    def status(self) -> Outcome: ...
     @property
     def plan(self) -> Optional[Plan]: ...
     @property
@@ -170,9 +168,9 @@ class Verification:
     @property
     def ok(self) -> bool: ...
     @property
-    def guarantee(self) -> _Guarantee: ...
+    def guarantee(self) -> Guarantee: ...
     @property
-    def strongest(self) -> Optional[_Guarantee]: ...
+    def strongest(self) -> Optional[Guarantee]: ...
     @property
     def reachable_nodes(self) -> Optional[int]: ...
     @property
@@ -200,6 +198,7 @@ def solve(
     max_parallel: int = 1,
     partial_states: bool = True,
 ) -> SolveResult: ...
+def vocabulary() -> Dict[str, List[Any]]: ...
 def verify(
     task: Union[Task, Tuple[StrPath, StrPath]],
     plan: Plan,

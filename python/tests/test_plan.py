@@ -232,7 +232,10 @@ MID = BENCHMARKS / "fond" / "doors"
 def test_limits_stop_the_search_with_a_status() -> None:
     task = epicycle.ground(MID / "domain.pddl", MID / "p11.pddl")
     assert epicycle.solve(task, time_limit=0.0).status == "timeout"
-    assert epicycle.solve(task, memory_limit_mb=0).status == "memory-limit"
+    out_of_memory = epicycle.solve(task, memory_limit_mb=0).status
+    assert out_of_memory is epicycle.Outcome.OUT_OF_MEMORY
+    # The word before 0.1, still accepted in comparisons.
+    assert out_of_memory == "memory-limit"
 
 
 # A search that takes a few tenths of a second (doors p11 now takes milliseconds).

@@ -6,7 +6,7 @@
 //! released; Python is called back only for what the user writes in Python (world models,
 //! behaviours, utility functions). Errors in the user's input raise the exceptions of
 //! `epicycle.errors` (defined in Python so they can be subclassed and typed); planning outcomes
-//! are values (`SolveResult.status`), never exceptions.
+//! are values (`SolveResult.status`, an `epicycle.Outcome`), never exceptions.
 //!
 //! Built by maturin (`pip install .` at the repository root, which turns on the
 //! `extension-module` feature); there are no Rust tests here, the pytest suite in
@@ -19,6 +19,9 @@ mod exec;
 mod lang;
 mod plan;
 mod sim;
+mod solve;
+mod verify;
+mod vocab;
 
 /// Raises `epicycle.errors.<class>(message, *args)`.
 pub(crate) fn error<'py>(
@@ -84,6 +87,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     lang::register(m)?;
     plan::register(m)?;
+    solve::register(m)?;
+    verify::register(m)?;
+    vocab::register(m)?;
     exec::register(m)?;
     coord::register(m)?;
     sim::register(m)?;

@@ -203,10 +203,10 @@ class EpicycleEngine(Engine, OneshotPlannerMixin, PlanValidatorMixin):  # type: 
         )
         seconds = time.perf_counter() - started
         metrics = {"engine_internal_time": f"{seconds:.6f}"}
-        status = str(native.status)
+        status = epicycle.Outcome(native.status)
         if output_stream is not None:
             output_stream.write(f"epicycle: {status} in {seconds:.3f} s\n")
-        if status != "solved" or native.plan is None:
+        if status is not epicycle.Outcome.SOLVED or native.plan is None:
             return self._no_plan(status, translation, log, metrics)
         assert isinstance(problem, up.model.Problem)  # ground() refuses the others
         result = self._with_plan(problem, native.plan, translation, log, metrics)
@@ -326,17 +326,17 @@ class EpicycleEngine(Engine, OneshotPlannerMixin, PlanValidatorMixin):  # type: 
 
     def _no_plan(
         self,
-        status: str,
+        status: epicycle.Outcome,
         translation: _translate.Translation,
         log: list[LogMessage],
         metrics: dict[str, str],
     ) -> EpicyclePlanGenerationResult:
-        if status == "unsolvable":
+        if status is epicycle.Outcome.UNSOLVABLE:
             # epicycle says unsolvable only with a proof for the possible-worlds reading too:
             # over knowledge states where that level is exact, else by exhausting the sets of
             # possible worlds (reasoning by cases); otherwise it says incomplete.
             return self._result(Status.UNSOLVABLE_PROVEN, log, None, metrics)
-        if status == "incomplete" and translation.uncertain:
+        if status is epicycle.Outcome.INCOMPLETE and translation.uncertain:
             log.append(
                 LogMessage(
                     LogLevel.INFO,
@@ -344,10 +344,11 @@ class EpicycleEngine(Engine, OneshotPlannerMixin, PlanValidatorMixin):  # type: 
                     "(a nondeterministic task or too many initial worlds): no proof",
                 )
             )
+        # UP keeps its own statuses; ours map onto them here, and only here.
         mapped = {
-            "timeout": Status.TIMEOUT,
-            "memory-limit": Status.MEMOUT,
-            "incomplete": Status.UNSOLVABLE_INCOMPLETELY,
+            epicycle.Outcome.TIMEOUT: Status.TIMEOUT,
+            epicycle.Outcome.OUT_OF_MEMORY: Status.MEMOUT,
+            epicycle.Outcome.INCOMPLETE: Status.UNSOLVABLE_INCOMPLETELY,
         }.get(status, Status.INTERNAL_ERROR)
         return self._result(mapped, log, f"epicycle: {status}", metrics)
 
