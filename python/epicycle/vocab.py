@@ -106,7 +106,7 @@ class Guarantee(_Word):
 
 
 class Limit(_Word):
-    """A resource limit on a run (the CLI's flag without its dashes)."""
+    """A resource limit on a run (the CLI flag without its dashes)."""
 
-    TIME = "time-limit"
-    MEMORY = "memory-limit"
+    TIME_LIMIT = "time-limit"
+    MEMORY_LIMIT = "memory-limit"

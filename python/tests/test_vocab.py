@@ -42,7 +42,7 @@ def test_the_old_memory_word_is_still_read() -> None:
     assert Outcome("memory-limit") is Outcome.OUT_OF_MEMORY
     assert Outcome.OUT_OF_MEMORY == "memory-limit"
     # Only the outcome had the old word; the limit's name is its own.
-    assert Limit.MEMORY == "memory-limit" and Limit.MEMORY != "out-of-memory"
+    assert Limit.MEMORY_LIMIT == "memory-limit" and Limit.MEMORY_LIMIT != "out-of-memory"
 
 
 def test_results_carry_the_enums() -> None:

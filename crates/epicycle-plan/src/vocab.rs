@@ -54,7 +54,7 @@ macro_rules! words {
         }
     ) => {
         $(#[$meta])*
-        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
         $vis enum $ty {
             $($(#[$vmeta])* #[serde(rename = $name $(, alias = $alias)*)] $variant,)*
         }

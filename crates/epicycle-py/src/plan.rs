@@ -1,8 +1,8 @@
 //! The `Plan` graph with its nodes and edges.
 
+use crate::error;
 use crate::lang::Task;
 use crate::vocab::word;
-use crate::error;
 use epicycle_plan::Plan as RustPlan;
 use epicycle_task::{Task as RustTask, Truth};
 use pyo3::prelude::*;

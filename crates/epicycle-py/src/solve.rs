@@ -147,11 +147,7 @@ fn solve(
         Some(p) => Some(Py::new(py, Plan::new(rust_task, Arc::new(p)))?),
         None => None,
     };
-    Ok(SolveResult {
-        kind,
-        plan,
-        stats,
-    })
+    Ok(SolveResult { kind, plan, stats })
 }
 
 /// How often the waiting thread runs Python's signal handlers during a search.

@@ -1,0 +1,3 @@
+(define (domain already)
+  (:predicates (p) (q))
+  (:action make-q :effect (q)))

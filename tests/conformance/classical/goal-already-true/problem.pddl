@@ -1,0 +1,3 @@
+(define (problem already-1) (:domain already)
+  (:init (p))
+  (:goal (p)))

@@ -1,0 +1,3 @@
+(define (problem chain-1) (:domain chain)
+  (:init (a))
+  (:goal (and (c) (not (a)))))

@@ -1,0 +1,3 @@
+(define (problem signals-1) (:domain signals)
+  (:init)
+  (:goal (and (signal-a) (signal-b))))

@@ -1,0 +1,3 @@
+(define (problem blind-doors-1) (:domain blind-doors)
+  (:init (unknown (left-open)))
+  (:goal (through)))

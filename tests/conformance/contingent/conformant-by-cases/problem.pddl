@@ -1,0 +1,3 @@
+(define (problem fuse-1) (:domain fuse)
+  (:init (unknown (fuse-a)))
+  (:goal (light)))

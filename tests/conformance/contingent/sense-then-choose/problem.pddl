@@ -1,0 +1,3 @@
+(define (problem doors-1) (:domain doors)
+  (:init (unknown (left-open)))
+  (:goal (through)))

@@ -1,0 +1,3 @@
+(define (problem fixed-area-1) (:domain fixed-area)
+  (:init (unknown (area-free)))
+  (:goal (inside)))

@@ -1,0 +1,3 @@
+(define (problem branches-1) (:domain branches)
+  (:init (start))
+  (:goal (done)))

@@ -1,0 +1,3 @@
+(define (problem gamble-1) (:domain gamble)
+  (:init (ready))
+  (:goal (won)))

@@ -1,0 +1,3 @@
+(define (problem retry-1) (:domain retry)
+  (:init (at-start))
+  (:goal (at-goal)))

@@ -1,0 +1,3 @@
+(define (problem rolling-ball-1) (:domain rolling-ball)
+  (:init)
+  (:goal (scored)))

@@ -1,0 +1,3 @@
+(define (problem busy-area-1) (:domain busy-area)
+  (:init)
+  (:goal (inside)))

@@ -1,0 +1,3 @@
+(define (problem ramification-1) (:domain ramification)
+  (:init (ball-on-floor))
+  (:goal (not (ball-on-floor))))

@@ -1,0 +1,3 @@
+(define (problem noise-1) (:domain noise)
+  (:init (quiet))
+  (:goal (and (door-open) (quiet))))

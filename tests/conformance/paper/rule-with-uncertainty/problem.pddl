@@ -1,0 +1,3 @@
+(define (problem rain-1) (:domain rain)
+  (:init (unknown (raining)) (unknown (wet)))
+  (:goal (umbrella-up)))
