@@ -36,7 +36,7 @@ struct Run {
     by_cases: Option<bool>,
 }
 
-#[derive(Deserialize)]
+#[derive(Debug, Deserialize)]
 #[serde(untagged)]
 enum OneOrMany {
     One(Guarantee),
@@ -136,8 +136,8 @@ fn check(case: &Path, run: &Run) -> Result<(), String> {
         (OutcomeKind::Solved, Some(Ok(g)), Some(expected)) if expected.accepts(g) => {}
         (OutcomeKind::Solved, claimed, _) => {
             return Err(format!(
-                "solved with guarantee {claimed:?}, expected {:?}",
-                run.guarantee.as_ref().map(|_| "the case's")
+                "solved with guarantee {}, expected {:?}",
+                summary["guarantee"], run.guarantee
             ))
         }
         _ => return Ok(()),
