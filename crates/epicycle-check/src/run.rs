@@ -180,20 +180,57 @@ impl<'a> Graph<'a> {
         if node.actions.is_empty() {
             return failed("not a goal node, and it has no step".into());
         }
+        let next = match self.successor_worlds(node, w)? {
+            Ok(next) => next,
+            Err(why) => return failed(why),
+        };
+        let sensed = self.sensed(n).clone();
+        let node: &Node = &self.plan.nodes[n];
+        for e in &node.edges {
+            for o in &e.observed {
+                match o {
+                    Err(why) => return failed(format!("an edge observes {why}")),
+                    Ok(l) if !sensed.contains(&l.0) => {
+                        return failed(format!(
+                            "an edge observes {}, which the step does not sense",
+                            atom_name(self.model, &l.0)
+                        ))
+                    }
+                    Ok(_) => {}
+                }
+            }
+        }
+        let (out, fail) = self.fitting(node, w, next);
+        let ex = Expanded {
+            goal: false,
+            fail,
+            alts: Vec::new(),
+        };
+        Ok((ex, out))
+    }
+
+    /// The worlds the node's step may lead to from `w` (every combination of its actions'
+    /// alternatives, every value of the non-inertial fluents, closed under the rules), or why
+    /// the step cannot run in `w`.
+    fn successor_worlds(
+        &self,
+        node: &Node,
+        w: &World,
+    ) -> Result<Result<BTreeSet<World>, String>, Unsupported> {
         // The step: every action's alternatives in `w`, combined.
         let mut combos: Vec<Vec<Lit>> = vec![Vec::new()];
         for (name, a) in &node.actions {
             let (i, args) = match a {
                 Ok(a) => a,
-                Err(e) => return failed(e.clone()),
+                Err(e) => return Ok(Err(e.clone())),
             };
             let s = &self.model.actions[*i];
             let mut b = binding(&s.scope);
             b[..args.len()].copy_from_slice(args);
             if !holds(&s.precondition, &s.scope, w, &mut b) {
-                return failed(format!(
+                return Ok(Err(format!(
                     "{name} is not applicable: its precondition is false"
-                ));
+                )));
             }
             combos = product(combos, alternatives(&s.effect, &s.scope, w, &mut b)?)?;
         }
@@ -226,24 +263,23 @@ impl<'a> Graph<'a> {
             }
         }
         if next.is_empty() {
-            return failed("every outcome of the step is impossible in this world".into());
+            return Ok(Err(
+                "every outcome of the step is impossible in this world".into()
+            ));
         }
-        let sensed = self.sensed(n).clone();
-        let node: &Node = &self.plan.nodes[n];
-        for e in &node.edges {
-            for o in &e.observed {
-                match o {
-                    Err(why) => return failed(format!("an edge observes {why}")),
-                    Ok(l) if !sensed.contains(&l.0) => {
-                        return failed(format!(
-                            "an edge observes {}, which the step does not sense",
-                            atom_name(self.model, &l.0)
-                        ))
-                    }
-                    Ok(_) => {}
-                }
-            }
-        }
+        Ok(Ok(next))
+    }
+
+    /// Per successor world, the (node, world) pairs of the edges that fit it: what the edge
+    /// observes holds there, and so does what its target node knows. Also the first successor
+    /// no edge fits, as a failure.
+    #[allow(clippy::type_complexity)]
+    fn fitting(
+        &self,
+        node: &Node,
+        w: &World,
+        next: BTreeSet<World>,
+    ) -> (Vec<Vec<(usize, World)>>, Option<String>) {
         let mut out: Vec<Vec<(usize, World)>> = Vec::new();
         let mut fail = None;
         for w2 in next {
@@ -271,12 +307,7 @@ impl<'a> Graph<'a> {
                 ));
             }
         }
-        let ex = Expanded {
-            goal: false,
-            fail,
-            alts: Vec::new(),
-        };
-        Ok((ex, out))
+        (out, fail)
     }
 }
 
