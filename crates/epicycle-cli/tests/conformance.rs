@@ -134,7 +134,7 @@ fn check(case: &Path, run: &Run) -> Result<(), String> {
         .map(|g| g.parse::<Guarantee>());
     match (outcome, claimed, &run.guarantee) {
         (OutcomeKind::Solved, Some(Ok(g)), Some(expected)) if expected.accepts(g) => {}
-        (OutcomeKind::Solved, claimed, _) => {
+        (OutcomeKind::Solved, _, _) => {
             return Err(format!(
                 "solved with guarantee {}, expected {:?}",
                 summary["guarantee"], run.guarantee

@@ -15,7 +15,7 @@ pub struct Function {
 
 /// The name of the function a Rust line declares, if it declares one.
 fn rust_fn_name(line: &str) -> Option<String> {
-    let mut words = line.trim_start().split_whitespace().peekable();
+    let mut words = line.split_whitespace();
     while let Some(w) = words.next() {
         match w {
             "pub" | "const" | "async" | "unsafe" | "extern" | "default" => continue,
