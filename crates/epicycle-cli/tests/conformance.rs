@@ -194,3 +194,25 @@ fn every_case_of_the_corpus_gets_its_expected_answer() {
         failures.join("\n  ")
     );
 }
+
+/// `epicycle run` without `--plan` plans first; when there is no plan it exits with the
+/// outcome's own code. It used to exit 10 (`unsolvable`, a proof) for every outcome, so an
+/// `incomplete` search was reported as proven impossible.
+#[test]
+fn run_without_a_plan_exits_with_its_outcome_code() {
+    let case = common::root().join("tests/conformance/paper/rule-with-uncertainty");
+    let out = common::epicycle(&[
+        "run",
+        case.join("domain.pddl").to_str().unwrap(),
+        case.join("problem.pddl").to_str().unwrap(),
+        "--episodes",
+        "1",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(i32::from(OutcomeKind::Incomplete.exit_code().code())),
+        "{stderr}"
+    );
+    assert!(stderr.contains("no plan to run (incomplete)"), "{stderr}");
+}

@@ -44,7 +44,8 @@ from . import _plans, _translate, _validate
 Status = PlanGenerationResultStatus
 
 Guarantee = Literal["auto", "strong", "strong-cyclic", "weak"]
-GUARANTEES = ("auto", "strong", "strong-cyclic", "weak")
+# The accepted values: "auto" and the words of epicycle.Guarantee (the Literal above types them).
+GUARANTEES = ("auto", *(g.value for g in epicycle.Guarantee))
 
 _CREDITS = Credits(
     name="epicycle",
