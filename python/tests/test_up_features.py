@@ -229,7 +229,7 @@ def test_conditional_effects_after_sensing_reach_the_goal_in_both_worlds() -> No
 
 
 def test_the_feature_problems_cover_every_declared_feature() -> None:
-    from test_up import errand, lamp
+    from up_problems import errand, lamp
 
     covered = set()
     for make in [*CLASSICAL.values(), sensed_toggle, errand, lamp]:

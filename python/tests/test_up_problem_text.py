@@ -12,7 +12,7 @@ import pytest
 up = pytest.importorskip("unified_planning")
 import epicycle.up
 from epicycle.up import _sexpr, _translate
-from test_up import CONTINGENT, diagnosis, errand, lamp
+from up_problems import CONTINGENT, diagnosis, errand, lamp
 from test_up_corpus import CORPUS, SUPPORTED
 from test_up_features import CLASSICAL, sensed_toggle
 from unified_planning.io import PDDLWriter

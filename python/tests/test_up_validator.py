@@ -15,7 +15,7 @@ up = pytest.importorskip("unified_planning")
 import epicycle.up
 import unified_planning.shortcuts as ups
 from epicycle.up._compat import ContingentProblem, SensingAction
-from test_up import GRIPPER_DOMAIN, GRIPPER_PROBLEM, diagnosis, errand, execute, lamp, worlds
+from up_problems import GRIPPER_DOMAIN, GRIPPER_PROBLEM, diagnosis, errand, execute, lamp, worlds
 from unified_planning.engines import FailedValidationReason
 from unified_planning.engines import ValidationResultStatus as Valid
 from unified_planning.io import PDDLReader

@@ -207,3 +207,30 @@ def diagnosis() -> ContingentProblem:
     problem.add_oneof_initial_constraint([ill(i) for i in illnesses])
     problem.add_goal(cured())
     return problem
+
+
+# A classical problem read with UP's PDDL reader (test_up_pddl.py, test_up_validator.py).
+GRIPPER_DOMAIN = """
+(define (domain gripper)
+  (:requirements :strips :typing :negative-preconditions)
+  (:types room ball gripper)
+  (:predicates (at-robby ?r - room) (at ?b - ball ?r - room) (free ?g - gripper)
+               (carry ?b - ball ?g - gripper))
+  (:action move :parameters (?from ?to - room)
+    :precondition (and (at-robby ?from) (not (at-robby ?to)))
+    :effect (and (at-robby ?to) (not (at-robby ?from))))
+  (:action pick :parameters (?b - ball ?r - room ?g - gripper)
+    :precondition (and (at ?b ?r) (at-robby ?r) (free ?g))
+    :effect (and (carry ?b ?g) (not (at ?b ?r)) (not (free ?g))))
+  (:action drop :parameters (?b - ball ?r - room ?g - gripper)
+    :precondition (and (carry ?b ?g) (at-robby ?r))
+    :effect (and (at ?b ?r) (free ?g) (not (carry ?b ?g)))))
+"""
+
+GRIPPER_PROBLEM = """
+(define (problem gripper-3)
+  (:domain gripper)
+  (:objects rooma roomb - room b1 b2 b3 - ball left right - gripper)
+  (:init (at-robby rooma) (free left) (free right) (at b1 rooma) (at b2 rooma) (at b3 rooma))
+  (:goal (and (at b1 roomb) (at b2 roomb) (at b3 roomb))))
+"""
