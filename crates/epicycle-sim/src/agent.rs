@@ -37,7 +37,12 @@ pub fn utilities(p: &Perception) -> [f32; 3] {
         Some(b) => {
             let bearing = crate::field::wrap_angle((b - here).angle() - p.pose.heading).abs();
             let near = (1.0 - here.distance(b) / 2.0).max(0.0);
-            0.85 * near + 0.15 * (std::f64::consts::PI - bearing) / std::f64::consts::PI
+            let u = 0.85 * near + 0.15 * (std::f64::consts::PI - bearing) / std::f64::consts::PI;
+            if playable(p, b) {
+                u
+            } else {
+                0.2 * u
+            }
         }
         None => 0.05,
     };
@@ -46,25 +51,34 @@ pub fn utilities(p: &Perception) -> [f32; 3] {
     [attacker as f32, goalkeeper as f32, defender as f32]
 }
 
+/// Returns whether the robot can play a ball at `ball` (see [`behaviours::push_aim`]): a ball
+/// by the goal area may be one a teammate outside cannot get behind without walking into the
+/// area (the two-defender rule forbids it); it is the goalkeeper's to clear, so that teammate is
+/// not the better attacker however close it is.
+pub fn playable(p: &Perception, ball: crate::field::Vec2) -> bool {
+    behaviours::push_aim(p, ball, p.config.opponent_goal()).is_some()
+}
+
 /// A utility function replacing [`utilities`]: one value per role of [`soccer_roles`] from the
 /// robot's perception (set with [`ScenarioOptions::utility`](crate::ScenarioOptions::utility)).
 pub type UtilityFunction = std::sync::Arc<dyn Fn(&Perception) -> [f32; 3] + Send + Sync>;
 
-/// Returns the executor settings for a role's plan. The goalkeeper's sensing loop is bounded
-/// at 5 s (then the executor reports failure instead of livelocking); the attacker's
-/// chase-and-push loop is progress on the field, so its bound is loose, and a walk to the
-/// ball is retried twice before the plan fails.
+/// Returns the executor settings for a role's plan. A sensing loop (the goalkeeper's) is
+/// bounded at 5 s (then the executor reports failure instead of livelocking); a loop without
+/// sensing (the attacker's chase-and-push, the pass) is progress on the field, so its bound is
+/// loose, and a walk to the ball is retried twice before the plan fails.
 ///
 /// A plan with sensing actions recovers strictly: a recovery state must be confirmed by the
 /// belief, not merely consistent with it, or a robot whose `(area-free)` is unknown could
 /// "recover" straight to the node after the sensing (and enter an occupied area).
 pub fn exec_config(plan: &RolePlan) -> ExecConfig {
-    let attacker = plan.name == "attacker";
+    // A plan that senses the area loops on waiting (bounded tightly); every other loop is a
+    // robot chasing the ball, which is progress on the field.
     let senses = plan.task.actions.iter().any(|a| !a.observes.is_empty());
     ExecConfig {
-        max_loop_iterations: if attacker { 200 } else { 60 },
-        max_loop_seconds: if attacker { 90.0 } else { 5.0 },
-        max_step_failures: if attacker { 2 } else { 1 },
+        max_loop_iterations: if senses { 60 } else { 200 },
+        max_loop_seconds: if senses { 5.0 } else { 90.0 },
+        max_step_failures: if senses { 1 } else { 2 },
         step_timeout: Some(30.0),
         strict_recovery: senses,
     }
@@ -139,6 +153,9 @@ pub struct Agent {
     without_sensing: bool,
     utility: Option<UtilityFunction>,
     belief: Belief,
+    /// A plan to run the first time the robot gets a role, instead of the role's own plan
+    /// (role, plan): robot 1's pass in the paper's situation a).
+    opening: Option<(String, String)>,
     /// Coordination messages this robot broadcast.
     pub messages_sent: u64,
 }
@@ -173,8 +190,16 @@ impl Agent {
             without_sensing,
             utility: None,
             belief: Belief::default(),
+            opening: None,
             messages_sent: 0,
         }
+    }
+
+    /// Makes `plan` the robot's plan the first time it gets `role` (e.g. `attacker-pass` for
+    /// `attacker`: pass to a teammate first, the paper's situation a); afterwards the role's own
+    /// plan runs.
+    pub fn set_opening(&mut self, role: &str, plan: &str) {
+        self.opening = Some((role.to_string(), plan.to_string()));
     }
 
     /// Computes the robot's utilities with `utility` instead of [`utilities`].
@@ -278,9 +303,11 @@ impl Agent {
 
     fn start_plan(&mut self) {
         self.plan = self.role.and_then(|r| {
-            let name = match self.coordinator.roles().name(r) {
-                "goalkeeper" if self.without_sensing => "goalkeeper-no-sensing",
-                other => other,
+            let role = self.coordinator.roles().name(r);
+            let name = match &self.opening {
+                Some((opening_role, plan)) if opening_role == role => plan.as_str(),
+                _ if role == "goalkeeper" && self.without_sensing => "goalkeeper-no-sensing",
+                _ => role,
             };
             self.library.get(name)
         });
@@ -290,6 +317,8 @@ impl Agent {
             e
         });
         self.goal_lost_since = None;
+        // A new plan has passed to no one yet.
+        self.belief.pass_receiver = None;
     }
 
     /// Runs one control cycle at `now`: coordination, then one executor tick. Returns the
@@ -373,6 +402,19 @@ impl Agent {
                 }
             }
         }
+        let opening = self
+            .opening
+            .as_ref()
+            .is_some_and(|(_, name)| name == plan.name);
+        if opening && status.is_terminal() {
+            self.opening = None;
+            // After the opening (the pass) the coordination may hand the role over; if it has
+            // not within two seconds, the robot plays the role's own plan (it is still the
+            // attacker, and no one else may be able to reach the ball).
+            if status == ExecStatus::Succeeded {
+                self.restart_at.get_or_insert(now + 2.0);
+            }
+        }
         match status {
             ExecStatus::Failed(_) => {
                 if let Some(role) = self.role {
@@ -388,7 +430,9 @@ impl Agent {
     }
 
     /// After the plan's goal: keep the role's position, and run the plan again once the goal
-    /// has been lost for a second (the ball moved, the robot was pushed).
+    /// has been lost for a second (the ball moved, the robot was pushed). After its pass, a
+    /// robot walks back towards its goal (the paper's situation a); the area's keep-out wall
+    /// stops it outside until the coordination makes it goalkeeper again.
     fn hold(&mut self, context: &mut RobotContext, plan: &'static RolePlan, now: f64) {
         let p = &context.perception;
         let ball = p.ball_position().unwrap_or_default();

@@ -7,6 +7,7 @@
 
 use crate::field::{wrap_angle, Vec2};
 use crate::world_model::{FluentKind, Perception, RobotContext};
+use epicycle_coord::RobotId;
 use epicycle_exec::{schema_name, Behaviour, BehaviourStatus};
 use epicycle_task::{ActionId, Task, Truth};
 
@@ -36,6 +37,11 @@ pub fn create(task: &Task, action: ActionId) -> Option<Box<dyn Behaviour<RobotCo
         "push-ball-to-goal" => Box::new(PushBall {
             kicked_at: None,
             progress: Progress::default(),
+        }),
+        "pass-to-teammate" => Box::new(PassBall {
+            kicked_at: None,
+            launched: false,
+            since: 0.0,
         }),
         _ => return None,
     };
@@ -86,11 +92,7 @@ pub fn walk_to(context: &mut RobotContext, target: Vec2, face: Vec2) {
     // Everyone else treats the area, grown by `keep_out`, as a wall.
     if !context.entering && !c.own_area().contains(here) {
         let area = c.own_area();
-        let k = Vec2::new(p.sensing.keep_out, p.sensing.keep_out);
-        let wall = crate::field::Rect {
-            min: area.min - k,
-            max: area.max + k,
-        };
+        let wall = keep_out_wall(p);
         let next = here + v * (3.0 * c.dt);
         // Inside the margin already (pushed, or the estimate moved): step back out.
         let out = if wall.contains(here) { 0.1 } else { 0.0 };
@@ -253,6 +255,36 @@ impl Behaviour<RobotContext> for LookForBall {
     fn halt(&mut self, _: &mut RobotContext, _: f64) {}
 }
 
+/// Returns the goal area grown by the keep-out margin: the wall of every robot that is not
+/// entering the area.
+pub fn keep_out_wall(p: &Perception) -> crate::field::Rect {
+    let area = p.config.own_area();
+    let k = Vec2::new(p.sensing.keep_out, p.sensing.keep_out);
+    crate::field::Rect {
+        min: area.min - k,
+        max: area.max + k,
+    }
+}
+
+/// Returns where a robot pushes a ball at `ball` that it would push towards `aim`: there, unless
+/// the point behind the ball is inside the keep-out wall (and the robot is outside the area);
+/// then along the wall, towards the nearer side line, so the ball leaves the wall's reach.
+/// `None`: not even that is possible (the ball is the goalkeeper's to clear).
+pub fn push_aim(p: &Perception, ball: Vec2, aim: Vec2) -> Option<Vec2> {
+    let c = &p.config;
+    if c.own_area().contains(p.pose.position) {
+        return Some(aim);
+    }
+    let wall = keep_out_wall(p);
+    let reach = c.robot_radius + c.ball_radius + 0.02;
+    let behind = |aim: Vec2| ball - (aim - ball).normalised() * reach;
+    if !wall.contains(behind(aim)) {
+        return Some(aim);
+    }
+    let side = ball + Vec2::new(0.0, if ball.y >= 0.0 { 1.0 } else { -1.0 });
+    (!wall.contains(behind(side))).then_some(side)
+}
+
 /// Returns the point to walk to for pushing the ball towards `aim`: behind the ball, or beside
 /// it first when the robot is on the wrong side.
 fn approach_point(p: &Perception, ball: Vec2, aim: Vec2) -> Vec2 {
@@ -296,7 +328,8 @@ impl Behaviour<RobotContext> for GoToBall {
         if self.progress.stalled(ball.distance(p.pose.position), now) {
             return BehaviourStatus::Failure;
         }
-        let target = approach_point(p, ball, context.kick_target);
+        let aim = push_aim(p, ball, context.kick_target).unwrap_or(context.kick_target);
+        let target = approach_point(p, ball, aim);
         walk_to(context, target, ball);
         BehaviourStatus::Running
     }
@@ -335,7 +368,7 @@ impl Behaviour<RobotContext> for PushBall {
             // The ball got away before the kick: the executor takes the "lost it" edge.
             return BehaviourStatus::Success;
         }
-        let aim = context.kick_target;
+        let aim = push_aim(p, ball, context.kick_target).unwrap_or(context.kick_target);
         let dir = (aim - ball).normalised();
         let behind = ball - dir * (p.config.robot_radius + p.config.ball_radius + 0.02);
         let aligned = wrap_angle(dir.angle() - p.pose.heading).abs() < 0.35;
@@ -344,6 +377,86 @@ impl Behaviour<RobotContext> for PushBall {
             self.kicked_at = Some(now);
         } else {
             let target = approach_point(p, ball, aim);
+            walk_to(context, target, ball + dir * 0.3);
+        }
+        BehaviourStatus::Running
+    }
+    fn halt(&mut self, _: &mut RobotContext, _: f64) {}
+}
+
+/// Returns whom to pass to: the present teammate farthest from our own goal (the one that can
+/// attack), with its believed position.
+fn receiver(p: &Perception) -> Option<(RobotId, Vec2)> {
+    let goal = p.config.own_goal();
+    p.present_teammates()
+        .max_by(|a, b| a.1.distance(goal).total_cmp(&b.1.distance(goal)))
+}
+
+/// `pass-to-teammate`: lines up behind the ball and kicks it into the space in front of a
+/// teammate, paced to stop there, and remembers the receiver in the belief. Ends when the executor can
+/// observe the outcome: the receiver controls the ball (`(teammate-has-ball)`), or the ball has
+/// stopped elsewhere, or it got away before the kick.
+struct PassBall {
+    kicked_at: Option<f64>,
+    /// Whether the ball was seen rolling after the kick.
+    launched: bool,
+    since: f64,
+}
+
+/// Longest wait for a pass to arrive, seconds.
+const PASS_SECONDS: f64 = 4.0;
+/// How far in front of the receiver (towards the opponent goal) a pass is played, metres.
+pub const LEAD_METRES: f64 = 0.35;
+
+impl Behaviour<RobotContext> for PassBall {
+    fn start(&mut self, context: &mut RobotContext, now: f64) {
+        self.since = now;
+        context.belief.pass_receiver = None;
+    }
+    fn tick(&mut self, context: &mut RobotContext, now: f64) -> BehaviourStatus {
+        let p = &context.perception;
+        if let Some(t) = self.kicked_at {
+            let rolling = p.ball.is_some_and(|b| b.velocity.length() > 0.2);
+            if !self.launched && !rolling && now - t > 0.3 {
+                // The kick did not connect (the ball never rolled): line up again.
+                self.kicked_at = None;
+                context.belief.pass_receiver = None;
+                return BehaviourStatus::Running;
+            }
+            self.launched |= rolling;
+            let arrived = context.teammate_has_ball() == Truth::True;
+            let stopped = p.ball.is_some_and(|b| b.velocity.length() < 0.05) && now - t > 0.5;
+            if arrived || stopped || now - t > PASS_SECONDS {
+                return BehaviourStatus::Success;
+            }
+            if let Some(ball) = p.ball_position() {
+                turn_to(context, ball);
+            }
+            return BehaviourStatus::Running;
+        }
+        let (Some(ball), Some((id, to))) = (p.ball_position(), receiver(p)) else {
+            return BehaviourStatus::Success;
+        };
+        if p.truth(FluentKind::HasBall) == Truth::False || now - self.since > STALL_SECONDS {
+            // The ball got away before the kick: the executor observes no pass.
+            return BehaviourStatus::Success;
+        }
+        let c = &p.config;
+        // Into the space in front of the receiver, towards the opponent goal: a ball stopped on
+        // the receiver's own-goal side may be one it cannot get behind without entering the area.
+        let to = to + (c.opponent_goal() - to).normalised() * LEAD_METRES;
+        let dir = (to - ball).normalised();
+        let behind = ball - dir * (c.robot_radius + c.ball_radius + 0.02);
+        let aligned = wrap_angle(dir.angle() - p.pose.heading).abs() < 0.35;
+        if aligned && p.pose.position.distance(behind) < 0.06 {
+            // Paced to stop there (v² = 2·a·d), not to roll on.
+            let d = ball.distance(to).max(0.2);
+            let speed = (2.0 * c.ball_friction * d).sqrt();
+            context.command.kick = Some((dir, speed));
+            context.belief.pass_receiver = Some(id);
+            self.kicked_at = Some(now);
+        } else {
+            let target = approach_point(p, ball, to);
             walk_to(context, target, ball + dir * 0.3);
         }
         BehaviourStatus::Running

@@ -9,7 +9,7 @@ use epicycle_task::Task;
 use std::sync::OnceLock;
 
 /// The soccer domains and problems, embedded: (plan name, domain, problem).
-pub const SOURCES: [(&str, &str, &str); 4] = [
+pub const SOURCES: [(&str, &str, &str); 5] = [
     (
         "attacker",
         include_str!("../../../examples/soccer/attacker/domain.pddl"),
@@ -26,6 +26,11 @@ pub const SOURCES: [(&str, &str, &str); 4] = [
         include_str!("../../../examples/soccer/defender/problem.pddl"),
     ),
     (
+        "attacker-pass",
+        include_str!("../../../examples/soccer/attacker-pass/domain.pddl"),
+        include_str!("../../../examples/soccer/attacker-pass/problem.pddl"),
+    ),
+    (
         "goalkeeper-no-sensing",
         include_str!("../../../examples/soccer/goalkeeper-no-sensing/domain.pddl"),
         include_str!("../../../examples/soccer/goalkeeper-no-sensing/problem.pddl"),
@@ -35,7 +40,8 @@ pub const SOURCES: [(&str, &str, &str); 4] = [
 /// One plan of the library, with its task and the world model's binding of its fluents.
 #[derive(Debug)]
 pub struct RolePlan {
-    /// The plan's name: the role, or `goalkeeper-no-sensing` for the baseline.
+    /// The plan's name: the role, `goalkeeper-no-sensing` for the baseline, or `attacker-pass`
+    /// for an attacker that passes to a teammate first.
     pub name: &'static str,
     /// The ground task.
     pub task: Task,
@@ -121,7 +127,9 @@ impl PlanLibrary {
                 return Err(SimError::Domain(
                     name.to_string(),
                     format!(
-                        "{problem_name}: the simulator's world model cannot evaluate the fluent {}                          (it knows in-area, near-area, at-goal-pos, area-free, ball-seen, has-ball,                          ball-advanced, at-defence-pos)",
+                        "{problem_name}: the simulator's world model cannot evaluate the fluent {} \
+                         (it knows in-area, near-area, at-goal-pos, area-free, ball-seen, has-ball, \
+                         ball-advanced, at-defence-pos, teammate-has-ball)",
                         f.0.name
                     ),
                 ));
@@ -164,6 +172,7 @@ mod tests {
         assert_eq!(guarantee("goalkeeper-no-sensing"), Guarantee::Strong);
         assert_eq!(guarantee("attacker"), Guarantee::StrongCyclic);
         assert_eq!(guarantee("defender"), Guarantee::Strong);
+        assert_eq!(guarantee("attacker-pass"), Guarantee::StrongCyclic);
         for p in &library.plans {
             assert!(verify(&p.task, &p.plan).is_ok(), "{}", p.name);
             assert!(!p.fluents.contains(&FluentKind::Unmodelled), "{}", p.name);

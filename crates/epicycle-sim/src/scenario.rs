@@ -145,7 +145,8 @@ struct Setup {
     /// Where the ball is put (the experimenter's hand), relative to robot 1 wherever it is then:
     /// nominally in front of it; the time and the exact offset are drawn from the seed ([`Start`]).
     ball_drop: Vec2,
-    /// Robot 1's first kick as attacker goes to robot 2.
+    /// Robot 1's first attacker plan is `attacker-pass` (pass to a teammate, observe whether it
+    /// arrived); its first kick is the pass.
     pass_back: bool,
     duration: f64,
 }
@@ -174,8 +175,12 @@ fn setup(name: &str, config: &SimConfig) -> Option<Setup> {
         "exchange" => {}
         "exchange-no-sensing" => s.robots[1].without_sensing = true,
         "pass-back" => {
-            s.robots[0].speed_factor = 1.0;
+            s.robots[0].speed_factor = 0.6;
             s.robots[1].position = Vec2::new(-0.3, 0.9);
+            // Before it is placed the ball lies nearer robot 2, as in `exchange`: robot 1 starts
+            // as goalkeeper (the paper's initial roles), not as an attacker walking out to a ball
+            // no one is near.
+            s.ball = Vec2::new(0.3, 0.5);
             s.pass_back = true;
         }
         "stuck" => {
@@ -263,6 +268,9 @@ pub fn simulate(
             if let Some(utility) = &options.utility {
                 agent.set_utility(utility.clone());
             }
+            if setup.pass_back && r.id == 1 {
+                agent.set_opening("attacker", "attacker-pass");
+            }
             agent
         })
         .collect();
@@ -299,24 +307,8 @@ pub fn simulate(
                 agent.suspend(perception, now);
                 continue;
             }
-            let kick_target = if !passed && world.robots[i].id == RobotId(1) {
-                // Lead the receiver: aim where it will be when the ball gets there.
-                world.robots.get(1).map_or(config.opponent_goal(), |r| {
-                    r.pose.position + r.velocity * 1.2
-                })
-            } else {
-                config.opponent_goal()
-            };
-            let (command, events) = agent.tick(perception, kick_target, now);
+            let (command, events) = agent.tick(perception, config.opponent_goal(), now);
             world.robots[i].command = command;
-            if !passed && world.robots[i].id == RobotId(1) {
-                if let Some((dir, _)) = command.kick {
-                    // A pass is paced to stop at the receiver: v² = 2·a·d.
-                    let d = world.ball.position.distance(kick_target).max(0.2);
-                    let speed = (2.0 * config.ball_friction * d).sqrt() + 0.15;
-                    world.robots[i].command.kick = Some((dir, speed));
-                }
-            }
             for e in &events {
                 pending.push(agent_frame_event(now, e));
             }
@@ -470,10 +462,14 @@ fn judge(
             let Some(pass) = pass else {
                 return (false, None, None);
             };
+            // After the pass, robot 2 becomes attacker and pushes the ball, and robot 1 is back
+            // at the goal position (in either order: robot 1 may be back before the swap).
             let r2 = m.took_role(2, "attacker", pass);
-            let back = r2.and_then(|t| m.succeeded(1, "goalkeeper", t));
+            let r2_kicked =
+                r2.is_some_and(|t| m.kicks.iter().any(|(k, id)| *id == RobotId(2) && *k > t));
+            let back = m.succeeded(1, "goalkeeper", pass);
             (
-                back.is_some(),
+                r2_kicked && back.is_some(),
                 exchange(2, r1_attacker),
                 r2.map(|t| t - pass),
             )

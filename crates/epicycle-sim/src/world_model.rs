@@ -35,6 +35,9 @@ pub enum FluentKind {
     BallAdvanced,
     /// `(at-defence-pos me)`: at the field defender's position for the current ball.
     AtDefencePos,
+    /// `(teammate-has-ball)`: the ball has come to the feet of the teammate this robot passed
+    /// to (see [`Belief::pass_receiver`]).
+    TeammateHasBall,
     /// A fluent the soccer world model does not know: always unknown.
     Unmodelled,
 }
@@ -51,6 +54,7 @@ impl FluentKind {
             "has-ball" => FluentKind::HasBall,
             "ball-advanced" => FluentKind::BallAdvanced,
             "at-defence-pos" => FluentKind::AtDefencePos,
+            "teammate-has-ball" => FluentKind::TeammateHasBall,
             _ => FluentKind::Unmodelled,
         }
     }
@@ -174,6 +178,8 @@ impl Perception {
                 None => Truth::Unknown,
             },
             FluentKind::AtDefencePos => b(p.distance(c.defence_position()) < 0.15),
+            // Possession by the intended receiver needs the belief (who was passed to).
+            FluentKind::TeammateHasBall => Truth::Unknown,
             FluentKind::Unmodelled => Truth::Unknown,
         }
     }
@@ -427,7 +433,12 @@ pub struct Belief {
     /// The last `sense-free-area` reading and its time; `None`: never sensed, or the area was
     /// not in view.
     pub area_reading: Option<(bool, f64)>,
+    /// The teammate the robot's last pass went to (set by `pass-to-teammate` when it kicks).
+    pub pass_receiver: Option<RobotId>,
 }
+
+/// A ball slower than this, m/s, is under the control of the robot at it (not rolling past).
+pub const CONTROLLED_SPEED: f64 = 0.25;
 
 impl RobotContext {
     /// Returns the belief's `(area-free)`: the last reading while it is valid, false at once
@@ -446,10 +457,43 @@ impl RobotContext {
         }
     }
 
+    /// Returns the belief's `(teammate-has-ball)`: the ball is slow and within the reach of the
+    /// teammate the last pass went to, nearer to it than to this robot. A teammate walking past
+    /// the ball, a ball rolling past the receiver, or a ball by another teammate is not
+    /// possession.
+    pub fn teammate_has_ball(&self) -> Truth {
+        let p = &self.perception;
+        let c = &p.config;
+        let Some(receiver) = self.belief.pass_receiver else {
+            return Truth::False;
+        };
+        let (Some(ball), Some(at)) = (
+            p.ball.filter(|b| p.now - b.time < 0.5),
+            p.present_teammates()
+                .find(|(id, _)| *id == receiver)
+                .map(|(_, q)| q),
+        ) else {
+            return Truth::Unknown;
+        };
+        // The pass is played into the space in front of the receiver: the ball is its once it
+        // has (nearly) stopped there, nearer to it than to the passer.
+        let reach = c.robot_radius + c.ball_radius + crate::behaviours::LEAD_METRES + 0.15;
+        let d = ball.position.distance(at);
+        let held = d < reach
+            && d < 0.8 * ball.position.distance(p.pose.position)
+            && ball.velocity.length() < CONTROLLED_SPEED;
+        if held {
+            Truth::True
+        } else {
+            Truth::False
+        }
+    }
+
     /// Returns the truth of a soccer fluent in the robot's belief.
     pub fn truth_of(&self, kind: FluentKind) -> Truth {
         match kind {
             FluentKind::AreaFree => self.area_free(),
+            FluentKind::TeammateHasBall => self.teammate_has_ball(),
             other => self.perception.truth(other),
         }
     }
@@ -501,6 +545,7 @@ mod tests {
             kick_target: Vec2::default(),
             belief: Belief {
                 area_reading: reading,
+                pass_receiver: None,
             },
             entering: false,
         };
