@@ -59,6 +59,9 @@ pub fn playable(p: &Perception, ball: crate::field::Vec2) -> bool {
     behaviours::push_aim(p, ball, p.config.opponent_goal()).is_some()
 }
 
+/// The factor on a robot's attacker utility while the teammate it passed to has the ball.
+pub const PASSER_DISCOUNT: f32 = 0.3;
+
 /// A utility function replacing [`utilities`]: one value per role of [`soccer_roles`] from the
 /// robot's perception (set with [`ScenarioOptions::utility`](crate::ScenarioOptions::utility)).
 pub type UtilityFunction = std::sync::Arc<dyn Fn(&Perception) -> [f32; 3] + Send + Sync>;
@@ -301,6 +304,22 @@ impl Agent {
         }
     }
 
+    /// Returns whether this robot's last pass is believed received (see
+    /// [`RobotContext::teammate_has_ball`]).
+    fn passed(&self, perception: &Perception) -> bool {
+        self.belief.pass_receiver.is_some()
+            && RobotContext {
+                perception: perception.clone(),
+                fluents: &[],
+                command: Command::default(),
+                kick_target: perception.config.opponent_goal(),
+                belief: self.belief,
+                entering: false,
+            }
+            .teammate_has_ball()
+                == Truth::True
+    }
+
     fn start_plan(&mut self) {
         self.plan = self.role.and_then(|r| {
             let role = self.coordinator.roles().name(r);
@@ -331,10 +350,15 @@ impl Agent {
     ) -> (Command, Vec<AgentEvent>) {
         let mut events = Vec::new();
         self.listen(now);
-        let u = match &self.utility {
+        let mut u = match &self.utility {
             Some(f) => f(&perception),
             None => utilities(&perception),
         };
+        if self.passed(&perception) {
+            // The ball is the receiver's now: the passer does not bid for it while the receiver
+            // has it, so the assignment hands the attacker role over (the paper's situation a).
+            u[0] *= PASSER_DISCOUNT;
+        }
         if let Some(message) = self.coordinator.tick(now, &u) {
             // The in-process bus cannot fail to send.
             let _ = self.endpoint.send(&message.encode());
