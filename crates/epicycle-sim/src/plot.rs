@@ -53,7 +53,6 @@ pub fn svg(cells: &[Cell], title: &str) -> String {
     }
     losses.sort_by(f64::total_cmp);
     noises.sort_by(f64::total_cmp);
-    type Metric = fn(&Cell) -> Option<f64>;
     let panels: [(&str, Metric); 3] = [
         ("completed runs (%)", |c| Some(c.completed * 100.0)),
         ("two-defender violations per run", |c| {
@@ -77,88 +76,118 @@ pub fn svg(cells: &[Cell], title: &str) -> String {
          noise</text>\n<text x=\"{LEFT}\" y=\"38\" fill=\"#555\">{}</text>",
         esc(title)
     );
-    let x_max = losses.last().copied().unwrap_or(1.0).max(1e-9);
+    let axes = Axes {
+        cells,
+        scenarios,
+        losses,
+        noises,
+    };
     for (k, (label, metric)) in panels.iter().enumerate() {
-        let x0 = LEFT + k as f64 * (PANEL_W + GAP);
-        let y_max = if k == 0 {
-            100.0
-        } else {
-            nice_max(cells.iter().filter_map(metric).fold(0.0, f64::max))
-        };
-        let px = |loss: f64| x0 + loss / x_max * PANEL_W;
-        let py = |v: f64| TOP + PANEL_H - v / y_max * PANEL_H;
+        panel(&mut s, &axes, k, label, *metric);
+    }
+    legend(&mut s, &axes.scenarios, &axes.noises);
+    s.push_str("</svg>\n");
+    s
+}
+
+/// A cell's value on a panel's y axis (`None`: no value, e.g. no exchange).
+type Metric = fn(&Cell) -> Option<f64>;
+
+/// What every panel shares: the cells and the values on the axes and in the legend.
+struct Axes<'a> {
+    cells: &'a [Cell],
+    scenarios: Vec<&'a str>,
+    losses: Vec<f64>,
+    noises: Vec<f64>,
+}
+
+/// Draws panel `k`: its frame, grid, axis labels and one line per scenario and noise level.
+fn panel(s: &mut String, axes: &Axes<'_>, k: usize, label: &str, metric: Metric) {
+    let (cells, losses) = (axes.cells, &axes.losses);
+    let x_max = losses.last().copied().unwrap_or(1.0).max(1e-9);
+    let x0 = LEFT + k as f64 * (PANEL_W + GAP);
+    let y_max = if k == 0 {
+        100.0
+    } else {
+        nice_max(cells.iter().filter_map(metric).fold(0.0, f64::max))
+    };
+    let px = |loss: f64| x0 + loss / x_max * PANEL_W;
+    let py = |v: f64| TOP + PANEL_H - v / y_max * PANEL_H;
+    let _ = writeln!(
+        s,
+        "<rect x=\"{x0}\" y=\"{TOP}\" width=\"{PANEL_W}\" height=\"{PANEL_H}\" fill=\"none\" \
+         stroke=\"#333\"/>\n<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" \
+         font-weight=\"bold\">{}</text>",
+        x0 + PANEL_W / 2.0,
+        TOP - 6.0,
+        esc(label)
+    );
+    for i in 0..=4 {
+        let v = y_max * f64::from(i) / 4.0;
+        let y = py(v);
         let _ = writeln!(
             s,
-            "<rect x=\"{x0}\" y=\"{TOP}\" width=\"{PANEL_W}\" height=\"{PANEL_H}\" fill=\"none\" \
-             stroke=\"#333\"/>\n<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" \
-             font-weight=\"bold\">{}</text>",
-            x0 + PANEL_W / 2.0,
-            TOP - 6.0,
-            esc(label)
+            "<line x1=\"{x0}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#ddd\"/>\
+             <text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
+            x0 + PANEL_W,
+            x0 - 4.0,
+            y + 4.0,
+            trim(v)
         );
-        for i in 0..=4 {
-            let v = y_max * f64::from(i) / 4.0;
-            let y = py(v);
-            let _ = writeln!(
-                s,
-                "<line x1=\"{x0}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#ddd\"/>\
-                 <text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
-                x0 + PANEL_W,
-                x0 - 4.0,
-                y + 4.0,
-                trim(v)
-            );
-        }
-        for &l in &losses {
-            let _ = writeln!(
-                s,
-                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
-                px(l),
-                TOP + PANEL_H + 15.0,
-                trim(l)
-            );
-        }
+    }
+    for &l in losses {
         let _ = writeln!(
             s,
-            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">message loss</text>",
-            x0 + PANEL_W / 2.0,
-            TOP + PANEL_H + 32.0
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
+            px(l),
+            TOP + PANEL_H + 15.0,
+            trim(l)
         );
-        for (si, scenario) in scenarios.iter().enumerate() {
-            for (ni, &noise) in noises.iter().enumerate() {
-                let points: Vec<(f64, f64)> = losses
-                    .iter()
-                    .filter_map(|&l| {
-                        let c = cells
-                            .iter()
-                            .find(|c| c.scenario == *scenario && c.loss == l && c.noise == noise)?;
-                        metric(c).map(|v| (px(l), py(v)))
-                    })
-                    .collect();
-                if points.is_empty() {
-                    continue;
-                }
-                let colour = COLOURS[si % COLOURS.len()];
-                let dash = DASHES[ni % DASHES.len()];
-                let path: Vec<String> = points
-                    .iter()
-                    .map(|(x, y)| format!("{x:.1},{y:.1}"))
-                    .collect();
+    }
+    let _ = writeln!(
+        s,
+        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">message loss</text>",
+        x0 + PANEL_W / 2.0,
+        TOP + PANEL_H + 32.0
+    );
+    for (si, scenario) in axes.scenarios.iter().enumerate() {
+        for (ni, &noise) in axes.noises.iter().enumerate() {
+            let points: Vec<(f64, f64)> = losses
+                .iter()
+                .filter_map(|&l| {
+                    let c = cells
+                        .iter()
+                        .find(|c| c.scenario == *scenario && c.loss == l && c.noise == noise)?;
+                    metric(c).map(|v| (px(l), py(v)))
+                })
+                .collect();
+            if points.is_empty() {
+                continue;
+            }
+            let colour = COLOURS[si % COLOURS.len()];
+            let dash = DASHES[ni % DASHES.len()];
+            let path: Vec<String> = points
+                .iter()
+                .map(|(x, y)| format!("{x:.1},{y:.1}"))
+                .collect();
+            let _ = writeln!(
+                s,
+                "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\" \
+                 stroke-dasharray=\"{dash}\"/>",
+                path.join(" ")
+            );
+            for (x, y) in points {
                 let _ = writeln!(
                     s,
-                    "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\" \
-                     stroke-dasharray=\"{dash}\"/>",
-                    path.join(" ")
+                    "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"2.5\" fill=\"{colour}\"/>"
                 );
-                for (x, y) in points {
-                    let _ = writeln!(
-                        s,
-                        "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"2.5\" fill=\"{colour}\"/>"
-                    );
-                }
             }
         }
     }
+}
+
+/// Draws the legend: one colour per scenario, one dash pattern per noise level.
+fn legend(s: &mut String, scenarios: &[&str], noises: &[f64]) {
     let ly = TOP + PANEL_H + 55.0;
     for (si, scenario) in scenarios.iter().enumerate() {
         let y = ly + 18.0 * si as f64;
@@ -187,9 +216,8 @@ pub fn svg(cells: &[Cell], title: &str) -> String {
             trim(*noise)
         );
     }
-    s.push_str("</svg>\n");
-    s
 }
+
 
 fn trim(v: f64) -> String {
     let t = format!("{v:.2}");
