@@ -329,5 +329,8 @@ def run_scenario(
     html: Optional[StrPath] = None,
     duration: Optional[float] = None,
     utility: Optional[Callable[[Dict[str, Any]], Utilities]] = None,
+    loss: Optional[float] = None,
+    noise: Optional[float] = None,
+    config: Optional[StrPath] = None,
 ) -> Dict[str, Any]: ...
 def describe(name: str) -> str: ...

@@ -44,6 +44,20 @@ def test_runs_are_seeded() -> None:
     assert a == b and a["sim_seconds"] == pytest.approx(10.0, abs=0.05)
 
 
+def test_loss_noise_and_a_config_file_reach_the_run(tmp_path: Path) -> None:
+    report = sim.run_scenario("exchange", seed=2, loss=0.3, noise=0.05, duration=10.0)
+    assert report["loss"] == 0.3 and report["noise"] == 0.05
+    assert report["messages_lost"] > 0
+    config = tmp_path / "lossy.toml"
+    config.write_text("[world]\nmessage_loss = 0.2\n")
+    assert sim.run_scenario("exchange", seed=2, config=config, duration=5.0)["loss"] == 0.2
+    # An argument overrides the file, as the command line's flags do.
+    assert sim.run_scenario("exchange", seed=2, config=config, loss=0.1, duration=5.0)["loss"] == 0.1
+    config.write_text("[world]\nmessage_los = 0.2\n")
+    with pytest.raises(Exception, match="lossy.toml:2:1"):
+        sim.run_scenario("exchange", config=config)
+
+
 def test_unknown_scenario_is_a_value_error() -> None:
     with pytest.raises(ValueError, match="known: exchange"):
         sim.run_scenario("penalty-shootout")

@@ -102,9 +102,8 @@ struct RunArgs {
     /// Write the run's standalone replay page (one HTML file, no server needed).
     #[arg(long)]
     html: Option<PathBuf>,
-    /// Serve the viewer (on 127.0.0.1, unless --bind) instead of printing metrics (a run with
-    /// the default parameters: for --loss, --noise, --config or --domains write a page with
-    /// --html).
+    /// Serve the viewer (on 127.0.0.1, unless --bind) instead of printing metrics: the run of
+    /// these flags (--loss, --noise, --config, --domains, --duration).
     #[arg(long)]
     serve: bool,
     /// Port for --serve.
@@ -166,22 +165,23 @@ fn run(args: RunArgs) -> Exit {
         Ok(o) => o,
         Err(e) => return report_error(&e),
     };
+    let options = ScenarioOptions {
+        record: args.record.clone(),
+        duration: args.duration,
+        ..base
+    };
     if args.serve {
         let addr = std::net::SocketAddr::new(args.bind, args.port);
         eprintln!(
             "serving scenario `{}` on http://{addr}/ (Ctrl-C to stop)",
             args.scenario
         );
-        return match epicycle_sim::viewer::serve_on(&args.scenario, args.seed, addr) {
+        let served = epicycle_sim::viewer::serve_on(&args.scenario, args.seed, &options, addr);
+        return match served {
             Ok(()) => exit::OK,
             Err(e) => report_error(&e),
         };
     }
-    let options = ScenarioOptions {
-        record: args.record.clone(),
-        duration: args.duration,
-        ..base
-    };
     let outcome = epicycle_sim::simulate(&args.scenario, args.seed, &options).and_then(
         |(report, recording)| {
             if let Some(path) = &args.record {

@@ -2,12 +2,35 @@
 
 use crate::{error, to_py};
 use epicycle_sim::agent::UtilityFunction;
+use epicycle_sim::params::{Noise, Params};
 use epicycle_sim::world_model::Perception;
 use epicycle_sim::{ScenarioOptions, SimError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
+
+/// Returns the parameters of a file (or the defaults) with `loss` and `noise` applied.
+fn params(
+    config: Option<PathBuf>,
+    loss: Option<f64>,
+    noise: Option<f64>,
+) -> Result<Params, SimError> {
+    let mut params = match config {
+        Some(path) => Params::load(&path)?,
+        None => Params::default(),
+    };
+    if let Some(loss) = loss {
+        params.world.message_loss = loss;
+    }
+    if let Some(noise) = noise {
+        params.noise = Noise::level(noise);
+    }
+    params
+        .check()
+        .map_err(|m| SimError::Config(format!("error in the arguments: {m}")))?;
+    Ok(params)
+}
 
 fn raise(py: Python<'_>, e: SimError) -> PyErr {
     match e {
@@ -77,8 +100,12 @@ fn read_utilities(value: &Bound<'_, PyAny>) -> PyResult<[f32; 3]> {
 /// `time`, `position`, `heading`, `ball`, `ball_rest`, `ball_in_view`, `teammates`,
 /// `goal_position`, `defence_position`, `field`, and `default`, the built-in values) and
 /// returns `[attacker, goalkeeper, defender]` or a dict by role name, values in [0, 1].
+///
+/// `config` is a parameter file (`examples/soccer/experiment.toml`); `loss` and `noise` override
+/// it as `epicycle sim --loss --noise` do.
 #[pyfunction]
-#[pyo3(signature = (name = "exchange", *, seed = 1, record = None, html = None, duration = None, utility = None))]
+#[pyo3(signature = (name = "exchange", *, seed = 1, record = None, html = None, duration = None, utility = None, loss = None, noise = None, config = None))]
+#[allow(clippy::too_many_arguments)] // keyword arguments of one Python function
 fn run_scenario(
     py: Python<'_>,
     name: &str,
@@ -87,7 +114,11 @@ fn run_scenario(
     html: Option<PathBuf>,
     duration: Option<f64>,
     utility: Option<Py<PyAny>>,
+    loss: Option<f64>,
+    noise: Option<f64>,
+    config: Option<PathBuf>,
 ) -> PyResult<Py<PyAny>> {
+    let params = params(config, loss, noise).map_err(|e| raise(py, e))?;
     let failed: Arc<Mutex<Option<PyErr>>> = Arc::default();
     let hook = utility.map(|f| {
         let failed = failed.clone();
@@ -112,7 +143,7 @@ fn run_scenario(
         record: None,
         duration,
         utility: hook,
-        ..ScenarioOptions::default()
+        ..ScenarioOptions::from_params(&params)
     };
     let name = name.to_string();
     let run = py.detach(|| -> Result<_, SimError> {

@@ -34,6 +34,7 @@
 
 pub mod agent;
 pub mod behaviours;
+pub mod belief;
 pub mod field;
 pub mod library;
 pub mod params;

@@ -51,12 +51,19 @@ pub fn write_demo(path: &Path) -> Result<crate::ScenarioReport, SimError> {
 /// Runs `scenario` with `seed`, then serves the viewer and the recording on
 /// `http://127.0.0.1:port/` until the process is stopped.
 pub fn serve(scenario: &str, seed: u64, port: u16) -> Result<(), SimError> {
-    serve_on(scenario, seed, (std::net::Ipv4Addr::LOCALHOST, port).into())
+    let options = ScenarioOptions::default();
+    serve_on(scenario, seed, &options, (std::net::Ipv4Addr::LOCALHOST, port).into())
 }
 
-/// Like [`serve`], on `addr` (`epicycle sim --serve --bind ADDR --port PORT`).
-pub fn serve_on(scenario: &str, seed: u64, addr: std::net::SocketAddr) -> Result<(), SimError> {
-    let (_, recording) = simulate(scenario, seed, &ScenarioOptions::default())?;
+/// Like [`serve`], with the run's `options` (the parameters, domains and duration of the run it
+/// replays), on `addr` (`epicycle sim --serve --bind ADDR --port PORT`).
+pub fn serve_on(
+    scenario: &str,
+    seed: u64,
+    options: &ScenarioOptions,
+    addr: std::net::SocketAddr,
+) -> Result<(), SimError> {
+    let (_, recording) = simulate(scenario, seed, options)?;
     let listener = TcpListener::bind(addr)
         .map_err(|e| SimError::Io(format!("cannot listen on {addr}: {e}")))?;
     serve_recording(&recording, &listener, None)

@@ -11,10 +11,10 @@
 
 use crate::field::{wrap_angle, Rect, SimConfig, Vec2};
 use crate::params::{Noise, Sensing};
-use crate::physics::{Command, Pose, World};
+use crate::physics::{Pose, World};
+pub use crate::belief::{Belief, RobotContext, CONTROLLED_SPEED};
 use epicycle_coord::{RobotId, SplitMix64};
-use epicycle_exec::WorldModel;
-use epicycle_task::{FluentId, Task, Truth};
+use epicycle_task::{Task, Truth};
 
 /// The soccer fluents the world model can evaluate, by predicate name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -409,111 +409,10 @@ fn remember(
     }
 }
 
-/// The operative context a robot's executor and behaviours share for one tick: the robot's
-/// perception (read) and its command (written), with the fluent binding of the running plan.
-#[derive(Clone, Debug)]
-pub struct RobotContext {
-    /// What the robot perceives.
-    pub perception: Perception,
-    /// The kind of each fluent of the running plan's task.
-    pub fluents: &'static [FluentKind],
-    /// What the behaviours command for the next step.
-    pub command: Command,
-    /// Where pushes and kicks aim (the opponent goal unless a scenario passes to a teammate).
-    pub kick_target: Vec2,
-    /// What the robot's sensing actions found (kept by the agent across ticks).
-    pub belief: Belief,
-    /// Set by the behaviours that enter the goal area; every other walk stays out of it.
-    pub entering: bool,
-}
-
-/// What a robot's sensing actions found: the part of its belief perception alone cannot give.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Belief {
-    /// The last `sense-free-area` reading and its time; `None`: never sensed, or the area was
-    /// not in view.
-    pub area_reading: Option<(bool, f64)>,
-    /// The teammate the robot's last pass went to (set by `pass-to-teammate` when it kicks).
-    pub pass_receiver: Option<RobotId>,
-}
-
-/// A ball slower than this, m/s, is under the control of the robot at it (not rolling past).
-pub const CONTROLLED_SPEED: f64 = 0.25;
-
-impl RobotContext {
-    /// Returns the belief's `(area-free)`: the last reading while it is valid, false at once
-    /// when a newer observation puts a teammate in the area, otherwise unknown.
-    pub fn area_free(&self) -> Truth {
-        let p = &self.perception;
-        match self.belief.area_reading {
-            Some((value, at)) if p.now - at <= p.sensing.validity => {
-                if value && !p.teammate_in_area_since(at) {
-                    Truth::True
-                } else {
-                    Truth::False
-                }
-            }
-            _ => Truth::Unknown,
-        }
-    }
-
-    /// Returns the belief's `(teammate-has-ball)`: the ball is slow and within the reach of the
-    /// teammate the last pass went to, nearer to it than to this robot. A teammate walking past
-    /// the ball, a ball rolling past the receiver, or a ball by another teammate is not
-    /// possession.
-    pub fn teammate_has_ball(&self) -> Truth {
-        let p = &self.perception;
-        let c = &p.config;
-        let Some(receiver) = self.belief.pass_receiver else {
-            return Truth::False;
-        };
-        let (Some(ball), Some(at)) = (
-            p.ball.filter(|b| p.now - b.time < 0.5),
-            p.present_teammates()
-                .find(|(id, _)| *id == receiver)
-                .map(|(_, q)| q),
-        ) else {
-            return Truth::Unknown;
-        };
-        // The pass is played into the space in front of the receiver: the ball is its once it
-        // has (nearly) stopped there, nearer to it than to the passer.
-        let reach = c.robot_radius + c.ball_radius + crate::behaviours::LEAD_METRES + 0.15;
-        let d = ball.position.distance(at);
-        let held = d < reach
-            && d < 0.8 * ball.position.distance(p.pose.position)
-            && ball.velocity.length() < CONTROLLED_SPEED;
-        if held {
-            Truth::True
-        } else {
-            Truth::False
-        }
-    }
-
-    /// Returns the truth of a soccer fluent in the robot's belief.
-    pub fn truth_of(&self, kind: FluentKind) -> Truth {
-        match kind {
-            FluentKind::AreaFree => self.area_free(),
-            FluentKind::TeammateHasBall => self.teammate_has_ball(),
-            other => self.perception.truth(other),
-        }
-    }
-}
-
-impl WorldModel for RobotContext {
-    fn truth(&self, fluent: FluentId) -> Truth {
-        let kind = self
-            .fluents
-            .get(fluent.index())
-            .copied()
-            .unwrap_or(FluentKind::Unmodelled);
-        self.truth_of(kind)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::Robot;
+    use crate::physics::{Command, Robot};
 
     fn pose(x: f64, y: f64, heading: f64) -> Pose {
         Pose {

@@ -91,14 +91,18 @@ fn baseline_without_sensing_violates() {
     }
 }
 
-/// Pass-back: no violation by a sensing robot, under loss and noise too. Completion is below
-/// the issue's 90 % target (docs/experiment.md); this asserts the measured floor.
+/// Pass-back (issue 19): the pass is planned (`attacker-pass`, whose `pass-to-teammate` the
+/// executor sees succeed only when the receiver has the ball); at least 90 % of 20 runs
+/// complete, exact or at loss 0.3 and noise 0.05, the runs differ, and no sensing robot violates.
 #[test]
 fn pass_back_hands_the_attack_to_robot_two() {
     for options in [ScenarioOptions::default(), rough()] {
-        let reports = twenty("pass-back", &options);
+        let runs: Vec<_> = (1..=20)
+            .map(|seed| simulate("pass-back", seed, &options).unwrap())
+            .collect();
+        let reports: Vec<ScenarioReport> = runs.iter().map(|(r, _)| r.clone()).collect();
         assert!(
-            completed(&reports) >= 15,
+            completed(&reports) >= 18,
             "{} of 20 completed",
             completed(&reports)
         );
@@ -107,7 +111,27 @@ fn pass_back_hands_the_attack_to_robot_two() {
             .iter()
             .filter(|r| r.completed)
             .all(|r| r.reassignment_latency_s.is_some()));
+        let distinct: BTreeSet<String> = reports
+            .iter()
+            .map(|r| format!("{:?}", r.role_timeline))
+            .collect();
+        assert!(distinct.len() >= 5, "{} distinct runs", distinct.len());
+        // The pass is robot 1's planned action, and its outcome was observed.
+        for (report, recording) in runs.iter().filter(|(r, _)| r.completed) {
+            let passed = recording.frames.iter().flat_map(|f| &f.events).any(|e| {
+                e.robot == Some(1) && e.kind == "plan-succeeded" && e.text.ends_with("attacker-pass")
+            });
+            assert!(passed, "seed {}: no observed pass", report.seed);
+        }
     }
+}
+
+/// The stuck goalkeeper at loss 0.3 and noise 0.05: at least 90 % of 20 runs complete.
+#[test]
+fn stuck_under_loss_and_noise_completes() {
+    let reports = twenty("stuck", &rough());
+    assert!(completed(&reports) >= 18, "{} of 20", completed(&reports));
+    assert!(reports.iter().all(|r| r.violations_with_sensing == 0));
 }
 
 #[test]
@@ -186,6 +210,7 @@ fn plans_are_generated_from_a_domain_directory() {
     let dir = std::env::temp_dir().join(format!("epicycle-domains-{}", std::process::id()));
     for role in [
         "attacker",
+        "attacker-pass",
         "defender",
         "goalkeeper",
         "goalkeeper-no-sensing",
