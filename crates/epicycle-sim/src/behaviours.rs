@@ -31,6 +31,7 @@ pub fn create(task: &Task, action: ActionId) -> Option<Box<dyn Behaviour<RobotCo
         )),
         "sense-free-area" => Box::new(SenseFreeArea { until: 0.0 }),
         "look-for-ball" => Box::new(LookForBall { since: 0.0 }),
+        "track-ball" => Box::new(TrackBall),
         "go-to-ball" => Box::new(GoToBall {
             progress: Progress::default(),
         }),
@@ -248,6 +249,27 @@ impl Behaviour<RobotContext> for LookForBall {
         }
         if now - self.since > 8.0 {
             return BehaviourStatus::Failure;
+        }
+        context.command.turn = p.config.robot_turn_rate;
+        BehaviourStatus::Running
+    }
+    fn halt(&mut self, _: &mut RobotContext, _: f64) {}
+}
+
+/// `track-ball`: keeps the head (here: the heading, the robot walks holonomically) on the ball
+/// while the legs do something else in the same step; succeeds once the ball is seen, scanning
+/// until then.
+struct TrackBall;
+
+impl Behaviour<RobotContext> for TrackBall {
+    fn start(&mut self, _: &mut RobotContext, _: f64) {}
+    fn tick(&mut self, context: &mut RobotContext, _: f64) -> BehaviourStatus {
+        let p = &context.perception;
+        if p.truth(FluentKind::BallSeen) == Truth::True {
+            if let Some(ball) = p.ball_position() {
+                turn_to(context, ball);
+            }
+            return BehaviourStatus::Success;
         }
         context.command.turn = p.config.robot_turn_rate;
         BehaviourStatus::Running

@@ -110,7 +110,6 @@ impl WorldModel for RobotContext {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -165,7 +164,10 @@ mod tests {
             "no pass was played: a teammate by the ball is not a received pass"
         );
         let passed = Some(RobotId(2));
-        assert_eq!(context(passed, at_feet, 0.0).teammate_has_ball(), Truth::True);
+        assert_eq!(
+            context(passed, at_feet, 0.0).teammate_has_ball(),
+            Truth::True
+        );
         assert_eq!(
             context(passed, at_feet, 0.6).teammate_has_ball(),
             Truth::False,

@@ -18,7 +18,8 @@
 //! * [`params`], [`variation`]: every parameter as one TOML file (`--config`), message loss,
 //!   sensor and actuation noise, start positions drawn from the seed, exogenous ball pushes.
 //! * [`sweep`], [`plot`]: the experiment over loss × noise × seeds, CSV, Markdown and SVG.
-//! * [`library`], [`agent`]: the deliberative level on every robot.
+//! * [`library`], [`agent`]: the deliberative level on every robot; [`rule`]: the two-defender
+//!   rule as a state constraint every role's plan is checked against.
 //! * [`scenario`], [`report`], [`record`]: the five scenarios, their measurements, JSON-lines
 //!   recordings; [`viewer`]: a replay page and a tiny HTTP server.
 //!
@@ -43,6 +44,7 @@ pub mod plot;
 pub mod record;
 pub mod referee;
 pub mod report;
+pub mod rule;
 pub mod scenario;
 pub mod sweep;
 pub mod variation;

@@ -51,6 +51,9 @@ pub struct RolePlan {
     pub guarantee: Guarantee,
     /// The world-model kind of every fluent of the task.
     pub fluents: Vec<FluentKind>,
+    /// `None` if the plan respects the two-defender rule ([`crate::rule`]); otherwise the action
+    /// it may enter the area with unsensed (the baseline's `enter-area`).
+    pub enters_unsensed: Option<String>,
 }
 
 /// Every role's plan, solved and verified.
@@ -108,7 +111,14 @@ impl PlanLibrary {
             let loaded = epicycle_lang::load_str(domain, domain_name, problem, problem_name)
                 .map_err(|e| SimError::Domain(name.to_string(), e.render()))?;
             let task = loaded.task;
-            let result = solve(&task, &SearchConfig::default());
+            // A domain that declares resources (legs, head) may run compatible actions in one
+            // step; the others are planned one action per step.
+            let concurrent = task.actions.iter().any(|a| !a.resources.is_empty());
+            let config = SearchConfig {
+                max_parallel: if concurrent { 2 } else { 1 },
+                ..SearchConfig::default()
+            };
+            let result = solve(&task, &config);
             let SolveOutcome::Solved(plan) = result.outcome else {
                 return Err(SimError::Domain(
                     name.to_string(),
@@ -134,12 +144,14 @@ impl PlanLibrary {
                     ),
                 ));
             }
+            let enters_unsensed = crate::rule::two_defender_violation(&task, &fluents, &plan);
             plans.push(RolePlan {
                 name,
                 task,
                 plan,
                 guarantee: verdict.guarantee,
                 fluents,
+                enters_unsensed,
             });
         }
         Ok(PlanLibrary { plans })
@@ -177,6 +189,19 @@ mod tests {
             assert!(verify(&p.task, &p.plan).is_ok(), "{}", p.name);
             assert!(!p.fluents.contains(&FluentKind::Unmodelled), "{}", p.name);
         }
+        // The two-defender rule: every role's plan respects it; only the baseline breaks it.
+        for p in &library.plans {
+            let expected = (p.name == "goalkeeper-no-sensing").then(|| "(enter-area me)".into());
+            assert_eq!(p.enters_unsensed, expected, "{}", p.name);
+        }
+        // The defender tracks the ball while it walks: one step of two actions.
+        let defender = library.get("defender").unwrap();
+        let track = defender.task.action_by_name("(track-ball me)").unwrap();
+        assert!(defender
+            .plan
+            .nodes
+            .iter()
+            .any(|n| n.step.len() == 2 && n.step.contains(&track)));
         // The goalkeeper loops on sensing the area, as in the seed's Fig. 3b.
         let gk = library.get("goalkeeper").unwrap();
         let sense = gk.task.action_by_name("(sense-free-area me)").unwrap();

@@ -218,7 +218,6 @@ fn legend(s: &mut String, scenarios: &[&str], noises: &[f64]) {
     }
 }
 
-
 fn trim(v: f64) -> String {
     let t = format!("{v:.2}");
     let t = t.trim_end_matches('0').trim_end_matches('.');

@@ -52,7 +52,12 @@ pub fn write_demo(path: &Path) -> Result<crate::ScenarioReport, SimError> {
 /// `http://127.0.0.1:port/` until the process is stopped.
 pub fn serve(scenario: &str, seed: u64, port: u16) -> Result<(), SimError> {
     let options = ScenarioOptions::default();
-    serve_on(scenario, seed, &options, (std::net::Ipv4Addr::LOCALHOST, port).into())
+    serve_on(
+        scenario,
+        seed,
+        &options,
+        (std::net::Ipv4Addr::LOCALHOST, port).into(),
+    )
 }
 
 /// Like [`serve`], with the run's `options` (the parameters, domains and duration of the run it

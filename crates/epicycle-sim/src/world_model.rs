@@ -9,10 +9,10 @@
 //! becomes unknown again after [`Sensing::validity`] seconds (the fluent is non-inertial), or
 //! false as soon as a fresh observation puts a teammate in the area.
 
+pub use crate::belief::{Belief, RobotContext, CONTROLLED_SPEED};
 use crate::field::{wrap_angle, Rect, SimConfig, Vec2};
 use crate::params::{Noise, Sensing};
 use crate::physics::{Pose, World};
-pub use crate::belief::{Belief, RobotContext, CONTROLLED_SPEED};
 use epicycle_coord::{RobotId, SplitMix64};
 use epicycle_task::{Task, Truth};
 

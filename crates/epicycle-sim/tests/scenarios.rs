@@ -116,14 +116,57 @@ fn pass_back_hands_the_attack_to_robot_two() {
             .map(|r| format!("{:?}", r.role_timeline))
             .collect();
         assert!(distinct.len() >= 5, "{} distinct runs", distinct.len());
-        // The pass is robot 1's planned action, and its outcome was observed.
+        // The pass is robot 1's planned action: it kicked in `pass-to-teammate` of its
+        // `attacker-pass` plan. Its outcome is observed (the plan succeeds) unless the
+        // coordination hands the role over first, while the ball still rolls to robot 2.
         for (report, recording) in runs.iter().filter(|(r, _)| r.completed) {
-            let passed = recording.frames.iter().flat_map(|f| &f.events).any(|e| {
-                e.robot == Some(1) && e.kind == "plan-succeeded" && e.text.ends_with("attacker-pass")
+            let passing = recording.frames.iter().any(|f| {
+                f.robots.iter().any(|r| {
+                    r.id == 1
+                        && r.plan.as_deref() == Some("attacker-pass")
+                        && r.action.as_deref() == Some("(pass-to-teammate me)")
+                })
             });
-            assert!(passed, "seed {}: no observed pass", report.seed);
+            assert!(passing, "seed {}: no planned pass", report.seed);
         }
     }
+}
+
+/// The pass's outcome is observed by robot 1's executor: with the roles pinned (robot 1 attacker,
+/// robot 2 goalkeeper, so no hand-over halts the plan) `attacker-pass` ends only when robot 2
+/// has the ball, and a pass that does not arrive sends robot 1 back to the ball.
+#[test]
+fn the_pass_is_a_planned_action_whose_arrival_the_executor_observes() {
+    use epicycle_sim::world_model::Perception;
+    let pinned: epicycle_sim::agent::UtilityFunction = std::sync::Arc::new(|p: &Perception| {
+        if p.me.0 == 1 {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, 1.0, 0.0]
+        }
+    });
+    let options = ScenarioOptions {
+        utility: Some(pinned),
+        ..ScenarioOptions::default()
+    };
+    let mut observed = 0;
+    for seed in 1..=10 {
+        let (_, recording) = simulate("pass-back", seed, &options).unwrap();
+        let at = recording.frames.iter().find(|f| {
+            f.events.iter().any(|e| {
+                e.robot == Some(1)
+                    && e.kind == "plan-succeeded"
+                    && e.text.ends_with("attacker-pass")
+            })
+        });
+        let Some(frame) = at else { continue };
+        observed += 1;
+        // Robot 2 is by the ball when robot 1's executor sees the pass arrive.
+        let r2 = frame.robots.iter().find(|r| r.id == 2).unwrap();
+        let d = (frame.ball[0] - r2.x).hypot(frame.ball[1] - r2.y);
+        assert!(d < 0.75, "seed {seed}: the ball is {d:.2} m from robot 2");
+    }
+    assert!(observed >= 5, "{observed} of 10 passes observed to arrive");
 }
 
 /// The stuck goalkeeper at loss 0.3 and noise 0.05: at least 90 % of 20 runs complete.

@@ -3,7 +3,7 @@
 ; observed: the ball may not reach the teammate (too short, deflected, intercepted by noise), and
 ; then the robot goes to the ball again. Who attacks next is the coordination's business.
 (define (domain soccer-attacker-pass)
-  (:requirements :strips :typing :negative-preconditions :non-deterministic)
+  (:requirements :strips :typing :negative-preconditions :non-deterministic :exogenous-events)
   (:types robot)
   (:predicates
     (ball-seen ?r - robot)
@@ -26,4 +26,10 @@
   (:action pass-to-teammate
     :parameters (?r - robot)
     :precondition (has-ball ?r)
-    :effect (oneof (teammate-has-ball) (and))))
+    :effect (oneof (teammate-has-ball) (and)))
+
+  ; Exogenous: someone else (an opponent, the referee's hand) moves the ball away from the robot.
+  (:event ball-pushed
+    :parameters (?r - robot)
+    :precondition (has-ball ?r)
+    :effect (not (has-ball ?r))))

@@ -3,7 +3,7 @@
 ; it): then the robot goes to the ball again.
 ; Pushing carries the robot out of its own goal area (the goalkeeper clearing the ball).
 (define (domain soccer-attacker)
-  (:requirements :strips :typing :negative-preconditions :non-deterministic)
+  (:requirements :strips :typing :negative-preconditions :non-deterministic :exogenous-events)
   (:types robot)
   (:predicates
     (in-area ?r - robot)
@@ -28,4 +28,10 @@
     :parameters (?r - robot)
     :precondition (has-ball ?r)
     :effect (and (not (in-area ?r))
-                 (oneof (ball-advanced) (and)))))
+                 (oneof (ball-advanced) (and))))
+
+  ; Exogenous: someone else (an opponent, the referee's hand) moves the ball away from the robot.
+  (:event ball-pushed
+    :parameters (?r - robot)
+    :precondition (has-ball ?r)
+    :effect (not (has-ball ?r))))

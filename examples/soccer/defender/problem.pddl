@@ -1,5 +1,5 @@
 (define (problem become-defender)
   (:domain soccer-defender)
   (:objects me - robot)
-  (:init (unknown (in-area me)))
-  (:goal (at-defence-pos me)))
+  (:init (unknown (in-area me)) (unknown (ball-seen me)))
+  (:goal (and (at-defence-pos me) (ball-seen me))))

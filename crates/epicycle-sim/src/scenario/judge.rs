@@ -17,8 +17,11 @@ pub fn judge(
     drop: f64,
     removed: Option<f64>,
 ) -> Verdict {
-    let kicked_after =
-        |robot: u16, t: f64| m.kicks.iter().any(|(k, id)| *id == RobotId(robot) && *k > t);
+    let kicked_after = |robot: u16, t: f64| {
+        m.kicks
+            .iter()
+            .any(|(k, id)| *id == RobotId(robot) && *k > t)
+    };
     match purpose {
         Purpose::Exchange { old, new } => {
             let attacker = m.took_role(old, "attacker", drop);

@@ -27,8 +27,8 @@ use crate::SimError;
 use epicycle_coord::{MemoryBus, MemoryBusConfig, RobotId, SplitMix64};
 use frames::{agent_frame_event, event, frame};
 use std::path::PathBuf;
-use table::{Place, Scenario};
 pub use table::{describe, SCENARIOS};
+use table::{Place, Scenario};
 
 /// Options of a run.
 #[derive(Clone)]
@@ -321,7 +321,10 @@ impl Run {
             match e {
                 RefereeEvent::Removed(v) => {
                     self.removed_at.get_or_insert(v.time);
-                    let text = format!("{} enters the occupied area: removed for {penalty} s", v.robot);
+                    let text = format!(
+                        "{} enters the occupied area: removed for {penalty} s",
+                        v.robot
+                    );
                     self.pending
                         .push(event(v.time, Some(v.robot.0), "violation", text));
                 }
