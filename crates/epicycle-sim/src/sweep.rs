@@ -320,10 +320,14 @@ pub fn summary_markdown(cells: &[Cell]) -> String {
 pub fn write_outputs(spec: &SweepSpec, rows: &[Row], prefix: &Path) -> Result<String, SimError> {
     let cells = summarise(rows);
     let table = summary_markdown(&cells);
-    let title = format!(
+    let mut title = format!(
         "{} seeds per cell; loss = message loss per message and receiver; noise = --noise level",
         spec.seeds
     );
+    let pushes = spec.params.events.ball_push_rate;
+    if pushes > 0.0 {
+        title += &format!("; the ball pushed {pushes}/s");
+    }
     let outputs = [
         ("csv", runs_csv(rows)),
         ("summary.csv", summary_csv(&cells)),
