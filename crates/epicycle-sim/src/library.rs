@@ -9,7 +9,7 @@ use epicycle_task::Task;
 use std::sync::OnceLock;
 
 /// The soccer domains and problems, embedded: (plan name, domain, problem).
-pub const SOURCES: [(&str, &str, &str); 4] = [
+pub const SOURCES: [(&str, &str, &str); 5] = [
     (
         "attacker",
         include_str!("../../../examples/soccer/attacker/domain.pddl"),
@@ -26,6 +26,11 @@ pub const SOURCES: [(&str, &str, &str); 4] = [
         include_str!("../../../examples/soccer/defender/problem.pddl"),
     ),
     (
+        "attacker-pass",
+        include_str!("../../../examples/soccer/attacker-pass/domain.pddl"),
+        include_str!("../../../examples/soccer/attacker-pass/problem.pddl"),
+    ),
+    (
         "goalkeeper-no-sensing",
         include_str!("../../../examples/soccer/goalkeeper-no-sensing/domain.pddl"),
         include_str!("../../../examples/soccer/goalkeeper-no-sensing/problem.pddl"),
@@ -35,7 +40,8 @@ pub const SOURCES: [(&str, &str, &str); 4] = [
 /// One plan of the library, with its task and the world model's binding of its fluents.
 #[derive(Debug)]
 pub struct RolePlan {
-    /// The plan's name: the role, or `goalkeeper-no-sensing` for the baseline.
+    /// The plan's name: the role, `goalkeeper-no-sensing` for the baseline, or `attacker-pass`
+    /// for an attacker that passes to a teammate first.
     pub name: &'static str,
     /// The ground task.
     pub task: Task,
@@ -45,6 +51,9 @@ pub struct RolePlan {
     pub guarantee: Guarantee,
     /// The world-model kind of every fluent of the task.
     pub fluents: Vec<FluentKind>,
+    /// `None` if the plan respects the two-defender rule ([`crate::rule`]); otherwise the action
+    /// it may enter the area with unsensed (the baseline's `enter-area`).
+    pub enters_unsensed: Option<String>,
 }
 
 /// Every role's plan, solved and verified.
@@ -102,7 +111,14 @@ impl PlanLibrary {
             let loaded = epicycle_lang::load_str(domain, domain_name, problem, problem_name)
                 .map_err(|e| SimError::Domain(name.to_string(), e.render()))?;
             let task = loaded.task;
-            let result = solve(&task, &SearchConfig::default());
+            // A domain that declares resources (legs, head) may run compatible actions in one
+            // step; the others are planned one action per step.
+            let concurrent = task.actions.iter().any(|a| !a.resources.is_empty());
+            let config = SearchConfig {
+                max_parallel: if concurrent { 2 } else { 1 },
+                ..SearchConfig::default()
+            };
+            let result = solve(&task, &config);
             let SolveOutcome::Solved(plan) = result.outcome else {
                 return Err(SimError::Domain(
                     name.to_string(),
@@ -121,17 +137,21 @@ impl PlanLibrary {
                 return Err(SimError::Domain(
                     name.to_string(),
                     format!(
-                        "{problem_name}: the simulator's world model cannot evaluate the fluent {}                          (it knows in-area, near-area, at-goal-pos, area-free, ball-seen, has-ball,                          ball-advanced, at-defence-pos)",
+                        "{problem_name}: the simulator's world model cannot evaluate the fluent {} \
+                         (it knows in-area, near-area, at-goal-pos, area-free, ball-seen, has-ball, \
+                         ball-advanced, at-defence-pos, teammate-has-ball)",
                         f.0.name
                     ),
                 ));
             }
+            let enters_unsensed = crate::rule::two_defender_violation(&task, &fluents, &plan);
             plans.push(RolePlan {
                 name,
                 task,
                 plan,
                 guarantee: verdict.guarantee,
                 fluents,
+                enters_unsensed,
             });
         }
         Ok(PlanLibrary { plans })
@@ -164,10 +184,24 @@ mod tests {
         assert_eq!(guarantee("goalkeeper-no-sensing"), Guarantee::Strong);
         assert_eq!(guarantee("attacker"), Guarantee::StrongCyclic);
         assert_eq!(guarantee("defender"), Guarantee::Strong);
+        assert_eq!(guarantee("attacker-pass"), Guarantee::StrongCyclic);
         for p in &library.plans {
             assert!(verify(&p.task, &p.plan).is_ok(), "{}", p.name);
             assert!(!p.fluents.contains(&FluentKind::Unmodelled), "{}", p.name);
         }
+        // The two-defender rule: every role's plan respects it; only the baseline breaks it.
+        for p in &library.plans {
+            let expected = (p.name == "goalkeeper-no-sensing").then(|| "(enter-area me)".into());
+            assert_eq!(p.enters_unsensed, expected, "{}", p.name);
+        }
+        // The defender tracks the ball while it walks: one step of two actions.
+        let defender = library.get("defender").unwrap();
+        let track = defender.task.action_by_name("(track-ball me)").unwrap();
+        assert!(defender
+            .plan
+            .nodes
+            .iter()
+            .any(|n| n.step.len() == 2 && n.step.contains(&track)));
         // The goalkeeper loops on sensing the area, as in the seed's Fig. 3b.
         let gk = library.get("goalkeeper").unwrap();
         let sense = gk.task.action_by_name("(sense-free-area me)").unwrap();

@@ -9,12 +9,12 @@
 //! becomes unknown again after [`Sensing::validity`] seconds (the fluent is non-inertial), or
 //! false as soon as a fresh observation puts a teammate in the area.
 
+pub use crate::belief::{Belief, RobotContext, CONTROLLED_SPEED};
 use crate::field::{wrap_angle, Rect, SimConfig, Vec2};
 use crate::params::{Noise, Sensing};
-use crate::physics::{Command, Pose, World};
+use crate::physics::{Pose, World};
 use epicycle_coord::{RobotId, SplitMix64};
-use epicycle_exec::WorldModel;
-use epicycle_task::{FluentId, Task, Truth};
+use epicycle_task::{Task, Truth};
 
 /// The soccer fluents the world model can evaluate, by predicate name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -35,6 +35,9 @@ pub enum FluentKind {
     BallAdvanced,
     /// `(at-defence-pos me)`: at the field defender's position for the current ball.
     AtDefencePos,
+    /// `(teammate-has-ball)`: the ball has come to the feet of the teammate this robot passed
+    /// to (see [`Belief::pass_receiver`]).
+    TeammateHasBall,
     /// A fluent the soccer world model does not know: always unknown.
     Unmodelled,
 }
@@ -51,6 +54,7 @@ impl FluentKind {
             "has-ball" => FluentKind::HasBall,
             "ball-advanced" => FluentKind::BallAdvanced,
             "at-defence-pos" => FluentKind::AtDefencePos,
+            "teammate-has-ball" => FluentKind::TeammateHasBall,
             _ => FluentKind::Unmodelled,
         }
     }
@@ -174,6 +178,8 @@ impl Perception {
                 None => Truth::Unknown,
             },
             FluentKind::AtDefencePos => b(p.distance(c.defence_position()) < 0.15),
+            // Possession by the intended receiver needs the belief (who was passed to).
+            FluentKind::TeammateHasBall => Truth::Unknown,
             FluentKind::Unmodelled => Truth::Unknown,
         }
     }
@@ -403,73 +409,10 @@ fn remember(
     }
 }
 
-/// The operative context a robot's executor and behaviours share for one tick: the robot's
-/// perception (read) and its command (written), with the fluent binding of the running plan.
-#[derive(Clone, Debug)]
-pub struct RobotContext {
-    /// What the robot perceives.
-    pub perception: Perception,
-    /// The kind of each fluent of the running plan's task.
-    pub fluents: &'static [FluentKind],
-    /// What the behaviours command for the next step.
-    pub command: Command,
-    /// Where pushes and kicks aim (the opponent goal unless a scenario passes to a teammate).
-    pub kick_target: Vec2,
-    /// What the robot's sensing actions found (kept by the agent across ticks).
-    pub belief: Belief,
-    /// Set by the behaviours that enter the goal area; every other walk stays out of it.
-    pub entering: bool,
-}
-
-/// What a robot's sensing actions found: the part of its belief perception alone cannot give.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Belief {
-    /// The last `sense-free-area` reading and its time; `None`: never sensed, or the area was
-    /// not in view.
-    pub area_reading: Option<(bool, f64)>,
-}
-
-impl RobotContext {
-    /// Returns the belief's `(area-free)`: the last reading while it is valid, false at once
-    /// when a newer observation puts a teammate in the area, otherwise unknown.
-    pub fn area_free(&self) -> Truth {
-        let p = &self.perception;
-        match self.belief.area_reading {
-            Some((value, at)) if p.now - at <= p.sensing.validity => {
-                if value && !p.teammate_in_area_since(at) {
-                    Truth::True
-                } else {
-                    Truth::False
-                }
-            }
-            _ => Truth::Unknown,
-        }
-    }
-
-    /// Returns the truth of a soccer fluent in the robot's belief.
-    pub fn truth_of(&self, kind: FluentKind) -> Truth {
-        match kind {
-            FluentKind::AreaFree => self.area_free(),
-            other => self.perception.truth(other),
-        }
-    }
-}
-
-impl WorldModel for RobotContext {
-    fn truth(&self, fluent: FluentId) -> Truth {
-        let kind = self
-            .fluents
-            .get(fluent.index())
-            .copied()
-            .unwrap_or(FluentKind::Unmodelled);
-        self.truth_of(kind)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::Robot;
+    use crate::physics::{Command, Robot};
 
     fn pose(x: f64, y: f64, heading: f64) -> Pose {
         Pose {
@@ -501,6 +444,7 @@ mod tests {
             kick_target: Vec2::default(),
             belief: Belief {
                 area_reading: reading,
+                pass_receiver: None,
             },
             entering: false,
         };
