@@ -47,10 +47,18 @@ fn pairs() -> Vec<(String, String)> {
         files.sort();
         let is_domain = |f: &str| f.starts_with("domain") || f == "d.pddl" || f == "d2.pddl";
         let domains: Vec<&String> = files.iter().filter(|f| is_domain(f)).collect();
-        let rel = dir.strip_prefix(&root).expect("inside").display().to_string();
+        let rel = dir
+            .strip_prefix(&root)
+            .expect("inside")
+            .display()
+            .to_string();
         for p in files.iter().filter(|f| !is_domain(f)) {
             // `p2.pddl` goes with `d2.pddl`; everything else with the folder's first domain.
-            let d = if p == "p2.pddl" { "d2.pddl" } else { domains[0] };
+            let d = if p == "p2.pddl" {
+                "d2.pddl"
+            } else {
+                domains[0]
+            };
             out.push((format!("{rel}/{d}"), format!("{rel}/{p}")));
         }
     }

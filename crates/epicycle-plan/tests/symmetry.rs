@@ -36,3 +36,38 @@ fn the_flat_tyre_dead_end_is_proved_over_tyre_multisets() {
         result.stats.expanded
     );
 }
+
+/// The at-most-one groups found on the pairs of `data/signature/files.txt`, by member names:
+/// must equal `mutex.txt` beside it, recorded when the groups were still found by splitting
+/// name strings. `EPICYCLE_BLESS=1` rewrites the file.
+#[test]
+fn the_mutex_groups_of_the_recorded_examples_are_unchanged() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let data = root.join("tests/data/signature");
+    let files = std::fs::read_to_string(data.join("files.txt")).expect("the list");
+    let mut out = String::new();
+    for line in files.lines().filter(|l| !l.starts_with('#')) {
+        let (d, p) = line.split_once(' ').expect("two paths");
+        let top = root.join("../..");
+        let t = epicycle_lang::load(&top.join(d), &top.join(p))
+            .expect("loads")
+            .task;
+        let groups = epicycle_plan::heuristics::MutexGroups::new(&t);
+        let mut members: Vec<Vec<&str>> = vec![Vec::new(); groups.len()];
+        for (i, f) in t.fluents.iter().enumerate() {
+            if let Some(g) = groups.group(epicycle_task::FluentId(i as u32)) {
+                members[g as usize].push(f.name.as_str());
+            }
+        }
+        out.push_str(&format!("{p}: {} groups\n", groups.len()));
+        for m in members {
+            out.push_str(&format!("  {}\n", m.join(" ")));
+        }
+    }
+    let path = data.join("mutex.txt");
+    if std::env::var_os("EPICYCLE_BLESS").is_some() {
+        std::fs::write(&path, &out).expect("write");
+    }
+    let want = std::fs::read_to_string(&path).expect("the recorded groups");
+    assert!(out == want, "the groups changed:\n{out}");
+}

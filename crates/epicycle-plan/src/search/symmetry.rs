@@ -454,4 +454,40 @@ mod tests {
         );
         assert!(Symmetry::new(&t).is_none());
     }
+
+    /// The classes found on the pairs of `tests/data/signature/files.txt`, each object's
+    /// fluents by name: must equal `symmetry.txt` beside it, recorded when the classes were
+    /// still found by splitting name strings. `EPICYCLE_BLESS=1` rewrites the file.
+    #[test]
+    fn the_classes_of_the_recorded_examples_are_unchanged() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let data = root.join("tests/data/signature");
+        let files = std::fs::read_to_string(data.join("files.txt")).expect("the list");
+        let mut out = String::new();
+        for line in files.lines().filter(|l| !l.starts_with('#')) {
+            let (d, p) = line.split_once(' ').expect("two paths");
+            let top = root.join("../..");
+            let t = epicycle_lang::load(&top.join(d), &top.join(p))
+                .expect("loads")
+                .task;
+            out.push_str(p);
+            out.push_str(":\n");
+            for class in Symmetry::new(&t).map(|s| s.classes).unwrap_or_default() {
+                out.push_str("  class\n");
+                for object in class {
+                    let names: Vec<&str> = object
+                        .iter()
+                        .map(|f| t.fluents[f.index()].name.as_str())
+                        .collect();
+                    out.push_str(&format!("    {}\n", names.join(" ")));
+                }
+            }
+        }
+        let path = data.join("symmetry.txt");
+        if std::env::var_os("EPICYCLE_BLESS").is_some() {
+            std::fs::write(&path, &out).expect("write");
+        }
+        let want = std::fs::read_to_string(&path).expect("the recorded classes");
+        assert!(out == want, "the classes changed:\n{out}");
+    }
 }
