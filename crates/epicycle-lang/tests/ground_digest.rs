@@ -1,7 +1,8 @@
 //! Grounding is deterministic and its output does not drift: every example and every pair of
 //! the reference subsets (`benchmarks/suites/ref/`) grounds to the task whose digest is in
 //! `snapshots/ground_digest__digests.snap`. A refactoring of `ground` must leave that file
-//! unchanged; a change of what grounding produces shows up as a reviewed snapshot diff.
+//! unchanged; a change of what grounding produces shows up as a reviewed snapshot diff. The
+//! same pairs check the task's signature against the names.
 
 use epicycle_lang::{load, Loaded};
 use std::fmt::Write as _;
@@ -112,6 +113,30 @@ fn dump(l: &Loaded) -> String {
     )
 }
 
+/// The signature covers every fluent, action and event and prints their names back; exactly
+/// the hidden fluents are internal.
+fn check_signature(problem: &str, l: &Loaded) {
+    let t = &l.task;
+    let sig = &t.signature;
+    assert_eq!(sig.fluents.len(), t.fluents.len(), "{problem}: fluents");
+    assert_eq!(sig.actions.len(), t.actions.len(), "{problem}: actions");
+    assert_eq!(sig.events.len(), t.events.len(), "{problem}: events");
+    for (i, f) in t.fluents.iter().enumerate() {
+        let id = epicycle_task::FluentId(i as u32);
+        match sig.atom(id) {
+            Some(a) => assert_eq!(sig.atom_name(a), f.name, "{problem}"),
+            None => assert!(sig.is_internal(id) && f.hidden, "{problem}: {}", f.name),
+        }
+        assert_eq!(sig.is_internal(id), f.hidden, "{problem}: {}", f.name);
+    }
+    for (a, o) in t.actions.iter().zip(&sig.actions) {
+        assert_eq!(sig.operator_name(o), a.name, "{problem}");
+    }
+    for (e, o) in t.events.iter().zip(&sig.events) {
+        assert_eq!(sig.operator_name(o), e.name, "{problem}");
+    }
+}
+
 /// The four largest pairs (100 000 to 320 000 actions) take most of the time.
 const HEAVY: &[&str] = &[
     "benchmarks/suites/ref/fond/blocksworld-new/p38.pddl",
@@ -129,14 +154,17 @@ fn table(heavy: bool) -> String {
             continue;
         }
         let line = match load(&root.join(&domain), &root.join(&problem)) {
-            Ok(l) => format!(
-                "{} fluents, {} actions, {} rules, {} events, {:016x}",
-                l.task.fluents.len(),
-                l.task.actions.len(),
-                l.task.rules.len(),
-                l.task.events.len(),
-                fnv(&dump(&l))
-            ),
+            Ok(l) => {
+                check_signature(&problem, &l);
+                format!(
+                    "{} fluents, {} actions, {} rules, {} events, {:016x}",
+                    l.task.fluents.len(),
+                    l.task.actions.len(),
+                    l.task.rules.len(),
+                    l.task.events.len(),
+                    fnv(&dump(&l))
+                )
+            }
             Err(e) => format!(
                 "error {:?}",
                 e.diagnostics.iter().map(|d| d.code).collect::<Vec<_>>()

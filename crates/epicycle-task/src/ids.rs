@@ -30,6 +30,18 @@ index_type!(
     /// A ground exogenous event of a [`Task`](crate::Task).
     EventId
 );
+index_type!(
+    /// An object of a task's [`Signature`](crate::Signature).
+    ObjectId
+);
+index_type!(
+    /// A predicate of a task's [`Signature`](crate::Signature).
+    PredicateId
+);
+index_type!(
+    /// An action or event schema of a task's [`Signature`](crate::Signature).
+    SchemaId
+);
 
 /// A fluent or its negation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]

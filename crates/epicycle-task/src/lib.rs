@@ -28,12 +28,14 @@
 
 mod budget;
 mod ids;
+mod signature;
 mod state;
 mod successor;
 mod task;
 
 pub use budget::{memory_in_use, set_memory_probe, Budget, Exhausted};
-pub use ids::{ActionId, EventId, FluentId, Literal, Truth};
+pub use ids::{ActionId, EventId, FluentId, Literal, ObjectId, PredicateId, SchemaId, Truth};
+pub use signature::{FluentOrigin, GroundAtom, GroundOperator, Signature};
 pub use state::{words_for, KnowledgeState};
 pub use successor::{NotApplicable, StepOutcome, Successor, Successors};
 pub use task::{

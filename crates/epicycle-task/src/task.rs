@@ -1,6 +1,7 @@
 //! The ground task: fluents, actions, rules, constraints, events, initial state and goal.
 
 use crate::ids::{ActionId, EventId, FluentId, Literal};
+use crate::signature::{FluentOrigin, Signature};
 use crate::state::{words_for, KnowledgeState};
 
 /// A conjunction of literals.
@@ -230,6 +231,9 @@ pub struct Task {
     pub initial: KnowledgeState,
     /// The goal; plans end where it is known to hold.
     pub goal: Condition,
+    /// What each fluent, action and event is an instance of (filled in by grounding; empty
+    /// for a task built by hand).
+    pub signature: Signature,
     /// Bit mask of non-inertial fluents (derived).
     pub(crate) non_inertial_mask: Vec<u64>,
     /// For each fluent, the clauses that mention it (derived).
@@ -285,6 +289,7 @@ impl Task {
             approximate: false,
             initial: KnowledgeState::unknown(n),
             goal: Condition::always(),
+            signature: Signature::default(),
             non_inertial_mask: Vec::new(),
             clauses_of: Vec::new(),
             rules_of: Vec::new(),
@@ -293,10 +298,15 @@ impl Task {
         }
     }
 
-    /// Adds a fluent and returns its id. Call before `finalize`.
+    /// Adds a fluent and returns its id. Call before `finalize`. A hidden fluent is marked
+    /// internal in the signature when the signature covers the fluents before it; a visible
+    /// one has no signature entry (and neither has any fluent after it).
     pub fn add_fluent(&mut self, name: String, hidden: bool) -> FluentId {
         let id = FluentId(self.fluents.len() as u32);
         self.fluents.push(Fluent { name, hidden });
+        if hidden && self.signature.fluents.len() == id.index() {
+            self.signature.fluents.push(FluentOrigin::Internal);
+        }
         // The bitsets grow a word at a time: copy only when a new word is needed.
         if words_for(self.fluents.len()) != self.initial.words().len() / 2 {
             let mut grown = KnowledgeState::unknown(self.fluents.len());
@@ -527,6 +537,16 @@ impl Task {
             .iter()
             .position(|f| f.name == name)
             .map(|i| FluentId(i as u32))
+    }
+
+    /// Returns the literal printed as `text` (`(at r1 l2)` or `(not (at r1 l2))`, as
+    /// [`Task::literal_name`] prints it), if its fluent exists.
+    pub fn literal_by_name(&self, text: &str) -> Option<Literal> {
+        let text = text.trim();
+        match text.strip_prefix("(not ").and_then(|r| r.strip_suffix(')')) {
+            Some(inner) => self.fluent_by_name(inner.trim()).map(Literal::neg),
+            None => self.fluent_by_name(text).map(Literal::pos),
+        }
     }
 
     /// Returns the id of the action printed as `name`, if any.

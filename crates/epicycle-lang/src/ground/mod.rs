@@ -15,7 +15,8 @@ use crate::diagnostic::{Code, Diagnostic};
 use crate::model::{GroundAtom, MEffect, MFormula, MInit, Model, ResourceTerm, Scope};
 use epicycle_task::{
     Action, Budget, Clause, ClauseKind, Condition, Conjunction, Event, Exhausted, FluentId,
-    InitialConstraint, Literal, Outcome, Rule, Task,
+    FluentOrigin, GroundOperator, InitialConstraint, Literal, ObjectId, Outcome, PredicateId, Rule,
+    SchemaId, Signature, Task,
 };
 use expand::{bound_args, for_each_assignment, tidy, AtomValue, Dnf};
 use reach::{Reachable, UNBOUND};
@@ -462,6 +463,8 @@ pub fn ground_with_budget(
     let mut actions = Vec::new();
     let mut events = Vec::new();
     let mut rules = Vec::new();
+    let mut action_sigs = Vec::new();
+    let mut event_sigs = Vec::new();
     let mut resource_ids: FxHashMap<String, u32> = FxHashMap::default();
     let n_actions = model.actions.len();
     for (si, schema) in model.actions.iter().chain(&model.events).enumerate() {
@@ -500,7 +503,12 @@ pub fn ground_with_budget(
             }
             let name = ground_name(model, &schema.name, params);
             let precondition = Grounder::condition(pre);
+            let sig = GroundOperator {
+                schema: SchemaId(si as u32),
+                args: params.iter().map(|&o| ObjectId(o)).collect(),
+            };
             if si >= n_actions {
+                event_sigs.push(sig);
                 events.push(Event {
                     name,
                     precondition,
@@ -538,6 +546,7 @@ pub fn ground_with_budget(
                 .collect();
             resources.sort_unstable();
             resources.dedup();
+            action_sigs.push(sig);
             actions.push(Action {
                 name,
                 precondition,
@@ -640,6 +649,28 @@ pub fn ground_with_budget(
     task.partial_observability = model.partial_observability;
     task.approximate = model.approximate_sensing;
     task.goal = Grounder::condition(goal);
+    task.signature = Signature {
+        predicates: model.predicates.iter().map(|p| p.name.clone()).collect(),
+        schemas: model
+            .actions
+            .iter()
+            .chain(&model.events)
+            .map(|s| s.name.clone())
+            .collect(),
+        objects: model.objects.clone(),
+        fluents: g
+            .fluent_atoms
+            .iter()
+            .map(|(p, args)| {
+                FluentOrigin::Atom(epicycle_task::GroundAtom {
+                    predicate: PredicateId(*p),
+                    args: args.iter().map(|&o| ObjectId(o)).collect(),
+                })
+            })
+            .collect(),
+        actions: action_sigs,
+        events: event_sigs,
+    };
     if let Err(e) = task.finalize() {
         diagnostics.push(
             Diagnostic::file(
