@@ -472,16 +472,25 @@ mod tests {
                 .task;
             out.push_str(p);
             out.push_str(":\n");
-            for class in Symmetry::new(&t).map(|s| s.classes).unwrap_or_default() {
-                out.push_str("  class\n");
-                for object in class {
-                    let names: Vec<&str> = object
-                        .iter()
-                        .map(|f| t.fluents[f.index()].name.as_str())
-                        .collect();
-                    out.push_str(&format!("    {}\n", names.join(" ")));
-                }
-            }
+            // Classes in name order: the order they are found in does not matter.
+            let mut classes: Vec<String> = Symmetry::new(&t)
+                .map(|s| s.classes)
+                .unwrap_or_default()
+                .into_iter()
+                .map(|class| {
+                    let mut text = String::from("  class\n");
+                    for object in class {
+                        let names: Vec<&str> = object
+                            .iter()
+                            .map(|f| t.fluents[f.index()].name.as_str())
+                            .collect();
+                        text.push_str(&format!("    {}\n", names.join(" ")));
+                    }
+                    text
+                })
+                .collect();
+            classes.sort();
+            out.extend(classes);
         }
         let path = data.join("symmetry.txt");
         if std::env::var_os("EPICYCLE_BLESS").is_some() {
