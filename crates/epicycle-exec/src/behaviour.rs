@@ -117,7 +117,9 @@ impl<C: ?Sized> BehaviourRegistry<C> {
     }
 }
 
-/// Returns the schema name of a ground action name: `go-to` for `(go-to r1 l2)`.
+/// Returns the schema name of a ground action name: `go-to` for `(go-to r1 l2)`. Prefer
+/// [`Signature::schema_name`](epicycle_task::Signature::schema_name) where the task has a
+/// signature (every grounded task has); this is for names alone.
 pub fn schema_name(action_name: &str) -> &str {
     let inner = action_name
         .trim()
@@ -132,7 +134,13 @@ impl<C: ?Sized> BehaviourFactory<C> for BehaviourRegistry<C> {
         if let Some(create) = self.by_action.get_mut(name.as_str()) {
             return Some(create(task, action));
         }
-        if let Some(create) = self.by_schema.get_mut(schema_name(name)) {
+        // The signature names the schema; a task built by hand has none, and then the name
+        // is all there is.
+        let schema = task
+            .signature
+            .schema_name(action)
+            .unwrap_or_else(|| schema_name(name));
+        if let Some(create) = self.by_schema.get_mut(schema) {
             return Some(create(task, action));
         }
         self.fallback.as_mut().map(|create| create(task, action))
@@ -156,6 +164,24 @@ mod tests {
     fn schema_name_strips_parentheses_and_arguments() {
         assert_eq!(schema_name("(go-to r1 l2)"), "go-to");
         assert_eq!(schema_name("(sense-free-area)"), "sense-free-area");
+    }
+
+    #[test]
+    fn the_schema_comes_from_the_signature_when_there_is_one() {
+        let mut task = epicycle_plan::examples::goalkeeper();
+        // A signature naming another schema than the action's name: the signature wins.
+        task.signature.schemas = vec!["defend".into()];
+        task.signature.actions = (0..task.actions.len())
+            .map(|_| epicycle_task::GroundOperator {
+                schema: epicycle_task::SchemaId(0),
+                args: vec![],
+            })
+            .collect();
+        let mut registry: BehaviourRegistry<()> = BehaviourRegistry::new();
+        registry.register_schema("go-near-area", |_, _| Box::new(Nop));
+        assert!(registry.create(&task, ActionId(0)).is_none());
+        registry.register_schema("defend", |_, _| Box::new(Nop));
+        assert!(registry.create(&task, ActionId(0)).is_some());
     }
 
     #[test]

@@ -274,14 +274,8 @@ impl Plan {
         let raw: PlanJson =
             serde_json::from_str(text).map_err(|e| PlanFormatError(format!("not a plan: {e}")))?;
         let literal = |s: &str| -> Result<Literal, PlanFormatError> {
-            let s = s.trim();
-            let (positive, atom) = match s.strip_prefix("(not ").and_then(|r| r.strip_suffix(')')) {
-                Some(inner) => (false, inner.trim()),
-                None => (true, s),
-            };
-            task.fluent_by_name(atom)
-                .map(|fluent| Literal { fluent, positive })
-                .ok_or_else(|| PlanFormatError(format!("unknown fluent `{atom}`")))
+            task.literal_by_name(s)
+                .ok_or_else(|| PlanFormatError(format!("unknown fluent in `{}`", s.trim())))
         };
         let count = raw.nodes.len() as u32;
         if raw.initial >= count {

@@ -47,7 +47,7 @@ fn the_mutex_groups_of_the_recorded_examples_are_unchanged() {
     let files = std::fs::read_to_string(data.join("files.txt")).expect("the list");
     let mut out = String::new();
     for line in files.lines().filter(|l| !l.starts_with('#')) {
-        let (d, p) = line.split_once(' ').expect("two paths");
+        let (d, p) = line.split_once('\t').expect("two paths");
         let top = root.join("../..");
         let t = epicycle_lang::load(&top.join(d), &top.join(p))
             .expect("loads")
@@ -70,4 +70,53 @@ fn the_mutex_groups_of_the_recorded_examples_are_unchanged() {
     }
     let want = std::fs::read_to_string(&path).expect("the recorded groups");
     assert!(out == want, "the groups changed:\n{out}");
+}
+
+/// The planner reads structure from the task's signature, never from name strings (issue
+/// #15): no source file of `epicycle-plan` uses the string operations that take a ground name
+/// `(head a b)` apart. Names are for display and for reading plans back by whole name.
+#[test]
+fn no_planner_source_takes_names_apart() {
+    const PARSING: &[&str] = &[
+        "split_whitespace",
+        "trim_start_matches('(')",
+        "trim_end_matches(')')",
+        "trim_matches('(')",
+        "trim_matches(|c| c == '('",
+        "strip_prefix('(')",
+        "strip_prefix(\"(\")",
+        "strip_prefix(\"(not",
+        "strip_suffix(')')",
+        "split(' ')",
+        "split_once(' ')",
+        "find(' ')",
+    ];
+    fn walk(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).expect("a folder").flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push(p);
+            }
+        }
+    }
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    walk(&src, &mut files);
+    assert!(files.len() > 10, "only {} sources found", files.len());
+    let mut found = Vec::new();
+    for f in files {
+        let text = std::fs::read_to_string(&f).expect("readable");
+        for (i, line) in text.lines().enumerate() {
+            for p in PARSING.iter().filter(|p| line.contains(*p)) {
+                found.push(format!("{}:{}: {p}", f.display(), i + 1));
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "name parsing in the planner:\n{}",
+        found.join("\n")
+    );
 }

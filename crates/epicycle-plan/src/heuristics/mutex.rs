@@ -9,6 +9,9 @@
 //!
 //! The planner uses the groups only where every reachable state is fully known, so that a state
 //! knowing one member true knows every other member false.
+//!
+//! The atoms come from the task's [`Signature`](epicycle_task::Signature): a task without one
+//! (built by hand) has no groups.
 
 use epicycle_task::{Condition, FluentId, Literal, Outcome, Task};
 use rustc_hash::FxHashMap;
@@ -25,33 +28,29 @@ pub struct MutexGroups {
 impl MutexGroups {
     /// Finds the balanced groups of `task`.
     pub fn new(task: &Task) -> Self {
-        // Candidate groups by (predicate, free position, the other arguments).
-        let mut candidates: FxHashMap<(String, usize, Vec<String>), Vec<FluentId>> =
+        // Candidate groups by (predicate, free position, the other arguments), by name so
+        // that the groups are numbered in name order. Internal fluents are in none.
+        let signature = &task.signature;
+        let mut candidates: FxHashMap<(&str, usize, Vec<&str>), Vec<FluentId>> =
             FxHashMap::default();
-        for (i, f) in task.fluents.iter().enumerate() {
-            if f.hidden {
-                continue;
-            }
-            let words: Vec<&str> = f
-                .name
-                .trim_start_matches('(')
-                .trim_end_matches(')')
-                .split_whitespace()
-                .collect();
-            let Some((predicate, args)) = words.split_first() else {
+        for i in 0..task.fluent_count() {
+            let id = FluentId(i as u32);
+            let Some(atom) = signature.atom(id) else {
                 continue;
             };
-            for free in 0..args.len() {
-                let others = args
+            let predicate = signature.predicate_name(atom.predicate);
+            for free in 0..atom.args.len() {
+                let others = atom
+                    .args
                     .iter()
                     .enumerate()
                     .filter(|&(j, _)| j != free)
-                    .map(|(_, a)| a.to_string())
+                    .map(|(_, &a)| signature.object_name(a))
                     .collect();
                 candidates
-                    .entry((predicate.to_string(), free, others))
+                    .entry((predicate, free, others))
                     .or_default()
-                    .push(FluentId(i as u32));
+                    .push(id);
             }
         }
         // What adds each fluent: the (source, outcome) pairs of actions and events, and rules.

@@ -14,7 +14,10 @@
 //! canonical form is its fluents outside the classes plus, per class, the sorted list of what
 //! each object's fluents are.
 
-use epicycle_task::{ActionId, Condition, FluentId, KnowledgeState, Literal, Task};
+use epicycle_task::{
+    ActionId, Condition, FluentId, GroundAtom, GroundOperator, KnowledgeState, Literal, ObjectId,
+    Signature, Task,
+};
 use rustc_hash::FxHashMap;
 
 /// The interchangeable classes of a task.
@@ -26,39 +29,28 @@ pub(super) struct Symmetry {
     outside: Vec<u64>,
 }
 
-/// Splits a ground name `(head a b c)` into its head and arguments.
-fn split(name: &str) -> (&str, Vec<&str>) {
-    let mut tokens = name
-        .trim_start_matches('(')
-        .trim_end_matches(')')
-        .split_whitespace();
-    let head = tokens.next().unwrap_or("");
-    (head, tokens.collect())
+/// Returns `args` with `a` and `b` swapped.
+fn swapped(args: &[ObjectId], a: ObjectId, b: ObjectId) -> Vec<ObjectId> {
+    args.iter()
+        .map(|&o| {
+            if o == a {
+                b
+            } else if o == b {
+                a
+            } else {
+                o
+            }
+        })
+        .collect()
 }
 
-fn swapped(name: &str, a: &str, b: &str) -> String {
-    let (head, args) = split(name);
-    let mut out = format!("({head}");
-    for arg in args {
-        out.push(' ');
-        out.push_str(if arg == a {
-            b
-        } else if arg == b {
-            a
-        } else {
-            arg
-        });
-    }
-    out.push(')');
-    out
-}
-
-/// Name indexes of a task, for mapping swapped names back to ids.
-struct Names<'t> {
-    fluent_of: FxHashMap<&'t str, FluentId>,
-    action_of: FxHashMap<&'t str, ActionId>,
-    /// The fluents that mention each object.
-    fluents_with: FxHashMap<&'t str, Vec<FluentId>>,
+/// Signature indexes of a task, for mapping swapped atoms and operators back to ids.
+struct Index<'t> {
+    signature: &'t Signature,
+    fluent_of: FxHashMap<&'t GroundAtom, FluentId>,
+    action_of: FxHashMap<&'t GroundOperator, ActionId>,
+    /// The fluents that mention each object (once per occurrence).
+    fluents_with: FxHashMap<ObjectId, Vec<FluentId>>,
     /// The actions whose precondition, effects or observations mention each fluent.
     actions_on: Vec<Vec<ActionId>>,
     /// The goal's disjuncts, each sorted, sorted.
@@ -81,143 +73,33 @@ fn normal(c: &Condition, map: impl Fn(Literal) -> Literal) -> Vec<Vec<Literal>> 
     ds
 }
 
-impl Names<'_> {
-    /// The actions a swap of `a` and `b` can change: those that mention a fluent of either.
-    /// (An action whose name mentions one has a fluent of it among its own, or it would not
-    /// differ from its image.)
-    fn actions_touching(&self, a: &str, b: &str) -> Vec<ActionId> {
-        let mut out: Vec<ActionId> = [a, b]
-            .iter()
-            .flat_map(|o| self.fluents_with.get(o).into_iter().flatten())
-            .flat_map(|f| self.actions_on[f.index()].iter().copied())
-            .collect();
-        out.sort_unstable();
-        out.dedup();
-        out
-    }
-}
-
-/// Whether swapping `a` and `b` is a symmetry of `task`. Each fluent, goal literal and action
-/// looked at costs one unit of `budget`; when it runs out the answer is no.
-fn is_symmetry(task: &'_ Task, a: &str, b: &str, names: &Names<'_>, budget: &mut usize) -> bool {
-    let mut spend = |units: usize| -> bool {
-        *budget = budget.saturating_sub(units);
-        *budget > 0
-    };
-    let moved = [a, b]
-        .iter()
-        .map(|o| names.fluents_with.get(o).map_or(0, Vec::len))
-        .sum::<usize>();
-    if !spend(moved + task.goal.literals().count()) {
-        return false;
-    }
-    // The fluents the swap moves (every other one stays).
-    let mut fmap: FxHashMap<FluentId, FluentId> = FxHashMap::default();
-    for object in [a, b] {
-        for &f in names.fluents_with.get(object).into_iter().flatten() {
-            match names
-                .fluent_of
-                .get(swapped(&task.fluents[f.index()].name, a, b).as_str())
-            {
-                Some(&g) => {
-                    fmap.insert(f, g);
-                }
-                None => return false,
-            }
-        }
-    }
-    let image = |f: FluentId| fmap.get(&f).copied().unwrap_or(f);
-    let lit = |l: Literal| Literal {
-        fluent: image(l.fluent),
-        positive: l.positive,
-    };
-    let sorted = |ls: &mut dyn Iterator<Item = Literal>| {
-        let mut v: Vec<Literal> = ls.collect();
-        v.sort();
-        v
-    };
-    let state_ok = fmap.iter().all(|(&f, &g)| {
-        task.initial.knows(Literal::pos(f)) == task.initial.knows(Literal::pos(g))
-            && task.initial.knows(Literal::neg(f)) == task.initial.knows(Literal::neg(g))
-    });
-    if !state_ok || normal(&task.goal, lit) != names.goal {
-        return false;
-    }
-    let touching = names.actions_touching(a, b);
-    if !spend(touching.len()) {
-        return false;
-    }
-    touching.into_iter().all(|id| {
-        let act = task.action(id);
-        let (_, args) = split(&act.name);
-        let other = if args.contains(&a) || args.contains(&b) {
-            match names.action_of.get(swapped(&act.name, a, b).as_str()) {
-                Some(&other) => other,
-                None => return false,
-            }
-        } else {
-            names.action_of[act.name.as_str()]
-        };
-        let other = task.action(other);
-        if normal(&act.precondition, lit) != normal(&other.precondition, |l| l)
-            || act.outcomes.len() != other.outcomes.len()
-        {
-            return false;
-        }
-        let effects = |o: &epicycle_task::Outcome, mapped: bool| {
-            let m = |l: Literal| if mapped { lit(l) } else { l };
-            let mut es: Vec<(Vec<Literal>, Vec<Literal>)> = o
-                .effects
-                .iter()
-                .map(|e| {
-                    (
-                        sorted(&mut e.condition.iter().map(|&l| m(l))),
-                        sorted(&mut e.literals.iter().map(|&l| m(l))),
-                    )
-                })
-                .collect();
-            es.sort();
-            es
-        };
-        let mut mine: Vec<_> = act.outcomes.iter().map(|o| effects(o, true)).collect();
-        let mut theirs: Vec<_> = other.outcomes.iter().map(|o| effects(o, false)).collect();
-        mine.sort();
-        theirs.sort();
-        let mut obs: Vec<FluentId> = act.observes.iter().map(|&f| image(f)).collect();
-        let mut other_obs = other.observes.clone();
-        obs.sort();
-        other_obs.sort();
-        mine == theirs && obs == other_obs
-    })
-}
-
-impl Symmetry {
-    /// Finds the interchangeable classes of `task`; `None` when there are none (or the task
-    /// has rules, constraints or events, which this does not map).
-    pub(super) fn new(task: &Task) -> Option<Self> {
-        if !task.rules.is_empty() || !task.clauses.is_empty() || !task.events.is_empty() {
+impl<'t> Index<'t> {
+    /// Indexes `task`; `None` unless its signature covers every fluent (as a source atom) and
+    /// every action.
+    fn new(task: &'t Task) -> Option<Self> {
+        let signature = &task.signature;
+        if signature.actions.len() != task.actions.len() {
             return None;
         }
-        let mut names = Names {
+        let mut index = Index {
+            signature,
             fluent_of: FxHashMap::default(),
             action_of: FxHashMap::default(),
             fluents_with: FxHashMap::default(),
             actions_on: vec![Vec::new(); task.fluent_count()],
             goal: normal(&task.goal, |l| l),
         };
-        for (i, f) in task.fluents.iter().enumerate() {
-            names.fluent_of.insert(f.name.as_str(), FluentId(i as u32));
-            for arg in split(&f.name).1 {
-                names
-                    .fluents_with
-                    .entry(arg)
-                    .or_default()
-                    .push(FluentId(i as u32));
+        for i in 0..task.fluent_count() {
+            let id = FluentId(i as u32);
+            let atom = signature.atom(id)?;
+            index.fluent_of.insert(atom, id);
+            for &arg in &atom.args {
+                index.fluents_with.entry(arg).or_default().push(id);
             }
         }
         for (i, a) in task.actions.iter().enumerate() {
             let id = ActionId(i as u32);
-            names.action_of.insert(a.name.as_str(), id);
+            index.action_of.insert(&signature.actions[i], id);
             let mut touched: Vec<FluentId> = a
                 .precondition
                 .literals()
@@ -233,41 +115,243 @@ impl Symmetry {
             touched.sort_unstable();
             touched.dedup();
             for f in touched {
-                names.actions_on[f.index()].push(id);
+                index.actions_on[f.index()].push(id);
             }
         }
-        // Objects by where they occur in the fluents: (predicate, position) of every fluent
-        // mentioning them, and whether it holds initially. Only objects with the same profile
-        // can be interchangeable (the actions are compared by the swap test).
-        let mut profile: FxHashMap<&str, Vec<(&str, usize, bool)>> = FxHashMap::default();
-        for (i, f) in task.fluents.iter().enumerate() {
-            let (head, args) = split(&f.name);
-            let holds = task.initial.knows(Literal::pos(FluentId(i as u32)));
-            for (k, arg) in args.into_iter().enumerate() {
-                profile.entry(arg).or_default().push((head, k, holds));
+        Some(index)
+    }
+
+    /// The fluents that mention `object`.
+    fn fluents_of(&self, object: ObjectId) -> &[FluentId] {
+        self.fluents_with.get(&object).map_or(&[], Vec::as_slice)
+    }
+
+    /// The actions a swap of `a` and `b` can change: those that mention a fluent of either.
+    /// (An action whose arguments include one has a fluent of it among its own, or it would
+    /// not differ from its image.)
+    fn actions_touching(&self, a: ObjectId, b: ObjectId) -> Vec<ActionId> {
+        let mut out: Vec<ActionId> = [a, b]
+            .iter()
+            .flat_map(|&o| self.fluents_of(o))
+            .flat_map(|f| self.actions_on[f.index()].iter().copied())
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// The image of `action` under the swap of `a` and `b`, if the task has it.
+    fn action_image(&self, action: ActionId, a: ObjectId, b: ObjectId) -> Option<ActionId> {
+        let op = &self.signature.actions[action.index()];
+        if !op.args.contains(&a) && !op.args.contains(&b) {
+            return Some(action);
+        }
+        let image = GroundOperator {
+            schema: op.schema,
+            args: swapped(&op.args, a, b),
+        };
+        self.action_of.get(&image).copied()
+    }
+
+    /// The image of `fluent` under the swap of `a` and `b`, if the task has it.
+    fn fluent_image(&self, fluent: FluentId, a: ObjectId, b: ObjectId) -> Option<FluentId> {
+        let atom = self.signature.atom(fluent)?;
+        let image = GroundAtom {
+            predicate: atom.predicate,
+            args: swapped(&atom.args, a, b),
+        };
+        self.fluent_of.get(&image).copied()
+    }
+}
+
+/// Whether swapping `a` and `b` is a symmetry of `task`. Each fluent, goal literal and action
+/// looked at costs one unit of `budget`; when it runs out the answer is no.
+fn is_symmetry(
+    task: &Task,
+    a: ObjectId,
+    b: ObjectId,
+    index: &Index<'_>,
+    budget: &mut usize,
+) -> bool {
+    let mut spend = |units: usize| -> bool {
+        *budget = budget.saturating_sub(units);
+        *budget > 0
+    };
+    let moved = index.fluents_of(a).len() + index.fluents_of(b).len();
+    if !spend(moved + task.goal.literals().count()) {
+        return false;
+    }
+    // The fluents the swap moves (every other one stays).
+    let mut fmap: FxHashMap<FluentId, FluentId> = FxHashMap::default();
+    for object in [a, b] {
+        for &f in index.fluents_of(object) {
+            match index.fluent_image(f, a, b) {
+                Some(g) => {
+                    fmap.insert(f, g);
+                }
+                None => return false,
             }
         }
-        let mut groups: FxHashMap<Vec<(&str, usize, bool)>, Vec<&str>> = FxHashMap::default();
-        for (object, mut p) in profile {
-            p.sort();
-            groups.entry(p).or_default().push(object);
+    }
+    let image = |f: FluentId| fmap.get(&f).copied().unwrap_or(f);
+    let lit = |l: Literal| Literal {
+        fluent: image(l.fluent),
+        positive: l.positive,
+    };
+    let state_ok = fmap.iter().all(|(&f, &g)| {
+        task.initial.knows(Literal::pos(f)) == task.initial.knows(Literal::pos(g))
+            && task.initial.knows(Literal::neg(f)) == task.initial.knows(Literal::neg(g))
+    });
+    if !state_ok || normal(&task.goal, lit) != index.goal {
+        return false;
+    }
+    let touching = index.actions_touching(a, b);
+    if !spend(touching.len()) {
+        return false;
+    }
+    touching.into_iter().all(|id| {
+        let Some(other) = index.action_image(id, a, b) else {
+            return false;
+        };
+        maps_to(task.action(id), task.action(other), &lit, &image)
+    })
+}
+
+/// Whether `act` with `lit` applied to its literals (and `image` to its observations) is
+/// `other`, up to the order of literals, effects and outcomes.
+fn maps_to(
+    act: &epicycle_task::Action,
+    other: &epicycle_task::Action,
+    lit: &impl Fn(Literal) -> Literal,
+    image: &impl Fn(FluentId) -> FluentId,
+) -> bool {
+    if normal(&act.precondition, lit) != normal(&other.precondition, |l| l)
+        || act.outcomes.len() != other.outcomes.len()
+    {
+        return false;
+    }
+    let sorted = |ls: &mut dyn Iterator<Item = Literal>| {
+        let mut v: Vec<Literal> = ls.collect();
+        v.sort();
+        v
+    };
+    let effects = |o: &epicycle_task::Outcome, mapped: bool| {
+        let m = |l: Literal| if mapped { lit(l) } else { l };
+        let mut es: Vec<(Vec<Literal>, Vec<Literal>)> = o
+            .effects
+            .iter()
+            .map(|e| {
+                (
+                    sorted(&mut e.condition.iter().map(|&l| m(l))),
+                    sorted(&mut e.literals.iter().map(|&l| m(l))),
+                )
+            })
+            .collect();
+        es.sort();
+        es
+    };
+    let mut mine: Vec<_> = act.outcomes.iter().map(|o| effects(o, true)).collect();
+    let mut theirs: Vec<_> = other.outcomes.iter().map(|o| effects(o, false)).collect();
+    mine.sort();
+    theirs.sort();
+    let mut obs: Vec<FluentId> = act.observes.iter().map(|&f| image(f)).collect();
+    let mut other_obs = other.observes.clone();
+    obs.sort();
+    other_obs.sort();
+    mine == theirs && obs == other_obs
+}
+
+/// The candidate classes: objects by where they occur in the fluents ((predicate, position)
+/// of every fluent mentioning them, and whether it holds initially). Only objects with the
+/// same profile can be interchangeable (the actions are compared by the swap test). Each
+/// group and the list of groups are in name order.
+fn candidates(task: &Task, signature: &Signature) -> Vec<Vec<ObjectId>> {
+    let mut profile: FxHashMap<ObjectId, Vec<(u32, usize, bool)>> = FxHashMap::default();
+    for i in 0..task.fluent_count() {
+        let id = FluentId(i as u32);
+        let Some(atom) = signature.atom(id) else {
+            continue;
+        };
+        let holds = task.initial.knows(Literal::pos(id));
+        for (k, &arg) in atom.args.iter().enumerate() {
+            profile
+                .entry(arg)
+                .or_default()
+                .push((atom.predicate.0, k, holds));
         }
-        let mut classes = Vec::new();
-        let mut in_class = vec![false; task.fluent_count()];
-        let mut groups: Vec<Vec<&str>> = groups.into_values().filter(|g| g.len() > 1).collect();
-        groups.sort();
+    }
+    let mut groups: FxHashMap<Vec<(u32, usize, bool)>, Vec<ObjectId>> = FxHashMap::default();
+    for (object, mut p) in profile {
+        p.sort();
+        groups.entry(p).or_default().push(object);
+    }
+    let name = |o: &ObjectId| signature.object_name(*o);
+    let mut groups: Vec<Vec<ObjectId>> = groups.into_values().filter(|g| g.len() > 1).collect();
+    for g in &mut groups {
+        g.sort_by(|x, y| name(x).cmp(name(y)));
+    }
+    groups.sort_by(|x, y| x.iter().map(name).cmp(y.iter().map(name)));
+    groups
+}
+
+/// Each object's fluents ordered by their template (the atom with the object replaced by
+/// `*`); `None` when a fluent mentions two objects of the class, or the objects have
+/// different numbers of fluents.
+fn class_fluents(
+    task: &Task,
+    signature: &Signature,
+    group: &[ObjectId],
+) -> Option<Vec<Vec<FluentId>>> {
+    let mut objects: Vec<Vec<(String, FluentId)>> = vec![Vec::new(); group.len()];
+    for i in 0..task.fluent_count() {
+        let id = FluentId(i as u32);
+        let atom = signature.atom(id)?;
+        let members: Vec<usize> = group
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| atom.args.contains(o))
+            .map(|(k, _)| k)
+            .collect();
+        match members.as_slice() {
+            [] => {}
+            [k] => objects[*k].push((signature.atom_template(atom, group[*k], "*"), id)),
+            _ => return None,
+        }
+    }
+    if objects.iter().any(|o| o.len() != objects[0].len()) {
+        return None;
+    }
+    Some(
+        objects
+            .into_iter()
+            .map(|mut o| {
+                o.sort();
+                o.into_iter().map(|(_, f)| f).collect()
+            })
+            .collect(),
+    )
+}
+
+impl Symmetry {
+    /// Finds the interchangeable classes of `task`; `None` when there are none (or the task
+    /// has rules, constraints or events, which this does not map, or its signature does not
+    /// cover it).
+    pub(super) fn new(task: &Task) -> Option<Self> {
+        if !task.rules.is_empty() || !task.clauses.is_empty() || !task.events.is_empty() {
+            return None;
+        }
+        let index = Index::new(task)?;
         // Each object joins the first class whose first object it swaps with (the swaps of one
         // object with each of the others generate every permutation of the class). The tests
         // stop after looking at about 300 000 fluents and actions in all.
         let mut budget: usize = 300_000;
-        let mut found: Vec<Vec<&str>> = Vec::new();
-        for mut group in groups {
-            group.sort();
-            let mut here: Vec<Vec<&str>> = Vec::new();
+        let mut found: Vec<Vec<ObjectId>> = Vec::new();
+        for group in candidates(task, &task.signature) {
+            let mut here: Vec<Vec<ObjectId>> = Vec::new();
             for o in group {
                 let joined = here
                     .iter_mut()
-                    .find(|c| budget > 0 && is_symmetry(task, c[0], o, &names, &mut budget));
+                    .find(|c| budget > 0 && is_symmetry(task, c[0], o, &index, &mut budget));
                 match joined {
                     Some(c) => c.push(o),
                     None => here.push(vec![o]),
@@ -275,35 +359,12 @@ impl Symmetry {
             }
             found.extend(here.into_iter().filter(|c| c.len() > 1));
         }
+        let mut classes = Vec::new();
+        let mut in_class = vec![false; task.fluent_count()];
         for group in found {
-            // Each object's fluents, ordered by their template (the name with the object
-            // replaced by `*`).
-            let mut objects: Vec<Vec<(String, FluentId)>> = vec![Vec::new(); group.len()];
-            let mut clash = false;
-            for (i, f) in task.fluents.iter().enumerate() {
-                let (_, args) = split(&f.name);
-                let members: Vec<usize> = group
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, o)| args.contains(o))
-                    .map(|(k, _)| k)
-                    .collect();
-                match members.as_slice() {
-                    [] => {}
-                    [k] => objects[*k].push((swapped(&f.name, group[*k], "*"), FluentId(i as u32))),
-                    _ => clash = true,
-                }
-            }
-            if clash || objects.iter().any(|o| o.len() != objects[0].len()) {
+            let Some(class) = class_fluents(task, &task.signature, &group) else {
                 continue;
-            }
-            let class: Vec<Vec<FluentId>> = objects
-                .into_iter()
-                .map(|mut o| {
-                    o.sort();
-                    o.into_iter().map(|(_, f)| f).collect()
-                })
-                .collect();
+            };
             for o in &class {
                 for f in o {
                     in_class[f.index()] = true;
@@ -465,7 +526,7 @@ mod tests {
         let files = std::fs::read_to_string(data.join("files.txt")).expect("the list");
         let mut out = String::new();
         for line in files.lines().filter(|l| !l.starts_with('#')) {
-            let (d, p) = line.split_once(' ').expect("two paths");
+            let (d, p) = line.split_once('\t').expect("two paths");
             let top = root.join("../..");
             let t = epicycle_lang::load(&top.join(d), &top.join(p))
                 .expect("loads")
