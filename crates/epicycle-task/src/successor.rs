@@ -115,6 +115,53 @@ impl Task {
             }
         }
         let mut fair = true;
+        let after_effects = self.after_effects(state, step)?;
+
+        // Observation: split on every observed fluent still unknown.
+        let mut items = Vec::new();
+        for (choices, s) in after_effects {
+            let mut observed: Vec<FluentId> = Vec::new();
+            for &a in step {
+                for &f in &self.action(a).observes {
+                    if s.is_unknown(f) && !observed.contains(&f) {
+                        observed.push(f);
+                        if !self.is_non_inertial(f) {
+                            fair = false;
+                        }
+                    }
+                }
+            }
+            if observed.is_empty() {
+                // Nothing to observe: the state after the effects is the successor (closed
+                // again: a merge of outcomes may allow more propagation).
+                let mut t = s;
+                if self.close(&mut t, None) {
+                    items.push(Successor {
+                        outcome: StepOutcome {
+                            choices,
+                            observed: Vec::new(),
+                        },
+                        state: t,
+                    });
+                }
+                continue;
+            }
+            self.split_on(s, &choices, &observed, &mut items);
+        }
+        if items.is_empty() {
+            return Err(NotApplicable::Inconsistent);
+        }
+        Ok(Successors { items, fair })
+    }
+
+    /// The states after the effects of `step`, one per combination of `oneof` outcomes that
+    /// is consistent, with the outcome chosen of each action (none when nothing branches);
+    /// merged into one under partial observability.
+    fn after_effects(
+        &self,
+        state: &KnowledgeState,
+        step: &[ActionId],
+    ) -> Result<Vec<(Vec<u16>, KnowledgeState)>, NotApplicable> {
         // Enumerate the combinations of oneof outcomes.
         let counts: Vec<usize> = step
             .iter()
@@ -153,80 +200,57 @@ impl Task {
         } else if !branching {
             after_effects[0].0.clear();
         }
+        Ok(after_effects)
+    }
 
-        // Observation: split on every observed fluent still unknown.
-        let mut items = Vec::new();
-        for (choices, s) in after_effects {
-            let mut observed: Vec<FluentId> = Vec::new();
-            for &a in step {
-                for &f in &self.action(a).observes {
-                    if s.is_unknown(f) && !observed.contains(&f) {
-                        observed.push(f);
-                        if !self.is_non_inertial(f) {
-                            fair = false;
-                        }
-                    }
-                }
+    /// Appends to `items` the successors of observing `observed` in `s`.
+    ///
+    /// Splits on one observed fluent at a time, closing in between: a value the constraints
+    /// then imply is no split of its own (observing which of k places a `oneof` puts the robot
+    /// in gives k outcomes, not 2^k). The last fluent is split first and false comes before
+    /// true, so outcomes come in the order of counting in binary with the first fluent as the
+    /// lowest bit.
+    fn split_on(
+        &self,
+        s: KnowledgeState,
+        choices: &[u16],
+        observed: &[FluentId],
+        items: &mut Vec<Successor>,
+    ) {
+        let mut open = vec![(s, observed.len())];
+        while let Some((t, mut i)) = open.pop() {
+            while i > 0 && !t.is_unknown(observed[i - 1]) {
+                i -= 1;
             }
-            if observed.is_empty() {
-                // Nothing to observe: the state after the effects is the successor (closed
-                // again: a merge of outcomes may allow more propagation).
-                let mut t = s;
-                if self.close(&mut t, None) {
-                    items.push(Successor {
-                        outcome: StepOutcome {
-                            choices,
-                            observed: Vec::new(),
-                        },
-                        state: t,
-                    });
-                }
+            if i == 0 {
+                let lits = observed
+                    .iter()
+                    .map(|&f| Literal {
+                        fluent: f,
+                        positive: t.knows(Literal::pos(f)),
+                    })
+                    .collect();
+                items.push(Successor {
+                    outcome: StepOutcome {
+                        choices: choices.to_vec(),
+                        observed: lits,
+                    },
+                    state: t,
+                });
                 continue;
             }
-            // Split on one observed fluent at a time, closing in between: a value the
-            // constraints then imply is no split of its own (observing which of k places a
-            // `oneof` puts the robot in gives k outcomes, not 2^k). The last fluent is split
-            // first and false comes before true, so outcomes come in the order of counting in
-            // binary with the first fluent as the lowest bit.
-            let mut open = vec![(s, observed.len())];
-            while let Some((t, mut i)) = open.pop() {
-                while i > 0 && !t.is_unknown(observed[i - 1]) {
-                    i -= 1;
-                }
-                if i == 0 {
-                    let lits = observed
-                        .iter()
-                        .map(|&f| Literal {
-                            fluent: f,
-                            positive: t.knows(Literal::pos(f)),
-                        })
-                        .collect();
-                    items.push(Successor {
-                        outcome: StepOutcome {
-                            choices: choices.clone(),
-                            observed: lits,
-                        },
-                        state: t,
-                    });
-                    continue;
-                }
-                let f = observed[i - 1];
-                for positive in [true, false] {
-                    let mut u = t.clone();
-                    u.set(Literal {
-                        fluent: f,
-                        positive,
-                    });
-                    if self.close(&mut u, None) {
-                        open.push((u, i - 1));
-                    }
+            let f = observed[i - 1];
+            for positive in [true, false] {
+                let mut u = t.clone();
+                u.set(Literal {
+                    fluent: f,
+                    positive,
+                });
+                if self.close(&mut u, None) {
+                    open.push((u, i - 1));
                 }
             }
         }
-        if items.is_empty() {
-            return Err(NotApplicable::Inconsistent);
-        }
-        Ok(Successors { items, fair })
     }
 
     /// Applies the frame and the effects of one outcome combination and closes the result.

@@ -333,7 +333,26 @@ impl Task {
         self.non_inertial.extend(touched);
         self.non_inertial.sort();
         self.non_inertial.dedup();
+        let initial_only = self.split_clauses();
+        self.index();
 
+        // The initial state: closed under the constraints (including the ones that only hold
+        // initially) and the rules.
+        let mut init = self.initial.clone();
+        let all_clauses: Vec<Clause> = self.clauses.iter().cloned().chain(initial_only).collect();
+        if !crate::successor::propagate_clauses(&mut init, &all_clauses)
+            || !self.close(&mut init, None)
+        {
+            return Err(TaskError::InconsistentInitialState);
+        }
+        self.initial = init;
+        Ok(())
+    }
+
+    /// Records every clause among the initial constraints; keeps as clauses those over inertial
+    /// fluents, giving a validity fluent to each that actions can break; returns the others
+    /// (which only hold initially).
+    fn split_clauses(&mut self) -> Vec<Clause> {
         // A clause over fluents that actions can change holds only until one of them changes:
         // give it a validity fluent that every such effect falsifies.
         let mut changed = vec![false; self.fluents.len()];
@@ -346,13 +365,10 @@ impl Task {
                 }
             }
         }
-        let non_inertial: Vec<bool> = {
-            let mut v = vec![false; self.fluents.len()];
-            for f in &self.non_inertial {
-                v[f.index()] = true;
-            }
-            v
-        };
+        let mut non_inertial = vec![false; self.fluents.len()];
+        for f in &self.non_inertial {
+            non_inertial[f.index()] = true;
+        }
         let mut clauses = std::mem::take(&mut self.clauses);
         // The initial worlds obey every clause, including those that stop holding later.
         let mut known: std::collections::HashSet<InitialConstraint> =
@@ -390,7 +406,12 @@ impl Task {
             }
         }
         self.clauses = clauses;
+        initial_only
+    }
 
+    /// Builds the derived indexes: the non-inertial mask, the clauses and rules of each
+    /// fluent, and the applicability index.
+    fn index(&mut self) {
         let n = self.fluents.len();
         let mut mask = vec![0u64; words_for(n)];
         for f in &self.non_inertial {
@@ -443,18 +464,6 @@ impl Task {
                 _ => self.unwatched.push(id),
             }
         }
-
-        // The initial state: closed under the constraints (including the ones that only hold
-        // initially) and the rules.
-        let mut init = self.initial.clone();
-        let all_clauses: Vec<Clause> = self.clauses.iter().cloned().chain(initial_only).collect();
-        if !crate::successor::propagate_clauses(&mut init, &all_clauses)
-            || !self.close(&mut init, None)
-        {
-            return Err(TaskError::InconsistentInitialState);
-        }
-        self.initial = init;
-        Ok(())
     }
 
     /// Appends to `out` every action whose precondition is known in `state`, in id order.
