@@ -3,7 +3,9 @@
 //! Stage 3½ of parse → lower → ground → **solve** → verify → execute: `epicycle-lang` grounds a
 //! domain and problem into a [`Task`]; the planner, the verifier and the executor read only the
 //! task. A [`KnowledgeState`] is what the robot *knows*: each fluent is known true, known false or
-//! unknown, stored as two packed bitsets.
+//! unknown, stored as two packed bitsets. The task's [`Signature`] says what each fluent,
+//! action and event is an instance of (predicate or schema, argument objects), so that nothing
+//! downstream has to take a name like `(at r1 l2)` apart.
 //!
 //! ```
 //! use epicycle_task::{Action, Condition, ConditionalEffect, Literal, Outcome, Task, FluentId, ActionId};
