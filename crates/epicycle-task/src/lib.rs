@@ -3,7 +3,9 @@
 //! Stage 3½ of parse → lower → ground → **solve** → verify → execute: `epicycle-lang` grounds a
 //! domain and problem into a [`Task`]; the planner, the verifier and the executor read only the
 //! task. A [`KnowledgeState`] is what the robot *knows*: each fluent is known true, known false or
-//! unknown, stored as two packed bitsets.
+//! unknown, stored as two packed bitsets. The task's [`Signature`] says what each fluent,
+//! action and event is an instance of (predicate or schema, argument objects), so that nothing
+//! downstream has to take a name like `(at r1 l2)` apart.
 //!
 //! ```
 //! use epicycle_task::{Action, Condition, ConditionalEffect, Literal, Outcome, Task, FluentId, ActionId};
@@ -28,12 +30,14 @@
 
 mod budget;
 mod ids;
+mod signature;
 mod state;
 mod successor;
 mod task;
 
 pub use budget::{memory_in_use, set_memory_probe, Budget, Exhausted};
-pub use ids::{ActionId, EventId, FluentId, Literal, Truth};
+pub use ids::{ActionId, EventId, FluentId, Literal, ObjectId, PredicateId, SchemaId, Truth};
+pub use signature::{FluentOrigin, GroundAtom, GroundOperator, Signature};
 pub use state::{words_for, KnowledgeState};
 pub use successor::{NotApplicable, StepOutcome, Successor, Successors};
 pub use task::{

@@ -1,6 +1,7 @@
 //! The ground task: fluents, actions, rules, constraints, events, initial state and goal.
 
 use crate::ids::{ActionId, EventId, FluentId, Literal};
+use crate::signature::{FluentOrigin, Signature};
 use crate::state::{words_for, KnowledgeState};
 
 /// A conjunction of literals.
@@ -230,6 +231,9 @@ pub struct Task {
     pub initial: KnowledgeState,
     /// The goal; plans end where it is known to hold.
     pub goal: Condition,
+    /// What each fluent, action and event is an instance of (filled in by grounding; empty
+    /// for a task built by hand).
+    pub signature: Signature,
     /// Bit mask of non-inertial fluents (derived).
     pub(crate) non_inertial_mask: Vec<u64>,
     /// For each fluent, the clauses that mention it (derived).
@@ -285,6 +289,7 @@ impl Task {
             approximate: false,
             initial: KnowledgeState::unknown(n),
             goal: Condition::always(),
+            signature: Signature::default(),
             non_inertial_mask: Vec::new(),
             clauses_of: Vec::new(),
             rules_of: Vec::new(),
@@ -293,10 +298,15 @@ impl Task {
         }
     }
 
-    /// Adds a fluent and returns its id. Call before `finalize`.
+    /// Adds a fluent and returns its id. Call before `finalize`. A hidden fluent is marked
+    /// internal in the signature when the signature covers the fluents before it; a visible
+    /// one has no signature entry (and neither has any fluent after it).
     pub fn add_fluent(&mut self, name: String, hidden: bool) -> FluentId {
         let id = FluentId(self.fluents.len() as u32);
         self.fluents.push(Fluent { name, hidden });
+        if hidden && self.signature.fluents.len() == id.index() {
+            self.signature.fluents.push(FluentOrigin::Internal);
+        }
         // The bitsets grow a word at a time: copy only when a new word is needed.
         if words_for(self.fluents.len()) != self.initial.words().len() / 2 {
             let mut grown = KnowledgeState::unknown(self.fluents.len());
@@ -323,7 +333,26 @@ impl Task {
         self.non_inertial.extend(touched);
         self.non_inertial.sort();
         self.non_inertial.dedup();
+        let initial_only = self.split_clauses();
+        self.index();
 
+        // The initial state: closed under the constraints (including the ones that only hold
+        // initially) and the rules.
+        let mut init = self.initial.clone();
+        let all_clauses: Vec<Clause> = self.clauses.iter().cloned().chain(initial_only).collect();
+        if !crate::successor::propagate_clauses(&mut init, &all_clauses)
+            || !self.close(&mut init, None)
+        {
+            return Err(TaskError::InconsistentInitialState);
+        }
+        self.initial = init;
+        Ok(())
+    }
+
+    /// Records every clause among the initial constraints; keeps as clauses those over inertial
+    /// fluents, giving a validity fluent to each that actions can break; returns the others
+    /// (which only hold initially).
+    fn split_clauses(&mut self) -> Vec<Clause> {
         // A clause over fluents that actions can change holds only until one of them changes:
         // give it a validity fluent that every such effect falsifies.
         let mut changed = vec![false; self.fluents.len()];
@@ -336,13 +365,10 @@ impl Task {
                 }
             }
         }
-        let non_inertial: Vec<bool> = {
-            let mut v = vec![false; self.fluents.len()];
-            for f in &self.non_inertial {
-                v[f.index()] = true;
-            }
-            v
-        };
+        let mut non_inertial = vec![false; self.fluents.len()];
+        for f in &self.non_inertial {
+            non_inertial[f.index()] = true;
+        }
         let mut clauses = std::mem::take(&mut self.clauses);
         // The initial worlds obey every clause, including those that stop holding later.
         let mut known: std::collections::HashSet<InitialConstraint> =
@@ -380,7 +406,12 @@ impl Task {
             }
         }
         self.clauses = clauses;
+        initial_only
+    }
 
+    /// Builds the derived indexes: the non-inertial mask, the clauses and rules of each
+    /// fluent, and the applicability index.
+    fn index(&mut self) {
         let n = self.fluents.len();
         let mut mask = vec![0u64; words_for(n)];
         for f in &self.non_inertial {
@@ -433,18 +464,6 @@ impl Task {
                 _ => self.unwatched.push(id),
             }
         }
-
-        // The initial state: closed under the constraints (including the ones that only hold
-        // initially) and the rules.
-        let mut init = self.initial.clone();
-        let all_clauses: Vec<Clause> = self.clauses.iter().cloned().chain(initial_only).collect();
-        if !crate::successor::propagate_clauses(&mut init, &all_clauses)
-            || !self.close(&mut init, None)
-        {
-            return Err(TaskError::InconsistentInitialState);
-        }
-        self.initial = init;
-        Ok(())
     }
 
     /// Appends to `out` every action whose precondition is known in `state`, in id order.
@@ -527,6 +546,16 @@ impl Task {
             .iter()
             .position(|f| f.name == name)
             .map(|i| FluentId(i as u32))
+    }
+
+    /// Returns the literal printed as `text` (`(at r1 l2)` or `(not (at r1 l2))`, as
+    /// [`Task::literal_name`] prints it), if its fluent exists.
+    pub fn literal_by_name(&self, text: &str) -> Option<Literal> {
+        let text = text.trim();
+        match text.strip_prefix("(not ").and_then(|r| r.strip_suffix(')')) {
+            Some(inner) => self.fluent_by_name(inner.trim()).map(Literal::neg),
+            None => self.fluent_by_name(text).map(Literal::pos),
+        }
     }
 
     /// Returns the id of the action printed as `name`, if any.
