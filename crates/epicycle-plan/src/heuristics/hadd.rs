@@ -11,19 +11,11 @@
 //! preferred operators).
 
 use super::mutex::MutexGroups;
-use epicycle_task::{ActionId, ClauseKind, FluentId, KnowledgeState, Literal, Task};
+use super::relaxation::{self, fact, NO_ACTION};
+use epicycle_task::{ActionId, FluentId, KnowledgeState, Literal, Task};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-struct Operator {
-    pre: Vec<u32>,
-    eff: Vec<u32>,
-    cost: u32,
-    /// The action it relaxes, or [`NO_ACTION`] for rules and clauses.
-    action: u32,
-}
-
-const NO_ACTION: u32 = u32::MAX;
 /// The supporter of a fact true in the evaluated state.
 const IN_STATE: u32 = u32::MAX;
 
@@ -95,10 +87,6 @@ pub fn add_costs(a: u32, b: u32) -> u32 {
     }
 }
 
-fn fact(l: Literal) -> u32 {
-    l.fluent.0 * 2 + u32::from(!l.positive)
-}
-
 impl AdditiveHeuristic {
     /// Builds the relaxed operators of `task`.
     pub fn new(task: &Task) -> Self {
@@ -110,127 +98,8 @@ impl AdditiveHeuristic {
     /// planner uses this for steps it has learned to avoid (generalised forbidden state–action
     /// pairs), so that the relaxation routes around them. A choice of several literals is an
     /// auxiliary fact, made true for free by each of them.
-    pub fn restricted(task: &Task, required: &[(ActionId, Vec<Literal>)]) -> Self {
-        let fully_known = crate::search::states_fully_known(task);
-        let fluent_facts = task.fluent_count() * 2;
-        let mut facts = fluent_facts;
-        let mut ops = Vec::new();
-        let mut extra: Vec<Option<Vec<u32>>> = vec![Some(Vec::new()); task.actions.len()];
-        for (a, ls) in required {
-            let Some(pre) = &mut extra[a.index()] else {
-                continue;
-            };
-            match ls.as_slice() {
-                [] => extra[a.index()] = None,
-                [l] => pre.push(fact(*l)),
-                ls => {
-                    let aux = facts as u32;
-                    facts += 1;
-                    pre.push(aux);
-                    for &l in ls {
-                        ops.push(Operator {
-                            pre: vec![fact(l)],
-                            eff: vec![aux],
-                            cost: 0,
-                            action: NO_ACTION,
-                        });
-                    }
-                }
-            }
-        }
-        for (ai, a) in task.actions.iter().enumerate() {
-            let action = ai as u32;
-            let Some(extra) = &extra[ai] else {
-                continue;
-            };
-            for conj in &a.precondition.disjuncts {
-                let mut pre: Vec<u32> = conj.literals.iter().map(|&l| fact(l)).collect();
-                pre.extend(extra);
-                // One operator for everything the action may make known unconditionally (every
-                // outcome's plain effects, either value of a sensed fluent), one per conditional
-                // effect.
-                let mut plain: Vec<u32> = Vec::new();
-                for o in &a.outcomes {
-                    for e in &o.effects {
-                        if e.condition.is_empty() {
-                            plain.extend(e.literals.iter().map(|&l| fact(l)));
-                        } else {
-                            let mut p = pre.clone();
-                            p.extend(e.condition.iter().map(|&l| fact(l)));
-                            ops.push(Operator {
-                                pre: p,
-                                eff: e.literals.iter().map(|&l| fact(l)).collect(),
-                                cost: 1,
-                                action,
-                            });
-                        }
-                    }
-                }
-                // Sensing makes a fluent known either way; where every state is fully known it
-                // observes nothing (and would make every goal fluent known for free).
-                if !fully_known {
-                    plain.extend(
-                        a.observes
-                            .iter()
-                            .flat_map(|&f| [fact(Literal::pos(f)), fact(Literal::neg(f))]),
-                    );
-                }
-                plain.sort_unstable();
-                plain.dedup();
-                if !plain.is_empty() {
-                    ops.push(Operator {
-                        pre: pre.clone(),
-                        eff: plain,
-                        cost: 1,
-                        action,
-                    });
-                }
-            }
-        }
-        for r in &task.rules {
-            ops.push(Operator {
-                pre: r.condition.iter().map(|&l| fact(l)).collect(),
-                eff: r.literals.iter().map(|&l| fact(l)).collect(),
-                cost: 0,
-                action: NO_ACTION,
-            });
-        }
-        for c in &task.clauses {
-            let validity: Vec<u32> = c
-                .validity
-                .map(|v| fact(Literal::pos(v)))
-                .into_iter()
-                .collect();
-            // The complements of every literal of the clause but the `i`th.
-            let others_false = |i: usize| -> Vec<u32> {
-                c.literals
-                    .iter()
-                    .enumerate()
-                    .filter(|&(j, _)| j != i)
-                    .map(|(_, &l)| fact(l.negated()))
-                    .collect()
-            };
-            for (i, &li) in c.literals.iter().enumerate() {
-                let mut pre = others_false(i);
-                pre.extend(&validity);
-                ops.push(Operator {
-                    pre,
-                    eff: vec![fact(li)],
-                    cost: 0,
-                    action: NO_ACTION,
-                });
-                if c.kind == ClauseKind::ExactlyOne {
-                    let mut pre = vec![fact(li)];
-                    pre.extend(&validity);
-                    ops.push(Operator {
-                        pre,
-                        eff: others_false(i),
-                        cost: 0,
-                        action: NO_ACTION,
-                    });
-                }
-            }
-        }
+    pub fn restricted(task: &Task, required: &[super::Requirement]) -> Self {
+        let (mut ops, facts) = relaxation::operators(task, required);
         for op in &mut ops {
             op.pre.sort_unstable();
             op.pre.dedup();

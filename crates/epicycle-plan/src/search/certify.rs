@@ -4,10 +4,56 @@
 //! exhausted or the budget ends. It shares the successor function with the search, not the
 //! relaxation, the dead-end learning, the partial states or the policy search.
 
-use super::{cases, Request, Search, SearchConfig, SolveOutcome};
+use super::engine::{Engine, Proves, UnsolvableIs};
+use super::{cases, portfolio, Request, Search, SearchConfig, SolveOutcome, SolveResult, Tuning};
 use crate::plan::{Guarantee, Plan};
-use epicycle_task::Task;
+use epicycle_task::{Budget, Task};
 use std::time::Duration;
+
+/// The re-proof: the explicit search without heuristic pruning (see the module's doc). Not in
+/// the solving portfolio: the CLI runs it on an `unsolvable` answer ([`portfolio::REPROOF`]).
+pub struct Certify;
+
+impl Engine for Certify {
+    fn name(&self) -> &'static str {
+        "certify"
+    }
+
+    fn proves(&self) -> Proves {
+        Proves {
+            guarantees: &[Guarantee::Strong, Guarantee::StrongCyclic, Guarantee::Weak],
+            unsolvable: UnsolvableIs::KnowledgeLevel,
+        }
+    }
+
+    /// Searches for a plan of exactly the requested guarantee (`auto`: strong cyclic), over
+    /// full states, with no pruning.
+    fn run(
+        &self,
+        task: &Task,
+        config: &SearchConfig,
+        budget: &Budget,
+        tuning: &Tuning,
+    ) -> SolveResult {
+        let guarantee = match config.request {
+            Request::Auto => Guarantee::StrongCyclic,
+            Request::Exactly(g) => g,
+        };
+        let config = SearchConfig {
+            request: Request::Exactly(guarantee),
+            optimal: false,
+            max_parallel: config.max_parallel,
+            budget: budget.clone(),
+            progress: None,
+            partial_states: false,
+        };
+        let mut search = Search::new(task, &config, budget, tuning, true);
+        search.no_pruning = true;
+        let mut result = search.run(Search::run_explicit);
+        result.stats.engine = self.name();
+        result
+    }
+}
 
 /// What the re-proof found.
 #[derive(Clone, Debug)]
@@ -33,24 +79,13 @@ pub enum Certificate {
 /// cyclic plan), within `config`'s budget, or a `share` of it from now. `config` also gives
 /// the step width.
 pub fn certify(task: &Task, config: &SearchConfig, share: Option<Duration>) -> Certificate {
-    let guarantee = match config.request {
-        Request::Auto => Guarantee::StrongCyclic,
-        Request::Exactly(g) => g,
+    let budget = match share {
+        Some(share) => config.budget.share(share),
+        None => config.budget.clone(),
     };
-    let config = SearchConfig {
-        request: Request::Exactly(guarantee),
-        optimal: false,
-        max_parallel: config.max_parallel,
-        budget: match share {
-            Some(share) => config.budget.share(share),
-            None => config.budget.clone(),
-        },
-        progress: None,
-        partial_states: false,
-    };
-    let mut search = Search::new(task, &config);
-    search.no_pruning = true;
-    let result = search.run();
+    let result = portfolio::REPROOF
+        .engine
+        .run(task, config, &budget, &Tuning::default());
     let states = result.stats.states;
     match result.outcome {
         SolveOutcome::Solved(plan) => Certificate::Disagreement { plan },

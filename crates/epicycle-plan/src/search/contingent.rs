@@ -19,13 +19,54 @@
 //! Failure is remembered only when it is a proof (no branch below was cut because its state was
 //! an ancestor); the plan is strong, as every sub-plan ends at the goal.
 
+use super::engine::{Engine, Proves, UnsolvableIs};
 use super::graph::StateIndex;
-use super::partial::{Nodes, Target};
+use super::nodes::Nodes;
+use super::partial::Target;
 use super::policy::{PolicyEnd, PolicySearch};
-use super::Search;
+use super::{Search, SearchConfig, SolveResult, Tuning};
 use crate::heuristics::INFINITE;
 use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode, Reasoning};
-use epicycle_task::{FluentId, KnowledgeState, Literal, StepOutcome, Task};
+use epicycle_task::{Budget, FluentId, KnowledgeState, Literal, StepOutcome, Task};
+
+/// The depth-first AND-OR search with regressed solved states, for deterministic tasks with
+/// sensing.
+pub struct AndOr;
+
+impl Engine for AndOr {
+    fn name(&self) -> &'static str {
+        "and-or"
+    }
+
+    fn proves(&self) -> Proves {
+        Proves {
+            guarantees: &[Guarantee::Strong],
+            unsolvable: UnsolvableIs::KnowledgeLevel,
+        }
+    }
+
+    fn run(
+        &self,
+        task: &Task,
+        config: &SearchConfig,
+        budget: &Budget,
+        tuning: &Tuning,
+    ) -> SolveResult {
+        Search::new(task, config, budget, tuning, false)
+            .run(|search, init| search.policy_mode(init, |search, init, _| search.run_and_or(init)))
+    }
+}
+
+/// Whether the depth-first AND-OR search applies: partial states are on and the task has
+/// sensing, deterministic actions and only inertial fluents, with outcomes observed. (The
+/// portfolio asks only when not every state is fully known: those tasks are FOND ones.)
+pub fn applies(task: &Task, config: &SearchConfig, _: &Tuning) -> bool {
+    config.partial_states
+        && task.actions.iter().any(|a| a.is_sensing())
+        && task.actions.iter().all(|a| !a.is_nondeterministic())
+        && !task.partial_observability
+        && task.non_inertial_mask().iter().all(|&w| w == 0)
+}
 use rustc_hash::{FxHashMap, FxHashSet};
 
 /// A state of the depth-first search: the transitions left to try and the outcomes solved so
@@ -104,18 +145,6 @@ fn same_outcome(a: &StepOutcome, b: &StepOutcome) -> bool {
 }
 
 impl Search<'_> {
-    /// Whether the depth-first AND-OR search applies: partial states are on and the task has
-    /// sensing, deterministic actions and only inertial fluents, with outcomes observed. (The
-    /// solver asks only when not every state is fully known: those tasks are FOND ones.)
-    pub(super) fn and_or_applies(&self) -> bool {
-        let task = self.task;
-        self.config.partial_states
-            && task.actions.iter().any(|a| a.is_sensing())
-            && task.actions.iter().all(|a| !a.is_nondeterministic())
-            && !task.partial_observability
-            && task.non_inertial_mask().iter().all(|&w| w == 0)
-    }
-
     /// Searches for a strong plan depth first, reusing solved partial states.
     pub(super) fn run_and_or(&mut self, init: StateIndex) -> Result<Plan, PolicyEnd> {
         let support = support_index(self.task);

@@ -201,3 +201,73 @@ pub fn weak(graph: &SearchGraph) -> Labels {
         rank,
     }
 }
+
+/// The strong cyclic fixpoint with fairness on a policy graph: `nodes` are the reachable
+/// nodes (indices below `n`), `step_of` gives a node's successors and whether its branching is
+/// fair. νY. μX. goal ∪ {nodes with all successors in Y and, when fair, one in X, otherwise all in
+/// X}. Returns which nodes are solved and the layer each was solved in.
+pub(super) fn fair_fixpoint<'g>(
+    n: usize,
+    nodes: &[StateIndex],
+    is_goal: impl Fn(StateIndex) -> bool,
+    step_of: impl Fn(StateIndex) -> Option<(&'g [StateIndex], bool)>,
+) -> (Vec<bool>, Vec<u32>) {
+    use rustc_hash::{FxHashMap, FxHashSet};
+    let mut preds: FxHashMap<StateIndex, Vec<StateIndex>> = FxHashMap::default();
+    for &s in nodes {
+        if let Some((succ, _)) = step_of(s) {
+            for &c in succ {
+                preds.entry(c).or_default().push(s);
+            }
+        }
+    }
+    let mut y: FxHashSet<StateIndex> = nodes
+        .iter()
+        .copied()
+        .filter(|&s| is_goal(s) || step_of(s).is_some())
+        .collect();
+    loop {
+        let mut rank = vec![u32::MAX; n];
+        let mut x: FxHashSet<StateIndex> = FxHashSet::default();
+        let mut remaining: FxHashMap<StateIndex, usize> = FxHashMap::default();
+        let mut queue = std::collections::VecDeque::new();
+        for &s in nodes {
+            if is_goal(s) {
+                x.insert(s);
+                rank[s as usize] = 0;
+                queue.push_back(s);
+            }
+        }
+        while let Some(s) = queue.pop_front() {
+            for &q in preds.get(&s).map(Vec::as_slice).unwrap_or(&[]) {
+                if x.contains(&q) || !y.contains(&q) {
+                    continue;
+                }
+                let (succ, fair) = step_of(q).expect("policy nodes have a step");
+                if !succ.iter().all(|c| y.contains(c)) {
+                    continue;
+                }
+                let progress = if fair && succ.len() > 1 {
+                    true
+                } else {
+                    let r = remaining.entry(q).or_insert(succ.len());
+                    *r -= 1;
+                    *r == 0
+                };
+                if progress {
+                    x.insert(q);
+                    rank[q as usize] = rank[s as usize] + 1;
+                    queue.push_back(q);
+                }
+            }
+        }
+        if x == y {
+            let mut solved = vec![false; n];
+            for &s in &x {
+                solved[s as usize] = true;
+            }
+            return (solved, rank);
+        }
+        y = x;
+    }
+}

@@ -22,165 +22,50 @@
 //! search would reach too; a node whose witness step leads to a dead end is retired, and the
 //! nodes whose outcomes it handled plan again.
 
-use super::graph::{SearchGraph, StateIndex};
-use super::policy::{fair_fixpoint, PolicyEnd, PolicySearch};
-use super::Search;
+use super::engine::{Engine, Proves, UnsolvableIs};
+use super::graph::StateIndex;
+use super::label::fair_fixpoint;
+use super::nodes::{NodeInfo, Nodes};
+use super::policy::{PolicyEnd, PolicySearch};
+use super::{Search, SearchConfig, SolveResult, Tuning};
 use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode};
-use epicycle_task::{ActionId, KnowledgeState, Literal};
+use epicycle_task::{ActionId, Budget, KnowledgeState, Task};
 use rustc_hash::{FxHashMap, FxHashSet};
 
-/// What the search keeps about a node.
-#[derive(Clone, Copy, Debug)]
-struct NodeInfo {
-    /// The literal it is filed under (`None`: it knows nothing).
-    key: Option<Literal>,
-    /// Steps to the goal along the weak plan it was regressed from.
-    dist: u32,
-    /// The full state it was regressed from, and the transition taken there.
-    witness: StateIndex,
-    witness_t: u32,
-}
+/// The partial-state policy search: PRP's regression of weak plans, at the knowledge level.
+pub struct PartialPolicy;
 
-/// The live nodes of a partial-state policy, filed by one literal each so that finding the
-/// nodes a state knows all of looks only at the nodes whose literal the state knows. A node is
-/// filed under a true literal when it knows one: a state knows few fluents true, so a lookup
-/// visits few buckets.
-#[derive(Default)]
-pub(super) struct Nodes {
-    info: FxHashMap<StateIndex, NodeInfo>,
-    /// Nodes by the fluent of their positive key literal, with their distance to the goal.
-    by_true: Vec<Vec<(StateIndex, u32)>>,
-    /// Nodes that know no fluent true, by their negative key literal.
-    by_false: FxHashMap<Literal, Vec<(StateIndex, u32)>>,
-    /// The keys of non-empty `by_false` buckets.
-    false_keys: Vec<Literal>,
-    /// Nodes that know nothing (they handle every state).
-    anywhere: Vec<(StateIndex, u32)>,
-    /// Retired nodes and the nodes that replaced them.
-    replaced: FxHashMap<StateIndex, StateIndex>,
-    /// The node each (node, outcome) leads to: the one its witness's outcome is handled by.
-    edges: FxHashMap<(StateIndex, u32), StateIndex>,
-}
+impl Engine for PartialPolicy {
+    fn name(&self) -> &'static str {
+        "partial-policy"
+    }
 
-impl Nodes {
-    /// Returns the node closest to the goal among those `state` knows all of, and nearer the goal
-    /// than `bound` steps.
-    pub(super) fn find(
+    fn proves(&self) -> Proves {
+        Proves {
+            guarantees: &[Guarantee::Strong, Guarantee::StrongCyclic],
+            unsolvable: UnsolvableIs::KnowledgeLevel,
+        }
+    }
+
+    fn run(
         &self,
-        graph: &SearchGraph,
-        state: &KnowledgeState,
-        bound: Option<u32>,
-    ) -> Option<StateIndex> {
-        let mut best: Option<(u32, StateIndex)> = bound.map(|b| (b, StateIndex::MAX));
-        let mut consider = |candidates: &[(StateIndex, u32)]| {
-            for &(r, d) in candidates {
-                if best.is_some_and(|(bd, _)| bd <= d) {
-                    continue;
-                }
-                if graph.states[r as usize].is_entailed_by(state) {
-                    best = Some((d, r));
-                }
-            }
-        };
-        consider(&self.anywhere);
-        let words = state.words();
-        for (w, &word) in words[..words.len() / 2].iter().enumerate() {
-            let mut bits = word;
-            while bits != 0 {
-                let f = w * 64 + bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                if let Some(bucket) = self.by_true.get(f) {
-                    consider(bucket);
-                }
-            }
-        }
-        for key in &self.false_keys {
-            if state.knows(*key) {
-                consider(&self.by_false[key]);
-            }
-        }
-        best.map(|(_, r)| r).filter(|&r| r != StateIndex::MAX)
+        task: &Task,
+        config: &SearchConfig,
+        budget: &Budget,
+        tuning: &Tuning,
+    ) -> SolveResult {
+        Search::new(task, config, budget, tuning, false)
+            .run(|search, init| search.policy_mode(init, Search::run_partial_policy))
     }
+}
 
-    /// Steps from node `r` to the goal, as filed.
-    pub(super) fn dist(&self, r: StateIndex) -> u32 {
-        self.info[&r].dist
-    }
-
-    /// Number of live nodes.
-    pub(super) fn len(&self) -> usize {
-        self.info.len()
-    }
-
-    fn bucket_len(&self, l: Literal) -> usize {
-        if l.positive {
-            self.by_true.get(l.fluent.index()).map_or(0, Vec::len)
-        } else {
-            self.by_false.get(&l).map_or(0, Vec::len)
-        }
-    }
-
-    fn bucket(&mut self, key: Option<Literal>) -> &mut Vec<(StateIndex, u32)> {
-        match key {
-            None => &mut self.anywhere,
-            Some(l) if l.positive => {
-                let f = l.fluent.index();
-                if self.by_true.len() <= f {
-                    self.by_true.resize_with(f + 1, Vec::new);
-                }
-                &mut self.by_true[f]
-            }
-            Some(l) => self.by_false.entry(l).or_default(),
-        }
-    }
-
-    fn insert(
-        &mut self,
-        graph: &SearchGraph,
-        state: &KnowledgeState,
-        r: StateIndex,
-        mut info: NodeInfo,
-    ) {
-        // A true literal if it has one: the one that the fewest of a sample of the states seen
-        // so far know (a lookup visits its bucket only for them), then the smallest bucket.
-        let stride = (graph.len() / 64).max(1);
-        let sample: Vec<&KnowledgeState> = graph.states.iter().step_by(stride).collect();
-        info.key = state.literals().min_by_key(|&l| {
-            let common = sample.iter().filter(|s| s.knows(l)).count();
-            (!l.positive, common, self.bucket_len(l))
-        });
-        if let Some(l) = info.key.filter(|l| !l.positive) {
-            if self.bucket_len(l) == 0 {
-                self.false_keys.push(l);
-            }
-        }
-        self.bucket(info.key).push((r, info.dist));
-        self.info.insert(r, info);
-    }
-
-    /// Files node `r` (its own witness) at `dist` steps from the goal.
-    pub(super) fn add(&mut self, graph: &SearchGraph, r: StateIndex, dist: u32) {
-        let state = graph.states[r as usize].clone();
-        let info = NodeInfo {
-            key: None,
-            dist,
-            witness: r,
-            witness_t: 0,
-        };
-        self.insert(graph, &state, r, info);
-    }
-
-    fn remove(&mut self, r: StateIndex) {
-        let Some(info) = self.info.remove(&r) else {
-            return;
-        };
-        let bucket = self.bucket(info.key);
-        bucket.retain(|&(x, _)| x != r);
-        let now_empty = bucket.is_empty();
-        if let Some(l) = info.key.filter(|l| !l.positive && now_empty) {
-            self.false_keys.retain(|&k| k != l);
-        }
-    }
+/// Whether partial-state policies apply: to tasks whose states are all fully known (FOND
+/// tasks), unless the configuration asks for full states. The forget transition of
+/// non-inertial fluents has no regression here; and with sensing, a node that forgets what it
+/// sensed may sense it again in a loop of its own (contingent doors), which this search does
+/// not yet avoid.
+pub fn applies(task: &Task, config: &SearchConfig, _: &Tuning) -> bool {
+    config.partial_states && super::states_fully_known(task)
 }
 
 /// What a weak plan or an outcome ends at: a goal state or a node.
@@ -191,14 +76,6 @@ pub(super) enum Target {
 }
 
 impl Search<'_> {
-    /// Whether partial-state policies apply: to tasks whose states are all fully known (FOND
-    /// tasks). The forget transition of non-inertial fluents has no regression here; and with
-    /// sensing, a node that forgets what it sensed may sense it again in a loop of its own
-    /// (contingent doors), which this search does not yet avoid.
-    pub(super) fn partial_states_apply(&self) -> bool {
-        self.config.partial_states && self.compile_forbidden
-    }
-
     /// Runs the policy search with partial-state nodes; on success returns the plan.
     pub(super) fn run_partial_policy(
         &mut self,
@@ -216,7 +93,7 @@ impl Search<'_> {
                 }
                 None => match self.weak_plan(init, ps) {
                     Some(path) => self.adopt(init, &path, ps, &mut work),
-                    None if self.limit.is_some() => return Err(PolicyEnd::Limit),
+                    None if self.stopped() => return Err(PolicyEnd::Limit),
                     None => return Err(PolicyEnd::Dead),
                 },
             };
@@ -226,7 +103,7 @@ impl Search<'_> {
                 }
                 self.close_outcome(n, k, ps, &mut work);
                 ps.bound = None;
-                if self.limit.is_some() {
+                if self.stopped() {
                     return Err(PolicyEnd::Limit);
                 }
             }
@@ -311,32 +188,6 @@ impl Search<'_> {
         .then_some(m)
     }
 
-    /// The knowledge a target asks for: a node's partial state, or the goal's literals.
-    pub(super) fn target_state(&self, target: Target) -> KnowledgeState {
-        match target {
-            Target::Node(r) => self.graph.states[r as usize].clone(),
-            Target::Goal(c) => self.goal_literals(c),
-        }
-    }
-
-    /// The literals of the first goal disjunct goal state `c` knows.
-    pub(super) fn goal_literals(&self, c: StateIndex) -> KnowledgeState {
-        let state = &self.graph.states[c as usize];
-        let mut out = KnowledgeState::unknown(self.task.fluent_count());
-        if let Some(d) = self
-            .task
-            .goal
-            .disjuncts
-            .iter()
-            .find(|d| d.literals.iter().all(|&l| state.knows(l)))
-        {
-            for &l in &d.literals {
-                out.set(l);
-            }
-        }
-        out
-    }
-
     /// Makes nodes of the weak plan `path` from `start`, regressing from its end; returns the
     /// node at `start`.
     fn adopt(
@@ -377,66 +228,6 @@ impl Search<'_> {
             target = self.graph.states[node as usize].clone();
         }
         node
-    }
-
-    /// Regresses `target` through outcome `j` of transition `t` of `x`: what a state must know,
-    /// of what `x` knows, for the step to be applicable and for that outcome to know `target`.
-    pub(super) fn regress(
-        &self,
-        target: &KnowledgeState,
-        x: StateIndex,
-        t: u32,
-        j: usize,
-    ) -> KnowledgeState {
-        let xs = &self.graph.states[x as usize];
-        let tr = &self.graph.info[x as usize].transitions[t as usize];
-        let outcome = &tr.outcomes[j];
-        let mut out = KnowledgeState::unknown(self.task.fluent_count());
-        let keep = |out: &mut KnowledgeState, l: Literal| {
-            for v in [l, l.negated()] {
-                if xs.knows(v) {
-                    out.set(v);
-                }
-            }
-        };
-        for &a in tr.step.iter() {
-            let pre = &self.task.action(a).precondition;
-            if let Some(d) = pre
-                .disjuncts
-                .iter()
-                .find(|d| d.literals.iter().all(|&l| xs.knows(l)))
-            {
-                for &l in &d.literals {
-                    out.set(l);
-                }
-            }
-        }
-        for l in target.literals() {
-            if outcome.observed.iter().any(|o| o.fluent == l.fluent) {
-                continue; // the observation tells it
-            }
-            let mut made_true = false;
-            for (i, &a) in tr.step.iter().enumerate() {
-                let o = outcome.choices.get(i).map_or(0, |&o| o as usize);
-                for eff in &self.task.action(a).outcomes[o].effects {
-                    if !eff.literals.iter().any(|m| m.fluent == l.fluent) {
-                        continue;
-                    }
-                    if eff.condition.is_empty() {
-                        made_true |= eff.literals.contains(&l);
-                    } else {
-                        // Whether it fires must be known as it was in `x`.
-                        for &c in &eff.condition {
-                            keep(&mut out, c);
-                        }
-                    }
-                }
-            }
-            if !made_true {
-                keep(&mut out, l);
-            }
-        }
-        out
     }
 
     /// Makes (or finds) the node with partial state `state` and the step of transition `wt` of
@@ -539,18 +330,6 @@ impl Search<'_> {
         r
     }
 
-    /// The transition of `step` at `s`, generating it if needed.
-    pub(super) fn transition_for(&mut self, s: StateIndex, step: &[ActionId]) -> Option<u32> {
-        self.expand_lazily(s);
-        let info = &self.graph.info[s as usize];
-        if let Some(t) = info.transitions.iter().position(|tr| *tr.step == *step) {
-            return Some(t as u32);
-        }
-        let lazy = info.lazy.as_ref()?;
-        let k = (0..lazy.len()).find(|&k| lazy.step(k) == step)?;
-        self.materialize(s, k)
-    }
-
     /// Makes outcome `k` of node `n` handled: by planning for the witness's outcome and
     /// strengthening `n` with what that plan needs, or by retiring `n` when the witness's outcome
     /// is a dead end.
@@ -606,7 +385,7 @@ impl Search<'_> {
             None => match (!known_dead).then(|| self.weak_plan(cf, ps)).flatten() {
                 Some(path) => Target::Node(self.adopt(cf, &path, ps, work)),
                 None => {
-                    if self.limit.is_some() {
+                    if self.stopped() {
                         return;
                     }
                     // A dead end even knowing what the witness knows: its step is no good.

@@ -10,14 +10,14 @@
 //! forbidden and planned again. All states and transitions live in the shared [`SearchGraph`],
 //! so a state is expanded once however many weak searches pass through it.
 
+use super::engine::{Engine, Proves, UnsolvableIs};
 use super::graph::{SearchGraph, StateIndex};
-use super::label::Labels;
-use super::Search;
-use crate::heuristics::{AdditiveHeuristic, INFINITE};
-use epicycle_task::{ActionId, KnowledgeState};
+use super::label::{self, fair_fixpoint, Labels};
+use super::{Request, Search, SearchConfig, SolveOutcome, SolveResult, Tuning};
+use crate::heuristics::INFINITE;
+use crate::plan::{Guarantee, Plan};
+use epicycle_task::{ActionId, Budget, KnowledgeState, Task};
 use rustc_hash::{FxHashMap, FxHashSet};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 /// Why the policy search stopped without a policy.
 pub(super) enum PolicyEnd {
@@ -27,54 +27,36 @@ pub(super) enum PolicyEnd {
     Limit,
 }
 
-/// The open list of steps by helpful actions.
-const PREFERRED: usize = 0;
-/// The open list of all steps.
-const ALL: usize = 1;
-/// How many pops the preferred list gets ahead after progress (Fast Downward's default).
-const BOOST: i64 = 1000;
-/// Marks an open entry's step as a lazy step number rather than a transition index.
-const LAZY: u32 = 1 << 31;
+/// The full-state policy search: weak plans over full knowledge states, checked with the fair
+/// strong cyclic fixpoint (the fallback of the policy engines).
+pub struct Policy;
 
-/// An open entry: heuristic value, age, state, step (see [`LAZY`]).
-type OpenEntry = (u32, u32, StateIndex, u32);
+impl Engine for Policy {
+    fn name(&self) -> &'static str {
+        "policy"
+    }
 
-/// The weak searches' two open lists of (state, step) entries, by heuristic value then age.
-#[derive(Default)]
-struct OpenLists {
-    heaps: [BinaryHeap<Reverse<OpenEntry>>; 2],
-    priority: [i64; 2],
-    counter: u32,
-}
-
-impl OpenLists {
-    fn push(&mut self, h: u32, x: StateIndex, step: u32, preferred: bool) {
-        self.counter += 1;
-        self.heaps[ALL].push(Reverse((h, self.counter, x, step)));
-        if preferred {
-            self.heaps[PREFERRED].push(Reverse((h, self.counter, x, step)));
+    fn proves(&self) -> Proves {
+        Proves {
+            guarantees: &[Guarantee::Strong, Guarantee::StrongCyclic],
+            unsolvable: UnsolvableIs::KnowledgeLevel,
         }
     }
 
-    /// Pops from the list with the lower priority count. An entry popped from one list stays
-    /// in the other; following a step twice finds its successors visited.
-    fn pop(&mut self) -> Option<(StateIndex, u32)> {
-        let q = match (self.heaps[PREFERRED].is_empty(), self.heaps[ALL].is_empty()) {
-            (true, true) => return None,
-            (false, true) => PREFERRED,
-            (true, false) => ALL,
-            (false, false) if self.priority[PREFERRED] <= self.priority[ALL] => PREFERRED,
-            (false, false) => ALL,
-        };
-        self.priority[q] += 1;
-        self.heaps[q]
-            .pop()
-            .map(|Reverse((_, _, x, step))| (x, step))
-    }
-
-    /// Progress: serve the preferred list for a while.
-    fn boost(&mut self) {
-        self.priority[PREFERRED] -= BOOST;
+    fn run(
+        &self,
+        task: &Task,
+        config: &SearchConfig,
+        budget: &Budget,
+        tuning: &Tuning,
+    ) -> SolveResult {
+        Search::new(task, config, budget, tuning, false).run(|search, init| {
+            search.policy_mode(init, |search, init, ps| {
+                search
+                    .run_policy(init, ps)
+                    .map(|labels| search.extract(init, Guarantee::StrongCyclic, &labels))
+            })
+        })
     }
 }
 
@@ -83,7 +65,7 @@ pub(super) struct PolicySearch {
     pub(super) forbidden: FxHashSet<(StateIndex, u32)>,
     /// Policy-graph predecessors: the states whose chosen step has this state as an outcome.
     parents: FxHashMap<StateIndex, Vec<StateIndex>>,
-    open: Vec<StateIndex>,
+    pub(super) open: Vec<StateIndex>,
     /// A step was forbidden by the fixpoint check, not by a dead end: dead ends found afterwards
     /// are not proofs.
     pub heuristic_forbids: bool,
@@ -97,20 +79,20 @@ pub(super) struct PolicySearch {
     pub(super) regressable: bool,
     /// In partial-state mode, the policy's nodes are regressed partial states, and a state is
     /// handled when it knows all of one (see `partial.rs`).
-    pub(super) nodes: Option<super::partial::Nodes>,
+    pub(super) nodes: Option<super::nodes::Nodes>,
     /// While closing an outcome of a partial-state node: only nodes fewer steps from the goal
     /// than this handle a state by what they know.
     pub(super) bound: Option<u32>,
     /// Whether outcomes are closed under a bound (after a policy with loops was rejected).
     pub(super) bounded: bool,
     // Scratch space for the weak searches.
-    stamp: Vec<u32>,
-    round: u32,
+    pub(super) stamp: Vec<u32>,
+    pub(super) round: u32,
 }
 
 impl PolicySearch {
     /// Returns whether a generalised forbidden pair rules `step` out in `state`.
-    fn forbids(&self, step: &[ActionId], state: &KnowledgeState) -> bool {
+    pub(super) fn forbids(&self, step: &[ActionId], state: &KnowledgeState) -> bool {
         match *step {
             [a] => self
                 .generalized
@@ -160,23 +142,6 @@ impl PolicySearch {
     }
 }
 
-/// The (state, transition) pairs from `s` to `target` along `parent`.
-fn path_to(
-    parent: &FxHashMap<StateIndex, (StateIndex, u32)>,
-    s: StateIndex,
-    target: StateIndex,
-) -> Vec<(StateIndex, u32)> {
-    let mut path = Vec::new();
-    let mut y = target;
-    while y != s {
-        let (p, t) = parent[&y];
-        path.push((p, t));
-        y = p;
-    }
-    path.reverse();
-    path
-}
-
 impl Search<'_> {
     /// Runs the policy search; on success returns labels describing the policy.
     pub(super) fn run_policy(
@@ -196,7 +161,7 @@ impl Search<'_> {
                     continue;
                 }
                 let planned = self.weak_plan(s, ps);
-                if self.limit.is_some() {
+                if self.stopped() {
                     return Err(PolicyEnd::Limit);
                 }
                 match planned {
@@ -281,198 +246,6 @@ impl Search<'_> {
         }
     }
 
-    /// Greedy best-first search on the all-outcomes determinisation from `s` to a goal state or
-    /// a state the policy handles. Returns the (state, transition) pairs along the way.
-    ///
-    /// The search is lazy, like Fast Downward's lazy greedy search: open entries are steps of
-    /// expanded states, and a step's successors are computed (and evaluated) only when the entry
-    /// is selected, so the many successors of wide states cost nothing until needed.
-    pub(super) fn weak_plan(
-        &mut self,
-        s: StateIndex,
-        ps: &mut PolicySearch,
-    ) -> Option<Vec<(StateIndex, u32)>> {
-        ps.round = ps.round.wrapping_add(1);
-        if ps.round == 0 {
-            ps.stamp.fill(0);
-            ps.round = 1;
-        }
-        let round = ps.round;
-        let mut parent: FxHashMap<StateIndex, (StateIndex, u32)> = FxHashMap::default();
-        // Two open lists, as in Fast Downward's lazy search with preferred operators: steps by a
-        // helpful action also enter the preferred list, which is served more often (and for a
-        // while exclusively after progress to a lower heuristic value).
-        let mut open = OpenLists::default();
-        let mut best = INFINITE;
-        self.visit(ps, s, round);
-        // Canonical forms of the states visited, with interchangeable objects (see
-        // `symmetry.rs`): a state some permutation of which was visited is not searched again.
-        let mut canonical: FxHashSet<Box<[u64]>> = FxHashSet::default();
-        if let Some(sym) = &self.symmetry {
-            canonical.insert(sym.canonical(&self.graph.states[s as usize]));
-        }
-        let hs = self.evaluate(s);
-        if hs == INFINITE {
-            return None;
-        }
-        if let Some((t, target)) = self.push_steps(s, hs, ps, &mut open) {
-            parent.insert(target, (s, t));
-            return Some(path_to(&parent, s, target));
-        }
-        while let Some((x, step)) = open.pop() {
-            if self.out_of_budget() {
-                return None;
-            }
-            let ti = if step & LAZY != 0 {
-                match self.materialize(x, (step & !LAZY) as usize) {
-                    Some(t) => t,
-                    None => continue,
-                }
-            } else {
-                step
-            };
-            if ps.forbidden.contains(&(x, ti)) {
-                continue;
-            }
-            // Evaluate the successors first: a step with a dead outcome can be in no policy.
-            let n = self.graph.info[x as usize].transitions[ti as usize]
-                .succ
-                .len();
-            let mut dead = None;
-            for k in 0..n {
-                let c = self.graph.info[x as usize].transitions[ti as usize].succ[k];
-                if self.graph.info[c as usize].goal || ps.handles(&self.graph, c) {
-                    continue;
-                }
-                if self.evaluate(c) == INFINITE || self.graph.info[c as usize].dead {
-                    dead = Some(k);
-                    break;
-                }
-            }
-            if let Some(k) = dead {
-                self.learn_forbidden(x, ti, k, ps);
-                ps.forbidden.insert((x, ti));
-                continue;
-            }
-            for k in 0..n {
-                let c = self.graph.info[x as usize].transitions[ti as usize].succ[k];
-                if self.visited(ps, c, round) {
-                    continue;
-                }
-                self.visit(ps, c, round);
-                parent.insert(c, (x, ti));
-                let ci = &self.graph.info[c as usize];
-                if ci.goal || ps.handles(&self.graph, c) {
-                    return Some(path_to(&parent, s, c));
-                }
-                if let Some(sym) = &self.symmetry {
-                    if !canonical.insert(sym.canonical(&self.graph.states[c as usize])) {
-                        continue;
-                    }
-                }
-                let hc = self.graph.info[c as usize].h;
-                if hc < best {
-                    best = hc;
-                    open.boost();
-                }
-                if let Some((t, target)) = self.push_steps(c, hc, ps, &mut open) {
-                    parent.insert(target, (c, t));
-                    return Some(path_to(&parent, s, target));
-                }
-            }
-        }
-        None
-    }
-
-    /// Expands `x` lazily and puts its steps on the open lists with priority `h`, except those
-    /// the generalised forbidden pairs rule out. A step with an outcome that is a goal state or
-    /// handled by the policy ends the search at once: it is returned (as a transition and that
-    /// outcome) instead. Finding those computes every step's successors, but only the hit is
-    /// interned.
-    fn push_steps(
-        &mut self,
-        x: StateIndex,
-        h: u32,
-        ps: &PolicySearch,
-        open: &mut OpenLists,
-    ) -> Option<(u32, StateIndex)> {
-        self.expand_lazily(x);
-        let state = &self.graph.states[x as usize];
-        let info = &self.graph.info[x as usize];
-        let forbidden = |step: &[ActionId]| ps.forbids(step, state);
-        let usable = |t: u32| {
-            !ps.forbidden.contains(&(x, t))
-                && info.transitions[t as usize]
-                    .succ
-                    .iter()
-                    .all(|&c| !self.graph.info[c as usize].dead)
-        };
-        let handled =
-            |c: StateIndex| self.graph.info[c as usize].goal || ps.handles(&self.graph, c);
-        for (ti, tr) in info.transitions.iter().enumerate() {
-            if let Some(&c) = tr.succ.iter().find(|&&c| handled(c)) {
-                if usable(ti as u32) && !forbidden(&tr.step) {
-                    return Some((ti as u32, c));
-                }
-            }
-        }
-        let mut hit = None;
-        if let Some(lazy) = &info.lazy {
-            for k in 0..lazy.len() {
-                if lazy.transition[k] != super::graph::PENDING || forbidden(lazy.step(k)) {
-                    continue;
-                }
-                let Ok(succ) = self.task.successors(state, lazy.step(k)) else {
-                    continue;
-                };
-                self.stats.successors += succ.items.len();
-                if succ.items.iter().any(|item| {
-                    self.task.is_goal(&item.state) || ps.handles_state(&self.graph, &item.state)
-                }) {
-                    hit = Some(k);
-                    break;
-                }
-            }
-        }
-        if let Some(k) = hit {
-            if let Some(t) = self.materialize(x, k) {
-                let info = &self.graph.info[x as usize];
-                let tr = &info.transitions[t as usize];
-                let dead = tr.succ.iter().any(|&c| self.graph.info[c as usize].dead);
-                if !dead && !ps.forbidden.contains(&(x, t)) {
-                    let c = *tr
-                        .succ
-                        .iter()
-                        .find(|&&c| self.graph.info[c as usize].goal || ps.handles(&self.graph, c))
-                        .expect("the hit's outcome is interned now");
-                    return Some((t, c));
-                }
-            }
-        }
-        let helpful = self.helpful.get(&x);
-        let state = &self.graph.states[x as usize];
-        let info = &self.graph.info[x as usize];
-        let forbidden = |step: &[ActionId]| ps.forbids(step, state);
-        let is_helpful = |step: &[ActionId]| {
-            helpful.is_some_and(|h| step.iter().any(|a| h.binary_search(a).is_ok()))
-        };
-        // Materialised transitions (the forget transition, steps followed before) by index;
-        // pending lazy steps by step number.
-        for (ti, tr) in info.transitions.iter().enumerate() {
-            if !forbidden(&tr.step) {
-                open.push(h, x, ti as u32, is_helpful(&tr.step));
-            }
-        }
-        if let Some(lazy) = &info.lazy {
-            for k in 0..lazy.len() {
-                if lazy.transition[k] == super::graph::PENDING && !forbidden(lazy.step(k)) {
-                    open.push(h, x, k as u32 | LAZY, is_helpful(lazy.step(k)));
-                }
-            }
-        }
-        None
-    }
-
     /// Learns from the relaxed dead end `succ[k]` of transition `t` of `x`: generalises the dead
     /// end, regresses it through the step's outcome and forbids the action in every state that
     /// knows the regressed partial state. Does nothing when the successor is not a dead end of
@@ -542,20 +315,9 @@ impl Search<'_> {
             self.stats.forbidden_pairs += 1;
             if self.compile_forbidden {
                 self.required.push((a, alternatives));
-                self.heuristic = AdditiveHeuristic::restricted(self.task, &self.required);
+                self.heuristic.learn_forbidden(self.task, &self.required);
             }
         }
-    }
-
-    fn visit(&self, ps: &mut PolicySearch, s: StateIndex, round: u32) {
-        if ps.stamp.len() <= s as usize {
-            ps.stamp.resize(self.graph.len().max(s as usize + 1) * 2, 0);
-        }
-        ps.stamp[s as usize] = round;
-    }
-
-    fn visited(&self, ps: &PolicySearch, s: StateIndex, round: u32) -> bool {
-        ps.stamp.get(s as usize).is_some_and(|&r| r == round)
     }
 
     fn policy_reachable(&self, init: StateIndex, ps: &PolicySearch) -> Vec<StateIndex> {
@@ -610,71 +372,87 @@ impl Search<'_> {
     }
 }
 
-/// The strong cyclic fixpoint with fairness on a policy graph: `nodes` are the reachable
-/// nodes (indices below `n`), `step_of` gives a node's successors and whether its branching is
-/// fair. νY. μX. goal ∪ {nodes with all successors in Y and, when fair, one in X, otherwise all in
-/// X}. Returns which nodes are solved and the layer each was solved in.
-pub(super) fn fair_fixpoint<'g>(
-    n: usize,
-    nodes: &[StateIndex],
-    is_goal: impl Fn(StateIndex) -> bool,
-    step_of: impl Fn(StateIndex) -> Option<(&'g [StateIndex], bool)>,
-) -> (Vec<bool>, Vec<u32>) {
-    let mut preds: FxHashMap<StateIndex, Vec<StateIndex>> = FxHashMap::default();
-    for &s in nodes {
-        if let Some((succ, _)) = step_of(s) {
-            for &c in succ {
-                preds.entry(c).or_default().push(s);
+impl Search<'_> {
+    /// Runs a policy engine's `search` from `init`; a policy found is a strong plan if it is
+    /// acyclic (or, under `auto`, if the explored graph has one).
+    pub(super) fn policy_mode(
+        &mut self,
+        init: StateIndex,
+        search: impl FnOnce(&mut Self, StateIndex, &mut PolicySearch) -> Result<Plan, PolicyEnd>,
+    ) -> SolveOutcome {
+        if self.graph.info[init as usize].dead {
+            return SolveOutcome::Unsolvable;
+        }
+        let mut ps = PolicySearch::new();
+        let found = search(self, init, &mut ps);
+        if let Some(nodes) = &ps.nodes {
+            self.stats.policy_nodes = nodes.len();
+        }
+        match found {
+            Ok(mut plan) => {
+                if plan.is_acyclic() {
+                    plan.guarantee = Guarantee::Strong;
+                } else if self.config.request == Request::Auto {
+                    // A strong plan is preferred: look for one in the whole reachable graph, if
+                    // it can be built in a share of the time the policy took (see
+                    // `Tuning::strong_retry_divisor`), so that small problems get a proof and
+                    // large ones stay fast.
+                    let t = self.tuning;
+                    let spend = (self.meter.elapsed() / t.strong_retry_divisor)
+                        .clamp(t.strong_retry_min, t.strong_retry_max);
+                    let share = self.meter.budget().share(spend);
+                    let complete = self.expand_reachable(init, t.strong_retry_expansions, &share);
+                    self.stats.labellings += 1;
+                    let strong = label::strong(&self.graph);
+                    if strong.solved[init as usize] {
+                        plan = self.extract(init, Guarantee::Strong, &strong);
+                    } else if complete {
+                        self.stats.strong_impossible = true;
+                    }
+                }
+                SolveOutcome::Solved(plan)
+            }
+            Err(PolicyEnd::Limit) => self.meter.outcome(),
+            Err(PolicyEnd::Dead) => {
+                if ps.heuristic_forbids || self.incomplete {
+                    SolveOutcome::Incomplete
+                } else {
+                    SolveOutcome::Unsolvable
+                }
             }
         }
     }
-    let mut y: FxHashSet<StateIndex> = nodes
-        .iter()
-        .copied()
-        .filter(|&s| is_goal(s) || step_of(s).is_some())
-        .collect();
-    loop {
-        let mut rank = vec![u32::MAX; n];
-        let mut x: FxHashSet<StateIndex> = FxHashSet::default();
-        let mut remaining: FxHashMap<StateIndex, usize> = FxHashMap::default();
-        let mut queue = std::collections::VecDeque::new();
-        for &s in nodes {
-            if is_goal(s) {
-                x.insert(s);
-                rank[s as usize] = 0;
-                queue.push_back(s);
+
+    /// Expands every state reachable from `init` (dead ends excepted), at most `expansions`
+    /// more, within `share` (a share of the run's budget). Returns whether the reachable graph
+    /// is now complete.
+    fn expand_reachable(&mut self, init: StateIndex, expansions: usize, share: &Budget) -> bool {
+        let limit = self.stats.expanded + expansions;
+        let mut seen = vec![false; self.graph.len()];
+        let mut stack = vec![init];
+        while let Some(s) = stack.pop() {
+            if seen.len() <= s as usize {
+                seen.resize(self.graph.len().max(s as usize + 1), false);
+            }
+            if std::mem::replace(&mut seen[s as usize], true) {
+                continue;
+            }
+            if self.graph.info[s as usize].goal || self.evaluate(s) == INFINITE {
+                continue;
+            }
+            if !self.graph.info[s as usize].expanded {
+                if self.stats.expanded >= limit
+                    || share.out_of_time().is_some()
+                    || self.out_of_budget()
+                {
+                    return false;
+                }
+                self.expand(s);
+            }
+            for t in &self.graph.info[s as usize].transitions {
+                stack.extend(t.succ.iter().copied());
             }
         }
-        while let Some(s) = queue.pop_front() {
-            for &q in preds.get(&s).map(Vec::as_slice).unwrap_or(&[]) {
-                if x.contains(&q) || !y.contains(&q) {
-                    continue;
-                }
-                let (succ, fair) = step_of(q).expect("policy nodes have a step");
-                if !succ.iter().all(|c| y.contains(c)) {
-                    continue;
-                }
-                let progress = if fair && succ.len() > 1 {
-                    true
-                } else {
-                    let r = remaining.entry(q).or_insert(succ.len());
-                    *r -= 1;
-                    *r == 0
-                };
-                if progress {
-                    x.insert(q);
-                    rank[q as usize] = rank[s as usize] + 1;
-                    queue.push_back(q);
-                }
-            }
-        }
-        if x == y {
-            let mut solved = vec![false; n];
-            for &s in &x {
-                solved[s as usize] = true;
-            }
-            return (solved, rank);
-        }
-        y = x;
+        true
     }
 }

@@ -1,0 +1,175 @@
+//! The relaxed operators of a task: the all-outcomes determinisation at the knowledge level,
+//! with learned forbidden pairs as extra preconditions (see [`super::AdditiveHeuristic`]).
+
+use super::Requirement;
+use epicycle_task::{ClauseKind, Literal, Task};
+
+/// A relaxed operator over facts (`2f` "known true", `2f+1` "known false", then auxiliary ones).
+pub(super) struct Operator {
+    pub pre: Vec<u32>,
+    pub eff: Vec<u32>,
+    pub cost: u32,
+    /// The action it relaxes, or [`NO_ACTION`] for rules and clauses.
+    pub action: u32,
+}
+
+/// The action of an operator that relaxes a rule or a clause.
+pub(super) const NO_ACTION: u32 = u32::MAX;
+
+/// The fact of a literal.
+pub(super) fn fact(l: Literal) -> u32 {
+    l.fluent.0 * 2 + u32::from(!l.positive)
+}
+
+/// The relaxed operators of `task` under `required`, and the number of facts (two per fluent,
+/// then one per choice of several literals in `required`).
+pub(super) fn operators(task: &Task, required: &[Requirement]) -> (Vec<Operator>, usize) {
+    let fully_known = crate::search::states_fully_known(task);
+    let (mut ops, facts, extra) = requirements(task, required);
+    action_operators(task, &extra, fully_known, &mut ops);
+    rule_and_clause_operators(task, &mut ops);
+    (ops, facts)
+}
+
+/// The extra preconditions of each action (`None`: left out), with the operators and facts of
+/// choices between several literals.
+#[allow(clippy::type_complexity)]
+fn requirements(
+    task: &Task,
+    required: &[Requirement],
+) -> (Vec<Operator>, usize, Vec<Option<Vec<u32>>>) {
+    let fluent_facts = task.fluent_count() * 2;
+    let mut facts = fluent_facts;
+    let mut ops = Vec::new();
+    let mut extra: Vec<Option<Vec<u32>>> = vec![Some(Vec::new()); task.actions.len()];
+    for (a, ls) in required {
+        let Some(pre) = &mut extra[a.index()] else {
+            continue;
+        };
+        match ls.as_slice() {
+            [] => extra[a.index()] = None,
+            [l] => pre.push(fact(*l)),
+            ls => {
+                let aux = facts as u32;
+                facts += 1;
+                pre.push(aux);
+                for &l in ls {
+                    ops.push(Operator {
+                        pre: vec![fact(l)],
+                        eff: vec![aux],
+                        cost: 0,
+                        action: NO_ACTION,
+                    });
+                }
+            }
+        }
+    }
+    (ops, facts, extra)
+}
+
+/// One operator per precondition disjunct for everything the action may make known
+/// unconditionally, one per conditional effect.
+fn action_operators(
+    task: &Task,
+    extra: &[Option<Vec<u32>>],
+    fully_known: bool,
+    ops: &mut Vec<Operator>,
+) {
+    for (ai, a) in task.actions.iter().enumerate() {
+        let action = ai as u32;
+        let Some(extra) = &extra[ai] else {
+            continue;
+        };
+        for conj in &a.precondition.disjuncts {
+            let mut pre: Vec<u32> = conj.literals.iter().map(|&l| fact(l)).collect();
+            pre.extend(extra);
+            // One operator for everything the action may make known unconditionally (every
+            // outcome's plain effects, either value of a sensed fluent), one per conditional
+            // effect.
+            let mut plain: Vec<u32> = Vec::new();
+            for o in &a.outcomes {
+                for e in &o.effects {
+                    if e.condition.is_empty() {
+                        plain.extend(e.literals.iter().map(|&l| fact(l)));
+                    } else {
+                        let mut p = pre.clone();
+                        p.extend(e.condition.iter().map(|&l| fact(l)));
+                        ops.push(Operator {
+                            pre: p,
+                            eff: e.literals.iter().map(|&l| fact(l)).collect(),
+                            cost: 1,
+                            action,
+                        });
+                    }
+                }
+            }
+            // Sensing makes a fluent known either way; where every state is fully known it
+            // observes nothing (and would make every goal fluent known for free).
+            if !fully_known {
+                plain.extend(
+                    a.observes
+                        .iter()
+                        .flat_map(|&f| [fact(Literal::pos(f)), fact(Literal::neg(f))]),
+                );
+            }
+            plain.sort_unstable();
+            plain.dedup();
+            if !plain.is_empty() {
+                ops.push(Operator {
+                    pre: pre.clone(),
+                    eff: plain,
+                    cost: 1,
+                    action,
+                });
+            }
+        }
+    }
+}
+
+/// Causal rules and `:init` clauses: free operators.
+fn rule_and_clause_operators(task: &Task, ops: &mut Vec<Operator>) {
+    for r in &task.rules {
+        ops.push(Operator {
+            pre: r.condition.iter().map(|&l| fact(l)).collect(),
+            eff: r.literals.iter().map(|&l| fact(l)).collect(),
+            cost: 0,
+            action: NO_ACTION,
+        });
+    }
+    for c in &task.clauses {
+        let validity: Vec<u32> = c
+            .validity
+            .map(|v| fact(Literal::pos(v)))
+            .into_iter()
+            .collect();
+        // The complements of every literal of the clause but the `i`th.
+        let others_false = |i: usize| -> Vec<u32> {
+            c.literals
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, &l)| fact(l.negated()))
+                .collect()
+        };
+        for (i, &li) in c.literals.iter().enumerate() {
+            let mut pre = others_false(i);
+            pre.extend(&validity);
+            ops.push(Operator {
+                pre,
+                eff: vec![fact(li)],
+                cost: 0,
+                action: NO_ACTION,
+            });
+            if c.kind == ClauseKind::ExactlyOne {
+                let mut pre = vec![fact(li)];
+                pre.extend(&validity);
+                ops.push(Operator {
+                    pre,
+                    eff: others_false(i),
+                    cost: 0,
+                    action: NO_ACTION,
+                });
+            }
+        }
+    }
+}

@@ -1,0 +1,206 @@
+//! The portfolio: which engines exist, in which order they run, when, and with what share of
+//! the budget. Read [`PORTFOLIO`] top to bottom; [`solve_with`] does what it says.
+//!
+//! The knowledge-level engines (the first four slots) are alternatives: the first whose
+//! condition holds runs, and no other of them. The by-cases search is a fallback: it runs after
+//! them when they found no plan (`unsolvable` or `incomplete`) and the task qualifies. The
+//! engine whose answer is returned is named in [`SearchStats::engine`].
+//!
+//! What an answer means for the task follows from the answering engine's [`Proves`]: an
+//! `unsolvable` that is a proof over knowledge states only becomes `incomplete` where the
+//! knowledge level is not exact for the task, and an approximated task (a sensing model
+//! compiled away) never gets `unsolvable`.
+//!
+//! [`Proves`]: super::Proves
+
+use super::by_cases::ByCases;
+use super::certify::Certify;
+use super::contingent::{self, AndOr};
+use super::engine::{Engine, UnsolvableIs};
+use super::explicit::Explicit;
+use super::partial::{self, PartialPolicy};
+use super::policy::Policy;
+use super::{cases, Request, SearchConfig, SearchStats, SolveOutcome, SolveResult, Tuning};
+use crate::plan::Guarantee;
+use epicycle_task::{Budget, Task};
+use std::time::Duration;
+
+/// When a slot runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Runs {
+    /// If no earlier slot ran and the condition holds.
+    Instead,
+    /// If an earlier slot ran and found no plan (`unsolvable` or `incomplete`), and the
+    /// condition holds; its answer replaces the earlier one.
+    AfterNoPlan,
+}
+
+/// The time a slot may spend.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Share {
+    /// What is left of the run's budget.
+    Rest,
+    /// `factor` times the time the search took, clamped to `min..=max`, and within what is
+    /// left.
+    OfSearch {
+        /// Multiple of the search's time.
+        factor: u32,
+        /// At least this.
+        min: Duration,
+        /// At most this.
+        max: Duration,
+    },
+}
+
+impl Share {
+    /// The share of `budget` for a slot, after a search that took `spent`.
+    pub fn of(&self, budget: &Budget, spent: Duration) -> Budget {
+        match *self {
+            Share::Rest => budget.clone(),
+            Share::OfSearch { factor, min, max } => budget.share((spent * factor).clamp(min, max)),
+        }
+    }
+}
+
+/// A condition on the task and the configuration.
+pub type Condition = fn(&Task, &SearchConfig, &Tuning) -> bool;
+
+/// One entry of the portfolio.
+pub struct Slot {
+    /// The engine.
+    pub engine: &'static dyn Engine,
+    /// Whether it is an alternative or a fallback.
+    pub runs: Runs,
+    /// The condition under which it runs (see the functions of this module).
+    pub when: Condition,
+    /// What it may spend.
+    pub share: Share,
+}
+
+/// The engines in the order they are considered.
+pub const PORTFOLIO: &[Slot] = &[
+    // Optimal plans, and plans of exactly strong or weak: complete best-first search.
+    Slot {
+        engine: &Explicit,
+        runs: Runs::Instead,
+        when: explicit_requested,
+        share: Share::Rest,
+    },
+    // FOND (every state fully known): PRP-style policies over regressed partial states.
+    Slot {
+        engine: &PartialPolicy,
+        runs: Runs::Instead,
+        when: partial::applies,
+        share: Share::Rest,
+    },
+    // Deterministic with sensing: depth-first AND-OR with regressed solved states.
+    Slot {
+        engine: &AndOr,
+        runs: Runs::Instead,
+        when: contingent::applies,
+        share: Share::Rest,
+    },
+    // Anything else: the policy search over full knowledge states.
+    Slot {
+        engine: &Policy,
+        runs: Runs::Instead,
+        when: always,
+        share: Share::Rest,
+    },
+    // No plan over knowledge states and few initial worlds: strong plans by cases.
+    Slot {
+        engine: &ByCases,
+        runs: Runs::AfterNoPlan,
+        when: by_cases_qualifies,
+        share: Share::Rest,
+    },
+];
+
+/// The re-proof of an `unsolvable` answer, which the CLI runs after [`PORTFOLIO`] (`epicycle
+/// solve`, `docs/answers.md`): with `--certify` or a time limit for the rest of the budget,
+/// otherwise for this share.
+pub const REPROOF: Slot = Slot {
+    engine: &Certify,
+    runs: Runs::AfterNoPlan,
+    when: always,
+    share: Share::OfSearch {
+        factor: 2,
+        min: Duration::from_secs(1),
+        max: Duration::from_secs(60),
+    },
+};
+
+/// `--optimal`, or a request for exactly a strong or a weak plan.
+pub fn explicit_requested(_: &Task, config: &SearchConfig, _: &Tuning) -> bool {
+    config.optimal
+        || matches!(
+            config.request,
+            Request::Exactly(Guarantee::Strong) | Request::Exactly(Guarantee::Weak)
+        )
+}
+
+/// Always.
+pub fn always(_: &Task, _: &SearchConfig, _: &Tuning) -> bool {
+    true
+}
+
+/// The initial state leaves fluents unknown, the task is deterministic and it has at most
+/// [`Tuning::max_worlds`] initial worlds ([`cases::qualify_within`]).
+pub fn by_cases_qualifies(task: &Task, _: &SearchConfig, tuning: &Tuning) -> bool {
+    cases::has_unknowns(task) && cases::qualify_within(task, tuning.max_worlds).is_ok()
+}
+
+/// Runs [`PORTFOLIO`] on `task` with `tuning`.
+pub fn solve_with(task: &Task, config: &SearchConfig, tuning: &Tuning) -> SolveResult {
+    let mut answer: Option<(SolveResult, &'static dyn Engine)> = None;
+    for slot in PORTFOLIO {
+        let due = match (&slot.runs, &answer) {
+            (Runs::Instead, None) => true,
+            (Runs::AfterNoPlan, Some((result, _))) => matches!(
+                result.outcome,
+                SolveOutcome::Unsolvable | SolveOutcome::Incomplete
+            ),
+            _ => false,
+        };
+        if !due || !(slot.when)(task, config, tuning) {
+            continue;
+        }
+        let spent = answer
+            .as_ref()
+            .map_or(Duration::ZERO, |(r, _)| r.stats.elapsed);
+        let budget = slot.share.of(&config.budget, spent);
+        let mut result = slot.engine.run(task, config, &budget, tuning);
+        result.stats.engine = slot.engine.name();
+        answer = Some(match answer {
+            None => (result, slot.engine),
+            Some((mut earlier, _)) => {
+                earlier.stats.absorb(result.stats);
+                earlier.outcome = result.outcome;
+                (earlier, slot.engine)
+            }
+        });
+    }
+    let Some((mut result, engine)) = answer else {
+        return SolveResult {
+            outcome: SolveOutcome::Incomplete,
+            stats: SearchStats::default(),
+        };
+    };
+    let exact = !cases::has_unknowns(task) || cases::knowledge_is_exact(task);
+    if engine.proves().unsolvable == UnsolvableIs::KnowledgeLevel && !exact {
+        // Exhausting the knowledge states proves nothing where the knowledge level is not exact
+        // (found by the differential fuzzer: a strong plan by cases).
+        if let SolveOutcome::Unsolvable = result.outcome {
+            result.outcome = SolveOutcome::Incomplete;
+        }
+        result.stats.strong_impossible = false;
+    }
+    if task.approximate {
+        // No plan for an approximation is no proof for the task it approximates.
+        if let SolveOutcome::Unsolvable = result.outcome {
+            result.outcome = SolveOutcome::Incomplete;
+        }
+        result.stats.strong_impossible = false;
+    }
+    result
+}

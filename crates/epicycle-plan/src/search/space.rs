@@ -1,0 +1,456 @@
+//! The knowledge-state search space the knowledge-level engines share (Fast Downward's search
+//! base): the lazily built graph, deferred evaluation through the [`Heuristic`] seam, lazy
+//! steps, the budget meter, the counters, and the extraction of a plan from labels.
+//!
+//! An engine makes a [`Search`] with [`Search::new`] (saying whether it keeps the global open
+//! list of the explicit search) and runs its body with [`Search::run`], which interns and
+//! evaluates the initial state first and fills in the final counters.
+
+use super::graph::{self, SearchGraph, StateIndex, Transition};
+use super::meter::Meter;
+use super::{label, symmetry, SearchConfig, SearchStats, SolveOutcome, SolveResult, Tuning};
+use super::{sort_edges, Progress};
+use crate::heuristics::{Heuristic, MutexGroups, Requirement, INFINITE};
+use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode};
+use epicycle_task::{ActionId, Budget, KnowledgeState, Task};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+pub(super) struct Search<'a> {
+    pub(super) task: &'a Task,
+    pub(super) config: &'a SearchConfig,
+    pub(super) tuning: &'a Tuning,
+    pub(super) graph: SearchGraph,
+    pub(super) heuristic: Box<dyn Heuristic>,
+    open: BinaryHeap<Reverse<(u32, u32, StateIndex)>>,
+    pub(super) stats: SearchStats,
+    /// Set when steps were not all enumerated: no plan is then no proof.
+    pub(super) incomplete: bool,
+    compatible: rustc_hash::FxHashMap<(u32, u32), bool>,
+    /// The budget, and which limit stopped the search.
+    pub(super) meter: Meter,
+    /// Whether the explicit best-first search runs (it keeps the global open list).
+    pub(super) explicit: bool,
+    /// Helpful actions of the states evaluated by the policy search, sorted.
+    pub(super) helpful: rustc_hash::FxHashMap<StateIndex, Box<[ActionId]>>,
+    helpful_scratch: Vec<ActionId>,
+    /// Learned forbidden pairs the relaxation respects: the action needs one of the literals
+    /// (with none, it is never taken). Only where every reachable state is fully known, so that not
+    /// knowing a literal's complement means knowing the literal.
+    pub(super) required: Vec<Requirement>,
+    /// Whether every reachable state is fully known (see [`states_fully_known`]): then learned
+    /// forbidden pairs are compiled into the relaxation (see `required`) and partial-state
+    /// policies apply.
+    pub(super) compile_forbidden: bool,
+    /// At-most-one groups, for dead-end generalisation where states are fully known.
+    pub(super) mutex: Option<MutexGroups>,
+    /// Classes of interchangeable objects, for the weak searches.
+    pub(super) symmetry: Option<symmetry::Symmetry>,
+    /// For the re-proof ([`super::Certify`]): every state's heuristic value is 0, so no state
+    /// is pruned as a dead end.
+    pub(super) no_pruning: bool,
+}
+
+/// The heuristic value of a state not evaluated yet.
+const NOT_EVALUATED: u32 = u32::MAX - 1;
+
+impl<'a> Search<'a> {
+    /// A search of `task` within `budget`; `explicit` for the engines that keep the global
+    /// open list and evaluate by h-add (the others order by h-FF and keep helpful actions).
+    pub(super) fn new(
+        task: &'a Task,
+        config: &'a SearchConfig,
+        budget: &Budget,
+        tuning: &'a Tuning,
+        explicit: bool,
+    ) -> Self {
+        let fully_known = states_fully_known(task);
+        Search {
+            task,
+            config,
+            tuning,
+            graph: SearchGraph::default(),
+            heuristic: (tuning.heuristic)(task),
+            open: BinaryHeap::new(),
+            stats: SearchStats::default(),
+            incomplete: false,
+            compatible: Default::default(),
+            meter: Meter::new(
+                budget.clone(),
+                config.progress.clone(),
+                tuning.progress_interval,
+            ),
+            explicit,
+            helpful: Default::default(),
+            helpful_scratch: Vec::new(),
+            required: Vec::new(),
+            compile_forbidden: fully_known,
+            mutex: fully_known.then(|| MutexGroups::new(task)),
+            symmetry: symmetry::Symmetry::new(task),
+            no_pruning: false,
+        }
+    }
+
+    /// Interns and evaluates the initial state (a relaxed dead end is `unsolvable` at once),
+    /// runs `body` from it and fills in the final counters.
+    pub(super) fn run(
+        mut self,
+        body: impl FnOnce(&mut Self, StateIndex) -> SolveOutcome,
+    ) -> SolveResult {
+        let init = self.add_state(self.task.initial.clone(), 0, 0);
+        if self.evaluate(init) == INFINITE {
+            self.stats.states = self.graph.len();
+            return SolveResult {
+                outcome: SolveOutcome::Unsolvable,
+                stats: self.stats,
+            };
+        }
+        let outcome = body(&mut self, init);
+        self.stats.states = self.graph.len();
+        self.stats.elapsed = self.meter.elapsed();
+        self.stats.graph_bytes = self.stats.graph_bytes.max(self.graph.approximate_bytes());
+        SolveResult {
+            outcome,
+            stats: self.stats,
+        }
+    }
+
+    /// Returns true when a time or memory limit is reached; reports progress.
+    pub(super) fn out_of_budget(&mut self) -> bool {
+        if self.meter.out_of_time() {
+            return true;
+        }
+        if self.meter.tick(self.tuning.memory_check_every) {
+            let bytes = self.graph.approximate_bytes();
+            self.stats.graph_bytes = self.stats.graph_bytes.max(bytes);
+            if self.meter.over_memory(bytes) {
+                return true;
+            }
+            let (expanded, states, frontier) =
+                (self.stats.expanded, self.graph.len(), self.open.len());
+            self.meter.report(|elapsed| Progress {
+                expanded,
+                states,
+                frontier,
+                elapsed,
+            });
+        }
+        false
+    }
+
+    /// Whether a time or memory limit stopped the search.
+    pub(super) fn stopped(&self) -> bool {
+        self.meter.stopped()
+    }
+
+    /// Pops the explicit search's best open state.
+    pub(super) fn pop_open(&mut self) -> Option<StateIndex> {
+        self.open.pop().map(|Reverse((_, _, s))| s)
+    }
+
+    /// Whether the explicit search's open list is empty.
+    pub(super) fn open_is_empty(&self) -> bool {
+        self.open.is_empty()
+    }
+
+    /// Interns `state`. Its heuristic is computed lazily, when the state is first selected
+    /// (deferred evaluation): most generated states are never selected.
+    pub(super) fn add_state(&mut self, state: KnowledgeState, g: u32, parent_h: u32) -> StateIndex {
+        let (i, new) = self.graph.intern(state);
+        if new {
+            let goal = self.task.is_goal(&self.graph.states[i as usize]);
+            let info = &mut self.graph.info[i as usize];
+            info.goal = goal;
+            info.h = if goal { 0 } else { NOT_EVALUATED };
+            info.g = g;
+            if self.explicit && !goal {
+                self.open.push(Reverse((parent_h, g, i)));
+            }
+        }
+        i
+    }
+
+    /// Returns the heuristic value of `s`, computing it on first use; marks dead ends.
+    pub(super) fn evaluate(&mut self, s: StateIndex) -> u32 {
+        let h = self.graph.info[s as usize].h;
+        if h != NOT_EVALUATED {
+            return h;
+        }
+        if self.no_pruning {
+            self.graph.info[s as usize].h = 0;
+            return 0;
+        }
+        let h = if self.explicit {
+            self.heuristic.evaluate(&self.graph.states[s as usize])
+        } else {
+            // The policy search orders by h-FF and tries helpful actions first.
+            let mut helpful = std::mem::take(&mut self.helpful_scratch);
+            let e = self
+                .heuristic
+                .evaluate_helpful(&self.graph.states[s as usize], &mut helpful);
+            if !helpful.is_empty() {
+                self.helpful.insert(s, helpful.as_slice().into());
+            }
+            self.helpful_scratch = helpful;
+            e.ff
+        };
+        self.stats.evaluations += 1;
+        let info = &mut self.graph.info[s as usize];
+        info.h = h;
+        if h == INFINITE {
+            info.dead = true;
+            self.stats.dead_ends += 1;
+        }
+        h
+    }
+
+    /// Expands `s` completely: every applicable step becomes a transition.
+    pub(super) fn expand(&mut self, s: StateIndex) {
+        if self.graph.info[s as usize].expanded {
+            return;
+        }
+        self.expand_lazily(s);
+        let steps = self.graph.info[s as usize]
+            .lazy
+            .as_ref()
+            .map_or(0, |l| l.len());
+        for k in 0..steps {
+            self.materialize(s, k);
+        }
+        let info = &mut self.graph.info[s as usize];
+        info.expanded = true;
+        if self.explicit {
+            info.lazy = None; // only the policy search refers to steps by number
+        }
+    }
+
+    /// Finds the applicable steps of `s` without computing their successors (the forget
+    /// transition, which is free, is added at once).
+    pub(super) fn expand_lazily(&mut self, s: StateIndex) {
+        let info = &self.graph.info[s as usize];
+        if info.expanded || info.lazy.is_some() {
+            return;
+        }
+        self.stats.expanded += 1;
+        let state = self.graph.states[s as usize].clone();
+        let g = self.graph.info[s as usize].g;
+        // The free forget transition: stale knowledge of non-inertial fluents may be dropped.
+        let mut forgotten = state.clone();
+        forgotten.forget_mask(self.task.non_inertial_mask());
+        if forgotten != state {
+            let h = self.graph.info[s as usize].h;
+            let f = self.add_state(forgotten, g, h);
+            self.graph.info[s as usize].transitions.push(Transition {
+                step: Box::new([]),
+                succ: Box::new([f]),
+                outcomes: Box::new([Default::default()]),
+                fair: true,
+            });
+            self.graph.transition_count += 1;
+            self.stats.transitions += 1;
+        }
+        let mut applicable: Vec<ActionId> = Vec::new();
+        self.task.applicable_actions(&state, &mut applicable);
+        let mut lazy = graph::LazySteps::default();
+        lazy.starts.push(0);
+        for step in self.steps(&applicable) {
+            lazy.actions.extend(&step);
+            lazy.starts.push(lazy.actions.len() as u32);
+        }
+        lazy.transition = vec![graph::PENDING; lazy.starts.len() - 1];
+        lazy.pending = lazy.transition.len();
+        self.graph.lazy_bytes += 8 * lazy.pending + 4 * lazy.actions.len();
+        let info = &mut self.graph.info[s as usize];
+        if lazy.pending == 0 {
+            info.expanded = true;
+        }
+        info.lazy = Some(Box::new(lazy));
+    }
+
+    /// Turns lazy step `k` of `s` into a transition; returns its index, or `None` when the
+    /// step changes nothing.
+    pub(super) fn materialize(&mut self, s: StateIndex, k: usize) -> Option<u32> {
+        let lazy = self.graph.info[s as usize]
+            .lazy
+            .as_ref()
+            .expect("materialize follows expand_lazily");
+        match lazy.transition[k] {
+            graph::PENDING => {}
+            graph::USELESS => return None,
+            t => return Some(t),
+        }
+        let step = lazy.step(k).to_vec();
+        let state = &self.graph.states[s as usize];
+        let result = self.task.successors(state, &step);
+        let g = self.graph.info[s as usize].g;
+        let parent_h = self.graph.info[s as usize].h;
+        let mut made = None;
+        if let Ok(succ) = result {
+            self.stats.successors += succ.items.len();
+            let state = &self.graph.states[s as usize];
+            // A step that changes nothing and learns nothing is no transition.
+            if !succ.items.iter().all(|x| &x.state == state) {
+                let mut ids = Vec::with_capacity(succ.items.len());
+                let mut outcomes = Vec::with_capacity(succ.items.len());
+                for item in succ.items {
+                    ids.push(self.add_state(item.state, g + 1, parent_h));
+                    outcomes.push(item.outcome);
+                }
+                let info = &mut self.graph.info[s as usize];
+                made = Some(info.transitions.len() as u32);
+                info.transitions.push(Transition {
+                    step: step.into_boxed_slice(),
+                    succ: ids.into_boxed_slice(),
+                    outcomes: outcomes.into_boxed_slice(),
+                    fair: succ.fair,
+                });
+                self.graph.transition_count += 1;
+                self.stats.transitions += 1;
+            }
+        }
+        let info = &mut self.graph.info[s as usize];
+        let lazy = info.lazy.as_mut().expect("lazy steps");
+        lazy.transition[k] = made.unwrap_or(graph::USELESS);
+        lazy.pending -= 1;
+        if lazy.pending == 0 {
+            info.expanded = true;
+        }
+        made
+    }
+
+    /// Enumerates the steps of up to `max_parallel` pairwise compatible applicable actions.
+    fn steps(&mut self, applicable: &[ActionId]) -> Vec<Vec<ActionId>> {
+        let mut out: Vec<Vec<ActionId>> = applicable.iter().map(|&a| vec![a]).collect();
+        if self.config.max_parallel <= 1 {
+            return out;
+        }
+        let mut frontier: Vec<(Vec<ActionId>, usize)> = (0..applicable.len())
+            .map(|i| (vec![applicable[i]], i))
+            .collect();
+        for _ in 1..self.config.max_parallel {
+            let mut next = Vec::new();
+            for (set, last) in &frontier {
+                for (j, &b) in applicable.iter().enumerate().skip(last + 1) {
+                    if set.iter().all(|&a| self.is_compatible(a, b)) {
+                        let mut bigger = set.clone();
+                        bigger.push(b);
+                        out.push(bigger.clone());
+                        next.push((bigger, j));
+                        if out.len() >= self.tuning.max_steps_per_state {
+                            self.incomplete = true;
+                            return out;
+                        }
+                    }
+                }
+            }
+            frontier = next;
+        }
+        out
+    }
+
+    fn is_compatible(&mut self, a: ActionId, b: ActionId) -> bool {
+        let key = (a.0.min(b.0), a.0.max(b.0));
+        let task = self.task;
+        *self
+            .compatible
+            .entry(key)
+            .or_insert_with(|| task.compatible(a, b))
+    }
+
+    /// Builds the plan graph of the policy in `labels` from the initial state.
+    pub(super) fn extract(
+        &self,
+        init: StateIndex,
+        guarantee: Guarantee,
+        labels: &label::Labels,
+    ) -> Plan {
+        let mut node_of: rustc_hash::FxHashMap<StateIndex, NodeId> = Default::default();
+        let mut nodes: Vec<PlanNode> = Vec::new();
+        let mut pending: Vec<(StateIndex, NodeId)> = Vec::new();
+        let resolve = |mut s: StateIndex| -> StateIndex {
+            // Splice out forget transitions: edges point at the forgotten state directly, also
+            // when the forgotten state is solved with no higher rank (this is what makes the
+            // sensing loop go back to the sensing node itself).
+            loop {
+                let info = &self.graph.info[s as usize];
+                if info.goal {
+                    return s;
+                }
+                match info.transitions.first() {
+                    Some(tr) if tr.is_forget() => {
+                        let f = tr.succ[0];
+                        let chosen = labels.policy[s as usize] == Some(0);
+                        let no_worse = labels.solved[f as usize]
+                            && labels.rank[f as usize] <= labels.rank[s as usize];
+                        if chosen || no_worse {
+                            s = f;
+                            continue;
+                        }
+                        return s;
+                    }
+                    _ => return s,
+                }
+            }
+        };
+        let mut node_for = |s: StateIndex,
+                            nodes: &mut Vec<PlanNode>,
+                            pending: &mut Vec<(StateIndex, NodeId)>|
+         -> NodeId {
+            *node_of.entry(s).or_insert_with(|| {
+                let id = NodeId(nodes.len() as u32);
+                nodes.push(PlanNode {
+                    state: self.graph.states[s as usize].clone(),
+                    step: Vec::new(),
+                    goal: self.graph.info[s as usize].goal,
+                    edges: Vec::new(),
+                });
+                pending.push((s, id));
+                id
+            })
+        };
+        let root = node_for(resolve(init), &mut nodes, &mut pending);
+        let mut k = 0;
+        while k < pending.len() {
+            let (s, id) = pending[k];
+            k += 1;
+            let info = &self.graph.info[s as usize];
+            if info.goal {
+                continue;
+            }
+            let Some(t) = labels.policy[s as usize] else {
+                continue;
+            };
+            let tr = &info.transitions[t as usize];
+            let mut edges = Vec::with_capacity(tr.succ.len());
+            for (i, &c) in tr.succ.iter().enumerate() {
+                if guarantee == Guarantee::Weak && !labels.solved[c as usize] {
+                    continue;
+                }
+                let to = node_for(resolve(c), &mut nodes, &mut pending);
+                edges.push(PlanEdge {
+                    to,
+                    outcome: tr.outcomes[i].clone(),
+                });
+            }
+            sort_edges(&mut edges);
+            let node = &mut nodes[id.index()];
+            node.step = tr.step.to_vec();
+            node.edges = edges;
+        }
+        Plan {
+            guarantee,
+            reasoning: crate::plan::Reasoning::Knowledge,
+            initial: root,
+            nodes,
+        }
+    }
+}
+
+/// Whether every reachable state is fully known: the initial state is, outcomes are observed
+/// and knowledge never lapses. (Sensing actions may exist: in a fully known state they observe
+/// nothing and give no transition, as in myND's blocksworld-nd-sense.)
+pub(crate) fn states_fully_known(task: &Task) -> bool {
+    task.initial.known_count() == task.fluent_count()
+        && !task.partial_observability
+        && task.non_inertial_mask().iter().all(|&w| w == 0)
+}
