@@ -77,6 +77,10 @@ pub struct SolveArgs {
     /// left (`docs/answers.md`).
     #[arg(long)]
     pub certify: bool,
+    /// Print the search's counters on stderr after the summary, one per line (the engine that
+    /// answered first).
+    #[arg(long)]
+    pub stats: bool,
 }
 
 #[derive(Args)]
@@ -187,6 +191,38 @@ pub fn solve(args: SolveArgs, budget: &Budget) -> Exit {
         }
         return exit::INTERNAL_ERROR;
     }
+    let code = summarize(&args, &result, certificate.as_ref());
+    let SolveOutcome::Solved(plan) = &result.outcome else {
+        return code;
+    };
+    match render_plan(plan, task, args.format) {
+        Ok(text) => {
+            // Past the limit, no plan is written: the harness counts the run as a timeout.
+            if let Some(reason) = budget.exhausted() {
+                return report_stop(reason, "output", "a plan was found but not written", json);
+            }
+            if let Err(e) = emit(&text, args.out.as_deref()) {
+                return write_failed(&e, "the plan", args.out.as_deref());
+            }
+            if !args.json_summary {
+                eprint!("{}", crate::hints::after_solve(&args, plan));
+            }
+            code
+        }
+        Err(message) => {
+            eprintln!("{message}");
+            exit::UNSUPPORTED
+        }
+    }
+}
+
+/// Prints the summary line (or its JSON) and, with `--stats`, the counters; returns the exit
+/// code of the outcome.
+fn summarize(
+    args: &SolveArgs,
+    result: &epicycle_plan::SolveResult,
+    certificate: Option<&Certificate>,
+) -> Exit {
     let stats = &result.stats;
     let peak = peak_memory_bytes().unwrap_or(0);
     // The search's own limits end the search; the stage is named for them.
@@ -215,6 +251,7 @@ pub fn solve(args: SolveArgs, budget: &Budget) -> Exit {
         let v = serde_json::json!({
             "outcome": outcome,
             "guarantee": guarantee.map(|g| g.name()),
+            "engine": stats.engine,
             "strong_impossible": stats.strong_impossible,
             "plan_nodes": nodes,
             "expanded": stats.expanded,
@@ -230,7 +267,7 @@ pub fn solve(args: SolveArgs, budget: &Budget) -> Exit {
             "stage": (!stage.is_empty()).then_some("search"),
             "heap_bytes": epicycle_task::memory_in_use(),
             "peak_memory_bytes": peak,
-            "certificate": certificate.as_ref().map(certificate_json),
+            "certificate": certificate.map(certificate_json),
         });
         eprintln!("{v}");
     } else {
@@ -242,7 +279,7 @@ pub fn solve(args: SolveArgs, budget: &Budget) -> Exit {
             ),
             None => (String::new(), "states"),
         };
-        let outcome = match &certificate {
+        let outcome = match certificate {
             Some(Certificate::Reproved { states }) => {
                 format!("{outcome} (re-proved, {states} states)")
             }
@@ -252,35 +289,46 @@ pub fn solve(args: SolveArgs, budget: &Budget) -> Exit {
             _ => outcome.to_string(),
         };
         eprintln!(
-            "{outcome}{stage}{}{note}{by_cases}: {nodes} plan nodes, {} {states} expanded ({} generated), {:.3} s, peak memory {}",
+            "{outcome}{stage}{}{note}{by_cases}: {nodes} plan nodes, {} {states} expanded ({} generated), {:.3} s, peak memory {}, engine {}",
             guarantee.map(|g| format!(" {g}")).unwrap_or_default(),
             stats.expanded,
             stats.states,
             stats.elapsed.as_secs_f64(),
-            mib(peak)
+            mib(peak),
+            stats.engine
         );
     }
-    let SolveOutcome::Solved(plan) = &result.outcome else {
-        return code;
-    };
-    match render_plan(plan, task, args.format) {
-        Ok(text) => {
-            // Past the limit, no plan is written: the harness counts the run as a timeout.
-            if let Some(reason) = budget.exhausted() {
-                return report_stop(reason, "output", "a plan was found but not written", json);
-            }
-            if let Err(e) = emit(&text, args.out.as_deref()) {
-                return write_failed(&e, "the plan", args.out.as_deref());
-            }
-            if !args.json_summary {
-                eprint!("{}", crate::hints::after_solve(&args, plan));
-            }
-            code
-        }
-        Err(message) => {
-            eprintln!("{message}");
-            exit::UNSUPPORTED
-        }
+    if args.stats {
+        print_stats(stats);
+    }
+    code
+}
+
+/// `--stats`: every counter of the search, one `name: value` line each, on stderr.
+fn print_stats(stats: &epicycle_plan::SearchStats) {
+    let mut lines = vec![
+        ("engine", stats.engine.to_string()),
+        ("expanded", stats.expanded.to_string()),
+        ("states", stats.states.to_string()),
+        ("transitions", stats.transitions.to_string()),
+        ("successors", stats.successors.to_string()),
+        ("dead_ends", stats.dead_ends.to_string()),
+        ("evaluations", stats.evaluations.to_string()),
+        ("restarts", stats.restarts.to_string()),
+        ("forbidden_pairs", stats.forbidden_pairs.to_string()),
+        ("labellings", stats.labellings.to_string()),
+        ("policy_nodes", stats.policy_nodes.to_string()),
+        ("graph_bytes", stats.graph_bytes.to_string()),
+        ("seconds", format!("{:.3}", stats.elapsed.as_secs_f64())),
+        ("strong_impossible", stats.strong_impossible.to_string()),
+    ];
+    if let Some(c) = &stats.cases {
+        lines.push(("worlds", c.worlds.to_string()));
+        lines.push(("reached_worlds", c.reached_worlds.to_string()));
+        lines.push(("beliefs", c.beliefs.to_string()));
+    }
+    for (name, value) in lines {
+        eprintln!("{name}: {value}");
     }
 }
 
@@ -292,12 +340,14 @@ fn certify(
     args: &SolveArgs,
     spent: Duration,
 ) -> Certificate {
-    // --certify, or a time limit: the rest of the run's budget; otherwise a share of it, twice
-    // what the search took (1 s to 60 s).
+    // --certify, or a time limit: the rest of the run's budget; otherwise the re-proof's share
+    // (twice what the search took, 1 s to 60 s).
     let share = if args.certify || config.budget.deadline().is_some() {
         None
     } else {
-        Some((2 * spent).clamp(Duration::from_secs(1), Duration::from_secs(60)))
+        epicycle_plan::search::portfolio::REPROOF
+            .share
+            .duration(spent)
     };
     if config.budget.remaining().is_some_and(|b| b.is_zero()) {
         return Certificate::NotReproved {

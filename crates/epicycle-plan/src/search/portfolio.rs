@@ -53,11 +53,19 @@ pub enum Share {
 }
 
 impl Share {
+    /// The time of the share after a search that took `spent`; `None` for the rest.
+    pub fn duration(&self, spent: Duration) -> Option<Duration> {
+        match *self {
+            Share::Rest => None,
+            Share::OfSearch { factor, min, max } => Some((spent * factor).clamp(min, max)),
+        }
+    }
+
     /// The share of `budget` for a slot, after a search that took `spent`.
     pub fn of(&self, budget: &Budget, spent: Duration) -> Budget {
-        match *self {
-            Share::Rest => budget.clone(),
-            Share::OfSearch { factor, min, max } => budget.share((spent * factor).clamp(min, max)),
+        match self.duration(spent) {
+            None => budget.clone(),
+            Some(share) => budget.share(share),
         }
     }
 }
