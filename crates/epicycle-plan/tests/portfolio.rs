@@ -5,7 +5,7 @@
 use epicycle_plan::examples::{goalkeeper, locked_door, slippery, tireworld, two_doors};
 use epicycle_plan::heuristics::{Heuristic, MutexGroups};
 use epicycle_plan::search::portfolio::{solve_with, Runs, PORTFOLIO};
-use epicycle_plan::search::{Engine, Tuning, UnsolvableIs};
+use epicycle_plan::search::{Tuning, UnsolvableIs};
 use epicycle_plan::{solve, verify, Guarantee, Request, SearchConfig, SolveOutcome};
 use epicycle_task::{KnowledgeState, Task};
 use std::sync::atomic::{AtomicUsize, Ordering};
