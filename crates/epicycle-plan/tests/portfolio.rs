@@ -4,11 +4,12 @@
 
 use epicycle_plan::examples::{goalkeeper, locked_door, slippery, tireworld, two_doors};
 use epicycle_plan::heuristics::{Heuristic, MutexGroups};
-use epicycle_plan::search::portfolio::{solve_with, Runs, PORTFOLIO};
+use epicycle_plan::search::portfolio::{solve_with, Runs, Share, PORTFOLIO, REPROOF};
 use epicycle_plan::search::{Tuning, UnsolvableIs};
 use epicycle_plan::{solve, verify, Guarantee, Request, SearchConfig, SolveOutcome};
 use epicycle_task::{KnowledgeState, Task};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Duration;
 
 const MEDPKS3_DOMAIN: &str = "
 (define (domain medpks3)
@@ -236,4 +237,14 @@ fn the_engines_evaluate_through_the_heuristic_seam() {
             result.stats.engine
         );
     }
+}
+
+#[test]
+fn the_reproof_gets_twice_the_search_between_one_and_sixty_seconds() {
+    let share = REPROOF.share;
+    let s = Duration::from_secs;
+    assert_eq!(share.duration(Duration::from_millis(100)), Some(s(1)));
+    assert_eq!(share.duration(s(5)), Some(s(10)));
+    assert_eq!(share.duration(s(300)), Some(s(60)));
+    assert_eq!(Share::Rest.duration(s(5)), None);
 }
