@@ -299,13 +299,13 @@ fn summarize(
         );
     }
     if args.stats {
-        print_stats(stats);
+        eprint!("{}", stats_text(stats));
     }
     code
 }
 
-/// `--stats`: every counter of the search, one `name: value` line each, on stderr.
-fn print_stats(stats: &epicycle_plan::SearchStats) {
+/// `--stats`: every counter of the search, one `name: value` line each, the engine first.
+fn stats_text(stats: &epicycle_plan::SearchStats) -> String {
     let mut lines = vec![
         ("engine", stats.engine.to_string()),
         ("expanded", stats.expanded.to_string()),
@@ -327,9 +327,10 @@ fn print_stats(stats: &epicycle_plan::SearchStats) {
         lines.push(("reached_worlds", c.reached_worlds.to_string()));
         lines.push(("beliefs", c.beliefs.to_string()));
     }
-    for (name, value) in lines {
-        eprintln!("{name}: {value}");
-    }
+    lines
+        .into_iter()
+        .map(|(name, value)| format!("{name}: {value}\n"))
+        .collect()
 }
 
 /// Re-proves an `unsolvable` answer: with `--certify` for the whole time limit, otherwise for
@@ -517,5 +518,25 @@ fn verify_worlds(args: &VerifyArgs) -> Exit {
         exit::OK
     } else {
         exit::INVALID_PLAN
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_name_the_engine_first() {
+        let task = epicycle_plan::examples::two_doors();
+        let result = epicycle_plan::solve(&task, &SearchConfig::default());
+        let text = stats_text(&result.stats);
+        let first = text.lines().next().unwrap();
+        assert_eq!(first, format!("engine: {}", result.stats.engine));
+        assert!(!result.stats.engine.is_empty());
+        assert!(text.contains(&format!("expanded: {}\n", result.stats.expanded)));
+        assert!(
+            !text.contains("worlds:"),
+            "no by-cases counters without the by-cases search"
+        );
     }
 }
