@@ -57,16 +57,6 @@ impl Engine for AndOr {
     }
 }
 
-/// Whether the depth-first AND-OR search applies: partial states are on and the task has
-/// sensing, deterministic actions and only inertial fluents, with outcomes observed. (The
-/// portfolio asks only when not every state is fully known: those tasks are FOND ones.)
-pub fn applies(task: &Task, config: &SearchConfig, _: &Tuning) -> bool {
-    config.partial_states
-        && task.actions.iter().any(|a| a.is_sensing())
-        && task.actions.iter().all(|a| !a.is_nondeterministic())
-        && !task.partial_observability
-        && task.non_inertial_mask().iter().all(|&w| w == 0)
-}
 use rustc_hash::{FxHashMap, FxHashSet};
 
 /// A state of the depth-first search: the transitions left to try and the outcomes solved so

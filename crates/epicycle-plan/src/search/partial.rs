@@ -59,15 +59,6 @@ impl Engine for PartialPolicy {
     }
 }
 
-/// Whether partial-state policies apply: to tasks whose states are all fully known (FOND
-/// tasks), unless the configuration asks for full states. The forget transition of
-/// non-inertial fluents has no regression here; and with sensing, a node that forgets what it
-/// sensed may sense it again in a loop of its own (contingent doors), which this search does
-/// not yet avoid.
-pub fn applies(task: &Task, config: &SearchConfig, _: &Tuning) -> bool {
-    config.partial_states && super::states_fully_known(task)
-}
-
 /// What a weak plan or an outcome ends at: a goal state or a node.
 #[derive(Clone, Copy, Debug)]
 pub(super) enum Target {

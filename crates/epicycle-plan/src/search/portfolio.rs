@@ -15,12 +15,15 @@
 
 use super::by_cases::ByCases;
 use super::certify::Certify;
-use super::contingent::{self, AndOr};
+use super::contingent::AndOr;
 use super::engine::{Engine, UnsolvableIs};
 use super::explicit::Explicit;
-use super::partial::{self, PartialPolicy};
+use super::partial::PartialPolicy;
 use super::policy::Policy;
-use super::{cases, Request, SearchConfig, SearchStats, SolveOutcome, SolveResult, Tuning};
+use super::{
+    cases, states_fully_known, Request, SearchConfig, SearchStats, SolveOutcome, SolveResult,
+    Tuning,
+};
 use crate::plan::Guarantee;
 use epicycle_task::{Budget, Task};
 use std::time::Duration;
@@ -79,7 +82,7 @@ pub struct Slot {
     pub engine: &'static dyn Engine,
     /// Whether it is an alternative or a fallback.
     pub runs: Runs,
-    /// The condition under which it runs (see the functions of this module).
+    /// The condition under which it runs: one of the functions below, all in this file.
     pub when: Condition,
     /// What it may spend.
     pub share: Share,
@@ -98,14 +101,14 @@ pub const PORTFOLIO: &[Slot] = &[
     Slot {
         engine: &PartialPolicy,
         runs: Runs::Instead,
-        when: partial::applies,
+        when: partial_states_apply,
         share: Share::Rest,
     },
     // Deterministic with sensing: depth-first AND-OR with regressed solved states.
     Slot {
         engine: &AndOr,
         runs: Runs::Instead,
-        when: contingent::applies,
+        when: and_or_applies,
         share: Share::Rest,
     },
     // Anything else: the policy search over full knowledge states.
@@ -145,6 +148,27 @@ pub fn explicit_requested(_: &Task, config: &SearchConfig, _: &Tuning) -> bool {
             config.request,
             Request::Exactly(Guarantee::Strong) | Request::Exactly(Guarantee::Weak)
         )
+}
+
+/// Whether partial-state policies apply: to tasks whose states are all fully known (FOND
+/// tasks), unless the configuration asks for full states. The forget transition of
+/// non-inertial fluents has no regression here; and with sensing, a node that forgets what it
+/// sensed may sense it again in a loop of its own (contingent doors), which this search does
+/// not yet avoid.
+pub fn partial_states_apply(task: &Task, config: &SearchConfig, _: &Tuning) -> bool {
+    config.partial_states && states_fully_known(task)
+}
+
+/// Whether the depth-first AND-OR search applies: partial states are on and the task has
+/// sensing, deterministic actions and only inertial fluents, with outcomes observed. It comes
+/// after [`partial_states_apply`] in the table, so it is asked only about tasks whose states are
+/// not all fully known (the others are FOND tasks, for the partial-state policies).
+pub fn and_or_applies(task: &Task, config: &SearchConfig, _: &Tuning) -> bool {
+    config.partial_states
+        && task.actions.iter().any(|a| a.is_sensing())
+        && task.actions.iter().all(|a| !a.is_nondeterministic())
+        && !task.partial_observability
+        && task.non_inertial_mask().iter().all(|&w| w == 0)
 }
 
 /// Always.
