@@ -12,6 +12,7 @@ mod by_cases;
 pub mod cases;
 mod certify;
 mod contingent;
+mod dead_ends;
 mod engine;
 mod explicit;
 pub mod graph;

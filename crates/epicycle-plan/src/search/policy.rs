@@ -16,7 +16,7 @@ use super::label::{self, fair_fixpoint, Labels};
 use super::{Request, Search, SearchConfig, SolveOutcome, SolveResult, Tuning};
 use crate::heuristics::INFINITE;
 use crate::plan::{Guarantee, Plan};
-use epicycle_task::{ActionId, Budget, KnowledgeState, Task};
+use epicycle_task::{ActionId, Budget, KnowledgeState, Literal, Task};
 use rustc_hash::{FxHashMap, FxHashSet};
 
 /// Why the policy search stopped without a policy.
@@ -77,6 +77,9 @@ pub(super) struct PolicySearch {
     /// Whether the task's successor function is simple enough for regression (no rules or
     /// clauses).
     pub(super) regressable: bool,
+    /// By literal, the actions (with the outcome) that make it true unconditionally; built the
+    /// first time a dead end is generalised (`dead_ends.rs`).
+    pub(super) adders: Option<FxHashMap<Literal, Vec<(ActionId, usize)>>>,
     /// In partial-state mode, the policy's nodes are regressed partial states, and a state is
     /// handled when it knows all of one (see `partial.rs`).
     pub(super) nodes: Option<super::nodes::Nodes>,
@@ -133,6 +136,7 @@ impl PolicySearch {
             dirty: false,
             generalized: FxHashMap::default(),
             regressable: false,
+            adders: None,
             nodes: None,
             bound: None,
             bounded: false,
@@ -242,80 +246,6 @@ impl Search<'_> {
                     ps.forbidden.insert((p, t));
                     ps.open.push(p);
                 }
-            }
-        }
-    }
-
-    /// Learns from the relaxed dead end `succ[k]` of transition `t` of `x`: generalises the dead
-    /// end, regresses it through the step's outcome and forbids the action in every state that
-    /// knows the regressed partial state. Does nothing when the successor is not a dead end of
-    /// the relaxation or the step does not regress simply (several actions, sensing, rules,
-    /// conditional effects on the dead end's fluents, non-inertial fluents).
-    pub(super) fn learn_forbidden(
-        &mut self,
-        x: StateIndex,
-        t: u32,
-        k: usize,
-        ps: &mut PolicySearch,
-    ) {
-        if !ps.regressable {
-            return;
-        }
-        let tr = &self.graph.info[x as usize].transitions[t as usize];
-        let c = tr.succ[k];
-        let [a] = *tr.step else { return };
-        if self.graph.info[c as usize].h != INFINITE {
-            return;
-        }
-        let action = self.task.action(a);
-        if action.is_sensing() || (self.task.partial_observability && action.outcomes.len() > 1) {
-            return;
-        }
-        let o = tr.outcomes[k].choices.first().map_or(0, |&o| o as usize);
-        let Some(dead) = self
-            .heuristic
-            .generalize_dead_end(&self.graph.states[c as usize], self.mutex.as_ref())
-        else {
-            return;
-        };
-        let effects = &action.outcomes[o].effects;
-        let mut regressed = KnowledgeState::unknown(self.task.fluent_count());
-        for l in dead.literals() {
-            let touched = |conditional: bool| {
-                effects.iter().any(|e| {
-                    e.condition.is_empty() != conditional
-                        && e.literals.iter().any(|m| m.fluent == l.fluent)
-                })
-            };
-            if touched(true) {
-                return; // a conditional effect may change it: no simple regression
-            }
-            if touched(false) {
-                if effects
-                    .iter()
-                    .any(|e| e.condition.is_empty() && e.literals.contains(&l))
-                {
-                    continue; // the outcome makes it true
-                }
-                return; // the outcome makes it false: not how the dead end was reached
-            }
-            if self.task.is_non_inertial(l.fluent) {
-                return;
-            }
-            regressed.set(l);
-        }
-        let known = ps.generalized.entry(a).or_default();
-        if !known.iter().any(|p| p.is_entailed_by(&regressed)) {
-            known.retain(|p| !regressed.is_entailed_by(p));
-            // The relaxation learns it too, so that heuristic values route around it: the
-            // action needs the complement of one of the literals (a state that does not know
-            // all of them knows such a complement, as every state is fully known here).
-            let alternatives: Vec<_> = regressed.literals().map(|l| l.negated()).collect();
-            known.push(regressed);
-            self.stats.forbidden_pairs += 1;
-            if self.compile_forbidden {
-                self.required.push((a, alternatives));
-                self.heuristic.learn_forbidden(self.task, &self.required);
             }
         }
     }
