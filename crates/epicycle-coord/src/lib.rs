@@ -87,7 +87,9 @@
 mod assign;
 mod coordinator;
 mod message;
+mod realtime;
 mod rng;
+mod robot;
 mod role;
 mod team;
 pub mod transport;
@@ -97,8 +99,10 @@ pub use coordinator::{CoordConfig, Coordinator, ReceiveError};
 pub use message::{dequantise, quantise, DecodeError, Message, Quantised, PENALISED, STEPS};
 pub use rng::SplitMix64;
 pub use role::{RobotId, RoleId, RoleSet, RoleSpec, Utility, UtilityTable, MAX_ROLES};
+pub use realtime::{run_realtime, unix_ms, RealTimeConfig, RealTimeError};
+pub use robot::{LinkStats, RobotLoop, RoleExecution, TickOutcome};
 pub use team::{
-    reassignment_summary, run_team, run_team_with, KillReport, RoleChange, TeamConfig,
-    TeamConfigError, TeamReport,
+    reassignment_summary, report_from_events, run_team, run_team_with, DriftingUtilities,
+    KillReport, RobotEvent, RoleChange, TeamConfig, TeamConfigError, TeamReport,
 };
 pub use transport::{MemoryBus, MemoryBusConfig, MemoryEndpoint, Transport, TransportError};

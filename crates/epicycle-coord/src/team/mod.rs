@@ -1,12 +1,20 @@
-//! A seeded team simulation: coordinators on a lossy bus, drifting utilities, kills, metrics.
+//! A seeded team simulation: coordinators on a lossy bus, drifting utilities, kills, metrics;
+//! and the same metrics from the events of robots that each run as their own process.
 
 use crate::coordinator::{CoordConfig, Coordinator};
-use crate::message::Message;
 use crate::rng::SplitMix64;
+use crate::robot::RobotLoop;
 use crate::role::{RobotId, RoleId, RoleSet};
-use crate::transport::{MemoryBus, MemoryBusConfig, MemoryEndpoint, Transport};
+use crate::transport::{MemoryBus, MemoryBusConfig, MemoryEndpoint};
+use drift::drifts;
 use serde::{Deserialize, Serialize};
-use std::f64::consts::TAU;
+
+mod drift;
+mod events;
+
+pub use drift::DriftingUtilities;
+pub(crate) use events::round_event_time;
+pub use events::{report_from_events, RobotEvent};
 
 /// What to simulate; times are in seconds. Robots are numbered `1..=robots`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -174,42 +182,17 @@ impl TeamReport {
     }
 }
 
-// One sinusoid-plus-noise utility per robot and role.
-#[derive(Clone, Copy, Debug)]
-struct Drift {
-    offset: f64,
-    slow: (f64, f64, f64),
-    fast: (f64, f64, f64),
-}
-
-impl Drift {
-    fn new(rng: &mut SplitMix64, speed: f64) -> Self {
-        Self {
-            offset: rng.range(0.35, 0.65),
-            slow: (
-                rng.range(0.15, 0.3),
-                speed * rng.range(0.01, 0.04),
-                rng.range(0.0, TAU),
-            ),
-            fast: (
-                rng.range(0.03, 0.08),
-                speed * rng.range(0.05, 0.15),
-                rng.range(0.0, TAU),
-            ),
-        }
-    }
-
-    fn at(&self, t: f64) -> f64 {
-        let wave = |(a, f, p): (f64, f64, f64)| a * (TAU * f * t + p).sin();
-        self.offset + wave(self.slow) + wave(self.fast)
-    }
-}
-
+// One robot of the simulation: its loop on the bus, and whether and when it is removed.
 struct Member {
-    id: RobotId,
-    coordinator: Coordinator,
-    endpoint: Option<MemoryEndpoint>,
+    robot: RobotLoop<MemoryEndpoint>,
+    alive: bool,
     kill_at: Option<f64>,
+}
+
+impl Member {
+    fn role(&self) -> Option<RoleId> {
+        self.robot.coordinator().my_role()
+    }
 }
 
 // Rounds to microseconds, so sums of ticks print as 0.95 rather than 0.9500000000000028.
@@ -276,14 +259,7 @@ fn validate(config: &TeamConfig) -> Result<(), TeamConfigError> {
 pub fn run_team(config: &TeamConfig) -> Result<TeamReport, TeamConfigError> {
     validate(config)?;
     // Drawn robot by robot, role by role, as before the utility hook existed.
-    let mut drift_rng = SplitMix64::new(config.seed);
-    let drift: Vec<Vec<Drift>> = (0..config.robots)
-        .map(|_| {
-            (0..config.roles.len())
-                .map(|_| Drift::new(&mut drift_rng, config.drift_speed))
-                .collect()
-        })
-        .collect();
+    let drift = drifts(config.seed, config.robots, config.roles.len(), config.drift_speed);
     let mut noise_rng = SplitMix64::new(config.seed.wrapping_add(1));
     run_team_with(config, |robot, now, utilities| {
         for (u, d) in utilities.iter_mut().zip(&drift[usize::from(robot.0) - 1]) {
@@ -314,8 +290,6 @@ pub fn run_team_with(
     } else {
         config.coord.without_hysteresis()
     };
-    let roles = &config.roles;
-    let name = |r: Option<RoleId>| r.map(|r| roles.name(r).to_owned());
     let bus = MemoryBus::new(MemoryBusConfig {
         loss: config.loss,
         delay: config.delay,
@@ -325,10 +299,10 @@ pub fn run_team_with(
     let mut members: Vec<Member> = (1..=config.robots)
         .map(|i| {
             let id = RobotId(i);
+            let coordinator = Coordinator::new(id, config.roles.clone(), coord);
             Member {
-                id,
-                coordinator: Coordinator::new(id, roles.clone(), coord),
-                endpoint: Some(bus.endpoint(id)),
+                robot: RobotLoop::new(coordinator, bus.endpoint(id)),
+                alive: true,
                 kill_at: config
                     .kills
                     .iter()
@@ -339,140 +313,140 @@ pub fn run_team_with(
         })
         .collect();
 
-    let mut timeline = Vec::new();
-    let mut kills: Vec<KillReport> = Vec::new();
-    let (mut duplicate_s, mut disagreement_s) = (0.0, 0.0);
-    let (mut messages, mut bytes, mut live_robot_s) = (0u64, 0u64, 0.0);
-    let mut utilities = vec![0.0f32; roles.len()];
+    let mut tally = Tally::new(&config.roles);
     let steps = (config.duration / config.tick).round() as u64;
-
     for step in 0..steps {
         let now = step as f64 * config.tick;
         bus.set_now(now);
+        tally.remove_due(&mut members, &bus, now);
+        // Everyone receives before anyone sends, so a zero delay still takes one tick.
+        for m in members.iter_mut().filter(|m| m.alive) {
+            // The bus is never closed under a live robot, so receive cannot fail here.
+            let _ = m.robot.receive(now);
+        }
+        for m in members.iter_mut().filter(|m| m.alive) {
+            if let Some((from, to)) = m.robot.tick(now, &mut utility).role_change {
+                tally.timeline.push(RoleChange {
+                    time: round_time(now),
+                    robot: m.robot.id(),
+                    from: tally.name(from),
+                    to: tally.name(to),
+                });
+            }
+        }
+        tally.observe(&members, now, config.tick);
+    }
+    Ok(tally.report(config, &members, bus.stats().lost))
+}
 
-        let first_new = kills.len();
+// The metrics of a simulated run, accumulated tick by tick.
+struct Tally<'a> {
+    roles: &'a RoleSet,
+    timeline: Vec<RoleChange>,
+    kills: Vec<KillReport>,
+    duplicate_s: f64,
+    disagreement_s: f64,
+    live_robot_s: f64,
+}
+
+impl<'a> Tally<'a> {
+    fn new(roles: &'a RoleSet) -> Self {
+        Self {
+            roles,
+            timeline: Vec::new(),
+            kills: Vec::new(),
+            duplicate_s: 0.0,
+            disagreement_s: 0.0,
+            live_robot_s: 0.0,
+        }
+    }
+
+    fn name(&self, role: Option<RoleId>) -> Option<String> {
+        role.map(|r| self.roles.name(r).to_owned())
+    }
+
+    // Takes the robots whose kill time has come off the bus and records what they held.
+    fn remove_due(&mut self, members: &mut [Member], bus: &MemoryBus, now: f64) {
+        let first_new = self.kills.len();
         for m in members.iter_mut() {
-            if m.endpoint.is_some() && m.kill_at.is_some_and(|t| now >= t - 1e-9) {
-                m.endpoint = None;
-                bus.disconnect(m.id);
-                kills.push(KillReport {
-                    robot: m.id,
+            if m.alive && m.kill_at.is_some_and(|t| now >= t - 1e-9) {
+                m.alive = false;
+                bus.disconnect(m.robot.id());
+                self.kills.push(KillReport {
+                    robot: m.robot.id(),
                     time: m.kill_at.unwrap_or(now),
-                    role: name(m.coordinator.my_role()),
+                    role: self.name(m.role()),
                     expected_takeover: false,
                     taken_over_by: None,
                     latency_s: None,
                 });
             }
         }
-        let live = members.iter().filter(|m| m.endpoint.is_some()).count();
-        for k in &mut kills[first_new..] {
+        let live = members.iter().filter(|m| m.alive).count();
+        for k in &mut self.kills[first_new..] {
             let index = k
                 .role
                 .as_deref()
-                .and_then(|r| roles.find(r))
+                .and_then(|r| self.roles.find(r))
                 .map(RoleId::index);
             k.expected_takeover = index.is_some_and(|i| i < live);
         }
+    }
 
-        for m in members.iter_mut() {
-            let Some(endpoint) = m.endpoint.as_mut() else {
-                continue;
-            };
-            // The bus is never closed under a live robot, so receive cannot fail here.
-            for packet in endpoint.receive().unwrap_or_default() {
-                // Malformed or stale messages are the protocol's to ignore.
-                let _ = m.coordinator.receive_bytes(&packet, now);
-            }
-        }
-
-        for m in members.iter_mut() {
-            let Some(endpoint) = m.endpoint.as_mut() else {
-                continue;
-            };
-            utility(m.id, now, &mut utilities);
-            let before = m.coordinator.my_role();
-            if let Some(message) = m.coordinator.tick(now, &utilities) {
-                let encoded = Message::encode(&message);
-                messages += 1;
-                bytes += encoded.len() as u64;
-                let _ = endpoint.send(&encoded);
-            }
-            let after = m.coordinator.my_role();
-            if after != before {
-                timeline.push(RoleChange {
-                    time: round_time(now),
-                    robot: m.id,
-                    from: name(before),
-                    to: name(after),
-                });
-            }
-        }
-
-        let alive: Vec<&Member> = members.iter().filter(|m| m.endpoint.is_some()).collect();
-        live_robot_s += alive.len() as f64 * config.tick;
-        let disagree = alive
-            .windows(2)
-            .any(|w| w[0].coordinator.assignment() != w[1].coordinator.assignment());
+    // Looks at the live robots' roles and assignments after one tick.
+    fn observe(&mut self, members: &[Member], now: f64, tick: f64) {
+        let alive: Vec<&Member> = members.iter().filter(|m| m.alive).collect();
+        self.live_robot_s += alive.len() as f64 * tick;
+        let disagree = alive.windows(2).any(|w| {
+            w[0].robot.coordinator().assignment() != w[1].robot.coordinator().assignment()
+        });
         if disagree {
-            disagreement_s += config.tick;
+            self.disagreement_s += tick;
         }
-        let duplicated = roles.iter().any(|(role, spec)| {
-            spec.at_most_one
-                && alive
-                    .iter()
-                    .filter(|m| m.coordinator.my_role() == Some(role))
-                    .count()
-                    > 1
+        let duplicated = self.roles.iter().any(|(role, spec)| {
+            spec.at_most_one && alive.iter().filter(|m| m.role() == Some(role)).count() > 1
         });
         if duplicated {
-            duplicate_s += config.tick;
+            self.duplicate_s += tick;
         }
-        for k in kills.iter_mut().filter(|k| k.taken_over_by.is_none()) {
-            let Some(role) = k.role.as_deref().and_then(|r| roles.find(r)) else {
+        for k in self.kills.iter_mut().filter(|k| k.taken_over_by.is_none()) {
+            let Some(role) = k.role.as_deref().and_then(|r| self.roles.find(r)) else {
                 continue;
             };
-            if let Some(m) = alive.iter().find(|m| m.coordinator.my_role() == Some(role)) {
-                k.taken_over_by = Some(m.id);
+            if let Some(m) = alive.iter().find(|m| m.role() == Some(role)) {
+                k.taken_over_by = Some(m.robot.id());
                 k.latency_s = Some(round_time(now - k.time).max(0.0));
             }
         }
     }
 
-    let (reassignment_latency_s, unrecovered_kills) = reassignment_summary(&kills);
-    let role_changes = timeline.iter().filter(|c| c.from.is_some()).count();
-    let minutes = config.duration / 60.0;
-    Ok(TeamReport {
-        config: config.clone(),
-        kills,
-        reassignment_latency_s,
-        unrecovered_kills,
-        duplicate_role_s: round_time(duplicate_s),
-        disagreement_s: round_time(disagreement_s),
-        role_changes,
-        role_changes_per_minute: if minutes > 0.0 {
-            role_changes as f64 / minutes
-        } else {
-            0.0
-        },
-        bytes_per_message: if messages > 0 {
-            bytes as f64 / messages as f64
-        } else {
-            0.0
-        },
-        messages_per_second: if live_robot_s > 0.0 {
-            messages as f64 / live_robot_s
-        } else {
-            0.0
-        },
-        messages_sent: messages,
-        messages_lost: bus.stats().lost,
-        final_roles: members
-            .iter()
-            .map(|m| (m.id, m.endpoint.as_ref().and(name(m.coordinator.my_role()))))
-            .collect(),
-        timeline,
-    })
+    fn report(self, config: &TeamConfig, members: &[Member], lost: u64) -> TeamReport {
+        let (reassignment_latency_s, unrecovered_kills) = reassignment_summary(&self.kills);
+        let role_changes = self.timeline.iter().filter(|c| c.from.is_some()).count();
+        let (messages, bytes) = members.iter().fold((0, 0), |(n, b), m| {
+            (n + m.robot.stats().sent, b + m.robot.stats().bytes)
+        });
+        let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
+        TeamReport {
+            config: config.clone(),
+            reassignment_latency_s,
+            unrecovered_kills,
+            duplicate_role_s: round_time(self.duplicate_s),
+            disagreement_s: round_time(self.disagreement_s),
+            role_changes,
+            role_changes_per_minute: ratio(role_changes as f64, config.duration / 60.0),
+            bytes_per_message: ratio(bytes as f64, messages as f64),
+            messages_per_second: ratio(messages as f64, self.live_robot_s),
+            messages_sent: messages,
+            messages_lost: lost,
+            final_roles: members
+                .iter()
+                .map(|m| (m.robot.id(), if m.alive { self.name(m.role()) } else { None }))
+                .collect(),
+            kills: self.kills,
+            timeline: self.timeline,
+        }
+    }
 }
 
 /// Returns the largest reassignment latency over the kills whose role someone should take over
