@@ -22,9 +22,13 @@
 //!
 //! [`Coordinator`] is one robot's side; it never reads a clock (time is passed
 //! in), so runs repeat exactly. [`Transport`] carries the bytes: [`MemoryBus`]
-//! is a seeded in-process bus with loss, delay and partitions. [`run_team`]
-//! simulates a whole team and measures takeover latency, duplicates and
-//! disagreement.
+//! is a seeded in-process bus with loss, delay and partitions. [`RobotLoop`] is
+//! one robot's cycle on any transport (receive, utilities, tick, broadcast,
+//! execute), with the robot's own part injected through [`RoleExecution`].
+//! [`run_team`] steps one loop per robot in simulated time and measures
+//! takeover latency, duplicates and disagreement; [`run_realtime`] paces one
+//! loop on the wall clock for a robot that runs as its own process, and
+//! [`report_from_events`] measures such a team from its robots' [`RobotEvent`]s.
 //!
 //! # Message size
 //!

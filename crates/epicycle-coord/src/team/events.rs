@@ -291,3 +291,69 @@ pub fn report_from_events(config: TeamConfig, events: &[RobotEvent]) -> TeamRepo
         config,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn role(time: f64, robot: u16, from: Option<&str>, to: Option<&str>) -> RobotEvent {
+        RobotEvent::Role {
+            time,
+            robot: RobotId(robot),
+            from: from.map(str::to_owned),
+            to: to.map(str::to_owned),
+        }
+    }
+
+    fn stats(time: f64, robot: u16, sent: u64, dropped: u64) -> RobotEvent {
+        RobotEvent::Stats {
+            time,
+            robot: RobotId(robot),
+            sent,
+            bytes: sent * 10,
+            dropped,
+            received: 0,
+        }
+    }
+
+    #[test]
+    fn the_events_of_two_robots_give_takeover_duplicates_and_counts() {
+        let config = TeamConfig {
+            robots: 2,
+            duration: 10.0,
+            kills: vec![(RobotId(1), 4.0)],
+            ..TeamConfig::default()
+        };
+        // Out of order, as lines of two processes arrive.
+        let events = [
+            role(5.2, 2, Some("defender"), Some("attacker")),
+            role(0.0, 1, None, Some("attacker")),
+            role(0.0, 2, None, Some("defender")),
+            role(1.0, 2, Some("defender"), Some("attacker")),
+            role(2.0, 2, Some("attacker"), Some("defender")),
+            // After robot 1's kill: cannot have happened, ignored.
+            role(6.0, 1, Some("attacker"), Some("defender")),
+            stats(2.0, 1, 9, 0),
+            stats(4.0, 1, 20, 1),
+            stats(10.0, 2, 50, 4),
+        ];
+        let report = report_from_events(config, &events);
+        let kill = &report.kills[0];
+        assert_eq!(kill.role.as_deref(), Some("attacker"));
+        assert!(kill.expected_takeover);
+        assert_eq!(kill.taken_over_by, Some(RobotId(2)));
+        assert_eq!(kill.latency_s, Some(1.2));
+        assert_eq!(report.reassignment_latency_s, Some(1.2));
+        assert_eq!(report.timeline.len(), 5);
+        assert_eq!(report.role_changes, 3);
+        assert_eq!(report.duplicate_role_s, 1.0, "both attackers from 1 s to 2 s");
+        assert_eq!(report.messages_sent, 70, "the last counts of each robot");
+        assert_eq!(report.messages_lost, 5);
+        assert_eq!(report.bytes_per_message, 10.0);
+        assert_eq!(report.messages_per_second, 5.0, "70 messages in 4 + 10 robot-seconds");
+        assert_eq!(
+            report.final_roles,
+            [(RobotId(1), None), (RobotId(2), Some("attacker".to_owned()))]
+        );
+    }
+}
