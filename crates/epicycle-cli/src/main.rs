@@ -1,4 +1,4 @@
-//! The `epicycle` binary: parse, ground, solve, verify, run, team, sim and demo.
+//! The `epicycle` binary: parse, ground, solve, verify, run, team, robot, sim and demo.
 //!
 //! Exit codes (also in `docs/exit-codes.md`): 0 success; 1 plan rejected by `verify`; 10 no plan
 //! of the requested guarantee exists; 11 search incomplete; 20 time limit; 21 memory limit;
@@ -13,6 +13,7 @@ mod hints;
 mod lang;
 mod output;
 mod plan;
+mod robot;
 mod run;
 mod sim;
 mod team;
@@ -89,10 +90,9 @@ enum Command {
     /// Print the man page (roff): `epicycle man > epicycle.1`.
     #[command(display_order = 10)]
     Man,
-    /// One robot process of `epicycle team --transport zenoh` (started by it, not by hand).
-    #[cfg(feature = "zenoh")]
-    #[command(hide = true)]
-    TeamRobot(team_zenoh::RobotArgs),
+    /// Run one robot of a team as its own process over Zenoh: `--id N --listen/--connect tcp/HOST:PORT`.
+    #[command(display_order = 6)]
+    Robot(robot::RobotArgs),
 }
 
 impl Command {
@@ -236,8 +236,7 @@ fn main() -> ExitCode {
         Command::Demo => demo::demo(),
         Command::Completions(a) => completions::completions(a),
         Command::Man => completions::man(),
-        #[cfg(feature = "zenoh")]
-        Command::TeamRobot(a) => team_zenoh::robot(a),
+        Command::Robot(a) => robot::robot(a),
     });
     code.into()
 }

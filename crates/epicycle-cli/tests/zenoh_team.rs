@@ -1,11 +1,12 @@
-//! Robots as separate OS processes over Zenoh on loopback: a killed robot's role
-//! moves to another robot, and a lossy run ends with every role held once.
+//! Robots as separate `epicycle robot` processes over Zenoh on loopback with explicit
+//! endpoints: a killed robot's role moves to another robot, a lossy `epicycle team` run ends
+//! with every role held once, and a robot whose teammates never appear stops with a message.
 //!
 //! Slow to build (the `zenoh` feature): `cargo test -p epicycle-cli --features zenoh --profile ci --test zenoh_team`.
 #![cfg(feature = "zenoh")]
 
 use serde_json::Value;
-use std::io::{BufRead, BufReader, Write};
+use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Stdio};
 use std::sync::{mpsc, Mutex};
 use std::thread;
@@ -63,32 +64,40 @@ impl Drop for Team {
     }
 }
 
-/// Starts `n` `team-robot` processes like `epicycle team --transport zenoh` does, and
-/// returns them with the common start time and a channel of their JSON lines.
+fn tcp(port: u16) -> String {
+    format!("tcp/127.0.0.1:{port}")
+}
+
+/// Starts `n` `epicycle robot` processes at once, as on `n` machines: robot `i` listens on its
+/// own port and connects to the robots before it, all with one start time two seconds away.
+/// Returns them with the start time and a channel of their JSON lines.
 fn start_team(n: u16, duration: f64) -> (Team, u64, mpsc::Receiver<Value>) {
     let ports = free_ports(usize::from(n));
+    let start_ms = unix_ms() + 2000;
     let (tx, rx) = mpsc::channel();
     let mut team = Team(Vec::new());
     for id in 1..=n {
         let index = usize::from(id) - 1;
         let mut command = epicycle();
         command.args([
-            "team-robot",
+            "robot",
             "--id",
             &id.to_string(),
             "--listen",
-            &ports[index].to_string(),
+            &tcp(ports[index]),
+            "--robots",
+            &n.to_string(),
             "--duration",
             &duration.to_string(),
             "--seed",
             "7",
+            "--start-unix-ms",
+            &start_ms.to_string(),
         ]);
-        if index > 0 {
-            let peers: Vec<String> = ports[..index].iter().map(u16::to_string).collect();
-            command.args(["--peers", &peers.join(",")]);
+        for &peer in &ports[..index] {
+            command.args(["--connect", &tcp(peer)]);
         }
         let mut child = command
-            .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .spawn()
             .expect("starts a robot");
@@ -103,17 +112,6 @@ fn start_team(n: u16, duration: f64) -> (Team, u64, mpsc::Receiver<Value>) {
             }
         });
         team.0.push(child);
-        let ready = rx
-            .recv_timeout(Duration::from_secs(20))
-            .expect("robot opens its Zenoh session");
-        assert_eq!(ready["event"], "ready");
-        assert_eq!(ready["robot"], id);
-    }
-    thread::sleep(Duration::from_millis(500));
-    let start_ms = unix_ms() + 100;
-    for c in &mut team.0 {
-        let mut stdin = c.stdin.take().unwrap();
-        writeln!(stdin, "{start_ms}").unwrap();
     }
     (team, start_ms, rx)
 }
@@ -143,7 +141,17 @@ fn the_first_role_moves_to_another_robot_within_two_seconds_of_a_kill() {
         }
     }
     events.extend(rx.try_iter());
-    let holder = last_roles(events.iter().filter(|e| e["event"] == "role"))
+    let ready = events.iter().filter(|e| e["event"] == "ready").count();
+    assert_eq!(ready, 3, "every robot opened its session: {events:?}");
+    let roles = last_roles(events.iter().filter(|e| e["event"] == "role"));
+    let mut held: Vec<&str> = roles.iter().filter_map(|r| r.1.as_deref()).collect();
+    held.sort_unstable();
+    assert_eq!(
+        held,
+        ["attacker", "defender", "goalkeeper"],
+        "the three robots found each other and split the roles by 4 s after the start: {events:?}"
+    );
+    let holder = roles
         .into_iter()
         .find(|r| r.1.as_deref() == Some(ROLES[0]))
         .map(|r| r.0)
@@ -237,4 +245,72 @@ fn at_ten_percent_loss_every_role_ends_held_by_exactly_one_robot() {
             .count();
         assert_eq!(holders, 1, "{role} at the end: {finals:?}");
     }
+}
+
+#[test]
+fn a_robot_whose_teammates_never_appear_stops_at_the_peer_timeout() {
+    let _guard = one_team_at_a_time();
+    let ports = free_ports(2);
+    let started = Instant::now();
+    let out = epicycle()
+        .args([
+            "robot",
+            "--id",
+            "1",
+            "--robots",
+            "3",
+            "--listen",
+            &tcp(ports[0]),
+            "--connect",
+            &tcp(ports[1]),
+            "--peer-timeout",
+            "1",
+            "--duration",
+            "60",
+        ])
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(20), "{stderr}");
+    assert!(
+        started.elapsed() < Duration::from_secs(15),
+        "no hang: {:?}",
+        started.elapsed()
+    );
+    assert!(
+        stderr.contains("no message from robot 2, robot 3 within 1 s of the start"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains(&tcp(ports[1])),
+        "names the endpoints: {stderr}"
+    );
+}
+
+#[test]
+fn a_listen_port_already_taken_is_an_input_error_naming_the_flag() {
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let endpoint = tcp(taken.local_addr().unwrap().port());
+    let out = epicycle()
+        .args([
+            "robot",
+            "--id",
+            "1",
+            "--listen",
+            &endpoint,
+            "--duration",
+            "5",
+        ])
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(30), "{stderr}");
+    assert!(
+        stderr.contains(&format!("--listen {endpoint}: cannot listen there")),
+        "{stderr}"
+    );
+    assert!(
+        out.stdout.is_empty(),
+        "no ready line for a robot that cannot listen"
+    );
 }

@@ -101,10 +101,10 @@ pub mod transport;
 pub use assign::{assign, bonus_steps, Assignment, Bid};
 pub use coordinator::{CoordConfig, Coordinator, ReceiveError};
 pub use message::{dequantise, quantise, DecodeError, Message, Quantised, PENALISED, STEPS};
-pub use rng::SplitMix64;
-pub use role::{RobotId, RoleId, RoleSet, RoleSpec, Utility, UtilityTable, MAX_ROLES};
 pub use realtime::{run_realtime, unix_ms, RealTimeConfig, RealTimeError};
+pub use rng::SplitMix64;
 pub use robot::{LinkStats, RobotLoop, RoleExecution, TickOutcome};
+pub use role::{RobotId, RoleId, RoleSet, RoleSpec, Utility, UtilityTable, MAX_ROLES};
 pub use team::{
     reassignment_summary, report_from_events, run_team, run_team_with, DriftingUtilities,
     KillReport, RobotEvent, RoleChange, TeamConfig, TeamConfigError, TeamReport,

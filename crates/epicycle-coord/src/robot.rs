@@ -190,7 +190,11 @@ mod tests {
     use super::*;
     use crate::{CoordConfig, MemoryBus, MemoryBusConfig, RoleSet};
 
-    fn pair() -> (RobotLoop<crate::MemoryEndpoint>, RobotLoop<crate::MemoryEndpoint>, MemoryBus) {
+    fn pair() -> (
+        RobotLoop<crate::MemoryEndpoint>,
+        RobotLoop<crate::MemoryEndpoint>,
+        MemoryBus,
+    ) {
         let bus = MemoryBus::new(MemoryBusConfig::default());
         let make = |i| {
             let id = RobotId(i);
@@ -209,7 +213,11 @@ mod tests {
 
     impl RoleExecution for FailsOnce {
         fn utilities(&mut self, robot: RobotId, _: f64, u: &mut [f32]) {
-            u.copy_from_slice(if robot.0 == 1 { &[0.9, 0.5, 0.3] } else { &[0.6, 0.7, 0.3] });
+            u.copy_from_slice(if robot.0 == 1 {
+                &[0.9, 0.5, 0.3]
+            } else {
+                &[0.6, 0.7, 0.3]
+            });
         }
 
         fn execute(&mut self, robot: RobotId, now: f64, role: Option<RoleId>) -> Option<RoleId> {
@@ -234,7 +242,11 @@ mod tests {
             a.tick(now, &mut execution);
             b.tick(now, &mut execution);
             if i == 30 {
-                assert_eq!(a.coordinator().my_role(), Some(first), "robot 1 leads before");
+                assert_eq!(
+                    a.coordinator().my_role(),
+                    Some(first),
+                    "robot 1 leads before"
+                );
             }
         }
         assert!(execution.failed);
@@ -255,7 +267,11 @@ mod tests {
         }
         let (sa, sb) = (a.stats(), b.stats());
         assert!(sa.sent >= 240, "5 Hz for 50 s: {sa:?}");
-        assert_eq!(sb.received, sa.sent - sa.dropped, "every other copy arrives");
+        assert_eq!(
+            sb.received,
+            sa.sent - sa.dropped,
+            "every other copy arrives"
+        );
         let share = sa.dropped as f64 / sa.sent as f64;
         assert!((0.4..0.6).contains(&share), "{sa:?}");
     }

@@ -346,14 +346,23 @@ mod tests {
         assert_eq!(report.reassignment_latency_s, Some(1.2));
         assert_eq!(report.timeline.len(), 5);
         assert_eq!(report.role_changes, 3);
-        assert_eq!(report.duplicate_role_s, 1.0, "both attackers from 1 s to 2 s");
+        assert_eq!(
+            report.duplicate_role_s, 1.0,
+            "both attackers from 1 s to 2 s"
+        );
         assert_eq!(report.messages_sent, 70, "the last counts of each robot");
         assert_eq!(report.messages_lost, 5);
         assert_eq!(report.bytes_per_message, 10.0);
-        assert_eq!(report.messages_per_second, 5.0, "70 messages in 4 + 10 robot-seconds");
+        assert_eq!(
+            report.messages_per_second, 5.0,
+            "70 messages in 4 + 10 robot-seconds"
+        );
         assert_eq!(
             report.final_roles,
-            [(RobotId(1), None), (RobotId(2), Some("attacker".to_owned()))]
+            [
+                (RobotId(1), None),
+                (RobotId(2), Some("attacker".to_owned()))
+            ]
         );
     }
 }

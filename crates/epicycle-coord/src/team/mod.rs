@@ -259,7 +259,12 @@ fn validate(config: &TeamConfig) -> Result<(), TeamConfigError> {
 pub fn run_team(config: &TeamConfig) -> Result<TeamReport, TeamConfigError> {
     validate(config)?;
     // Drawn robot by robot, role by role, as before the utility hook existed.
-    let drift = drifts(config.seed, config.robots, config.roles.len(), config.drift_speed);
+    let drift = drifts(
+        config.seed,
+        config.robots,
+        config.roles.len(),
+        config.drift_speed,
+    );
     let mut noise_rng = SplitMix64::new(config.seed.wrapping_add(1));
     run_team_with(config, |robot, now, utilities| {
         for (u, d) in utilities.iter_mut().zip(&drift[usize::from(robot.0) - 1]) {
@@ -441,7 +446,12 @@ impl<'a> Tally<'a> {
             messages_lost: lost,
             final_roles: members
                 .iter()
-                .map(|m| (m.robot.id(), if m.alive { self.name(m.role()) } else { None }))
+                .map(|m| {
+                    (
+                        m.robot.id(),
+                        if m.alive { self.name(m.role()) } else { None },
+                    )
+                })
                 .collect(),
             kills: self.kills,
             timeline: self.timeline,
