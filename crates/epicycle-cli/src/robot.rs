@@ -91,7 +91,7 @@ pub struct RobotArgs {
     pub connect: Vec<Endpoint>,
     /// The team's size: every robot 1..=N must be heard by --peer-timeout, or this robot
     /// stops with exit 20 (without it, the robot plays with whoever it hears).
-    #[arg(long, value_parser = crate::args::robots)]
+    #[arg(long, value_name = "N", value_parser = crate::args::robots)]
     pub robots: Option<u16>,
     /// Seconds after the start by which every teammate of --robots must have been heard.
     #[arg(long, value_name = "SECONDS", default_value_t = 20.0, value_parser = crate::args::sim_seconds)]
