@@ -22,9 +22,13 @@
 //!
 //! [`Coordinator`] is one robot's side; it never reads a clock (time is passed
 //! in), so runs repeat exactly. [`Transport`] carries the bytes: [`MemoryBus`]
-//! is a seeded in-process bus with loss, delay and partitions. [`run_team`]
-//! simulates a whole team and measures takeover latency, duplicates and
-//! disagreement.
+//! is a seeded in-process bus with loss, delay and partitions. [`RobotLoop`] is
+//! one robot's cycle on any transport (receive, utilities, tick, broadcast,
+//! execute), with the robot's own part injected through [`RoleExecution`].
+//! [`run_team`] steps one loop per robot in simulated time and measures
+//! takeover latency, duplicates and disagreement; [`run_realtime`] paces one
+//! loop on the wall clock for a robot that runs as its own process, and
+//! [`report_from_events`] measures such a team from its robots' [`RobotEvent`]s.
 //!
 //! # Message size
 //!
@@ -87,7 +91,9 @@
 mod assign;
 mod coordinator;
 mod message;
+mod realtime;
 mod rng;
+mod robot;
 mod role;
 mod team;
 pub mod transport;
@@ -95,10 +101,12 @@ pub mod transport;
 pub use assign::{assign, bonus_steps, Assignment, Bid};
 pub use coordinator::{CoordConfig, Coordinator, ReceiveError};
 pub use message::{dequantise, quantise, DecodeError, Message, Quantised, PENALISED, STEPS};
+pub use realtime::{run_realtime, unix_ms, RealTimeConfig, RealTimeError};
 pub use rng::SplitMix64;
+pub use robot::{LinkStats, RobotLoop, RoleExecution, TickOutcome};
 pub use role::{RobotId, RoleId, RoleSet, RoleSpec, Utility, UtilityTable, MAX_ROLES};
 pub use team::{
-    reassignment_summary, run_team, run_team_with, KillReport, RoleChange, TeamConfig,
-    TeamConfigError, TeamReport,
+    reassignment_summary, report_from_events, run_team, run_team_with, DriftingUtilities,
+    KillReport, RobotEvent, RoleChange, TeamConfig, TeamConfigError, TeamReport,
 };
 pub use transport::{MemoryBus, MemoryBusConfig, MemoryEndpoint, Transport, TransportError};
