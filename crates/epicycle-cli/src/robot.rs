@@ -231,7 +231,7 @@ fn run(args: &RobotArgs, roles: epicycle_coord::RoleSet) -> Exit {
                 args.id,
                 endpoints(args)
             );
-            exit::TIMEOUT
+            Exit::from(epicycle_plan::vocab::ExitCode::Timeout)
         }
         Err(e) => {
             eprintln!("error: robot {}: {e}", args.id);
