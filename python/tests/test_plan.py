@@ -224,6 +224,8 @@ def test_stats_count_the_search(goalkeeper: epicycle.Task) -> None:
     assert stats["guarantee"] == "strong-cyclic" and stats["plan_nodes"] == 5
     assert stats["expanded"] >= 4 and stats["states"] >= stats["expanded"]
     assert stats["seconds"] >= 0.0 and stats["strong_impossible"] is True
+    # The engine that answered, named as the CLI's summary line names it (`engine policy`).
+    assert stats["engine"] == "policy"
 
 
 MID = BENCHMARKS / "fond" / "doors"

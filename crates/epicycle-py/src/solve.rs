@@ -37,7 +37,8 @@ impl SolveResult {
         self.plan.is_some()
     }
 
-    /// The search counters (`expanded`, `states`, `seconds`, …, as in `--json-summary`).
+    /// The search counters (`expanded`, `states`, `seconds`, …, and the `engine` that answered, as
+    /// in `--json-summary`).
     #[getter]
     fn stats(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         json_to_py(py, &self.stats)
@@ -142,6 +143,7 @@ fn solve(
         "labellings": s.labellings,
         "graph_bytes": s.graph_bytes,
         "seconds": s.elapsed.as_secs_f64(),
+        "engine": s.engine,
     });
     let plan = match plan {
         Some(p) => Some(Py::new(py, Plan::new(rust_task, Arc::new(p)))?),
