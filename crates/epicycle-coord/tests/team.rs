@@ -173,11 +173,13 @@ fn invalid_configurations_are_errors_not_panics() {
     );
 }
 
-/// Prints the metrics quoted in the issue note: `cargo test -p epicycle-coord --test team -- --nocapture`.
+/// At three loss rates the killed attacker's role is taken over within 2 s, and hysteresis
+/// cuts role changes and the time two robots hold one role (the run prints the metrics quoted
+/// in the notes: `cargo test -p epicycle-coord --test team hysteresis -- --nocapture`).
 #[test]
-fn print_metrics_at_three_loss_rates() {
+fn hysteresis_cuts_role_changes_at_three_loss_rates() {
     for loss in [0.0, 0.1, 0.3] {
-        for hysteresis in [true, false] {
+        let [with, without] = [true, false].map(|hysteresis| {
             let config = TeamConfig {
                 loss,
                 hysteresis,
@@ -192,7 +194,22 @@ fn print_metrics_at_three_loss_rates() {
                 r.reassignment_latency_s, r.duplicate_role_s, r.disagreement_s, r.role_changes,
                 r.role_changes_per_minute, r.bytes_per_message, r.messages_per_second,
             );
+            r
+        });
+        for r in [&with, &without] {
+            let latency = r.reassignment_latency_s.expect("the role is taken over");
+            assert!(latency <= 2.0, "loss {loss}: takeover after {latency} s");
         }
+        assert!(
+            with.role_changes * 5 <= without.role_changes,
+            "loss {loss}: {} role changes with hysteresis, {} without",
+            with.role_changes,
+            without.role_changes
+        );
+        assert!(
+            with.duplicate_role_s < without.duplicate_role_s,
+            "loss {loss}"
+        );
     }
 }
 
