@@ -6,14 +6,18 @@ use epicycle_task::Exhausted;
 use std::io::Write;
 use std::path::Path;
 use std::sync::atomic::{AtomicU8, Ordering};
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 static START: OnceLock<Instant> = OnceLock::new();
 static STAGE: AtomicU8 = AtomicU8::new(0);
 
 /// The stages of a run, for the report of where a budget ran out.
-const STAGES: [&str; 4] = ["loading", "search", "verification", "output"];
+const STAGES: [&str; 5] = ["loading", "search", "verification", "output", "re-proof"];
+
+/// When each stage was entered, with the heap in use and the peak resident size then: what
+/// `solve --stats` splits the run's time and memory by ([`stage_split`]).
+static LOG: Mutex<Vec<(Stage, Instant, u64, u64)>> = Mutex::new(Vec::new());
 
 /// What the run is doing now (the watchdog names it when it has to end the process).
 #[derive(Clone, Copy, Debug)]
@@ -26,11 +30,60 @@ pub enum Stage {
     Verification = 2,
     /// Rendering and writing the result.
     Output = 3,
+    /// Re-proving an `unsolvable` answer (`solve --certify`, `docs/answers.md`).
+    Reproof = 4,
 }
 
 /// Records the stage the run enters.
 pub fn enter(stage: Stage) {
     STAGE.store(stage as u8, Ordering::Relaxed);
+    let entry = (
+        stage,
+        Instant::now(),
+        epicycle_task::memory_in_use().unwrap_or(0) as u64,
+        peak_memory_bytes().unwrap_or(0),
+    );
+    if let Ok(mut log) = LOG.lock() {
+        log.push(entry);
+    }
+}
+
+/// Where the run's time and memory went, one line per stage in the order first entered: the
+/// wall-clock time spent in it (loading counted from the process start; a stage entered twice
+/// adds up), the heap in use when it ended and the peak resident size by then.
+pub fn stage_split() -> String {
+    let Ok(log) = LOG.lock() else {
+        return String::new();
+    };
+    let now = (
+        Instant::now(),
+        epicycle_task::memory_in_use().unwrap_or(0) as u64,
+        peak_memory_bytes().unwrap_or(0),
+    );
+    // (name, seconds, heap at its last end, peak by then)
+    let mut rows: Vec<(&str, f64, u64, u64)> = Vec::new();
+    for (i, &(stage, at, ..)) in log.iter().enumerate() {
+        let (end, heap, peak) = log.get(i + 1).map_or(now, |&(_, at, h, p)| (at, h, p));
+        let begin = match (i, START.get()) {
+            (0, Some(&start)) => start,
+            _ => at,
+        };
+        let seconds = end.saturating_duration_since(begin).as_secs_f64();
+        let name = STAGES[stage as usize];
+        match rows.iter_mut().find(|r| r.0 == name) {
+            Some(row) => *row = (name, row.1 + seconds, heap, peak),
+            None => rows.push((name, seconds, heap, peak)),
+        }
+    }
+    rows.iter()
+        .map(|&(name, seconds, heap, peak)| {
+            format!(
+                "stage {name}: {seconds:.3} s, heap {} at its end, peak resident {}\n",
+                mib(heap),
+                mib(peak)
+            )
+        })
+        .collect()
 }
 
 /// The stage the run is in.

@@ -78,7 +78,8 @@ pub struct SolveArgs {
     #[arg(long)]
     pub certify: bool,
     /// Print the search's counters on stderr after the summary, one per line (the engine that
-    /// answered first).
+    /// answered first), and at the end the time and memory of each stage (loading, search,
+    /// re-proof, output).
     #[arg(long)]
     pub stats: bool,
 }
@@ -145,6 +146,15 @@ pub fn search_config(args: &SolveArgs, budget: &Budget) -> SearchConfig {
 }
 
 pub fn solve(args: SolveArgs, budget: &Budget) -> Exit {
+    let stats = args.stats;
+    let code = solve_and_write(args, budget);
+    if stats {
+        eprint!("{}", crate::output::stage_split());
+    }
+    code
+}
+
+fn solve_and_write(args: SolveArgs, budget: &Budget) -> Exit {
     let json = args.json_summary;
     let loaded = match load_within(&args.domain, &args.problem, TextOrJson::Text, budget, json) {
         Ok(loaded) => loaded,
@@ -157,7 +167,6 @@ pub fn solve(args: SolveArgs, budget: &Budget) -> Exit {
     enter(Stage::Search);
     #[allow(unused_mut)] // the test hook below
     let mut result = epicycle_plan::solve(task, &config);
-    enter(Stage::Output);
     if std::io::stderr().is_terminal() && result.stats.elapsed >= Duration::from_secs(1) {
         eprintln!();
     }
@@ -168,9 +177,13 @@ pub fn solve(args: SolveArgs, budget: &Budget) -> Exit {
         result.outcome = SolveOutcome::Unsolvable;
     }
     let certificate = match result.outcome {
-        SolveOutcome::Unsolvable => Some(certify(task, &config, &args, result.stats.elapsed)),
+        SolveOutcome::Unsolvable => {
+            enter(Stage::Reproof);
+            Some(certify(task, &config, &args, result.stats.elapsed))
+        }
         _ => None,
     };
+    enter(Stage::Output);
     if let Some(Certificate::Disagreement { plan }) = &certificate {
         eprintln!(
             "error: internal error — please report it with this message\n  epicycle {}\n  \

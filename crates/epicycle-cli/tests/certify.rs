@@ -152,3 +152,32 @@ fn verify_worlds_says_unsupported() {
     assert_eq!(o.status.code(), Some(31));
     assert!(String::from_utf8_lossy(&o.stdout).starts_with("unsupported: "));
 }
+
+/// `--stats` ends with where the time and memory went, one line per stage in run order; an
+/// `unsolvable` answer has a re-proof stage, and the stages add up to no more than the run.
+#[test]
+fn stats_split_the_run_by_stage() {
+    let (d, p) = files("stages", ONE_WAY_P);
+    let started = std::time::Instant::now();
+    let o = epicycle(
+        &["solve", d.to_str().unwrap(), p.to_str().unwrap(), "--stats"],
+        None,
+    );
+    let wall = started.elapsed().as_secs_f64();
+    assert_eq!(o.status.code(), Some(10));
+    let err = String::from_utf8_lossy(&o.stderr);
+    let stages: Vec<(&str, f64)> = err
+        .lines()
+        .filter_map(|l| l.strip_prefix("stage "))
+        .map(|l| {
+            let (name, rest) = l.split_once(": ").expect("stage NAME: …");
+            let seconds = rest.split(' ').next().unwrap().parse().expect("seconds");
+            assert!(rest.contains("peak resident"), "{l}");
+            (name, seconds)
+        })
+        .collect();
+    let names: Vec<&str> = stages.iter().map(|s| s.0).collect();
+    assert_eq!(names, ["loading", "search", "re-proof", "output"], "{err}");
+    let total: f64 = stages.iter().map(|s| s.1).sum();
+    assert!(total <= wall, "stages {total} s, run {wall} s");
+}
