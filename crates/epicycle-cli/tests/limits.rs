@@ -260,14 +260,17 @@ fn a_closed_stdout_ends_quietly() {
 
 #[test]
 fn a_closed_stderr_ends_quietly() {
+    // The reader is gone before the child starts: closing it after `spawn` raced the child,
+    // which could finish writing into the pipe's buffer first (and exit 0) on a loaded machine.
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
     let mut child = Command::new(env!("CARGO_BIN_EXE_epicycle"))
         .args(["solve", GOALKEEPER[0], GOALKEEPER[1]])
         .current_dir(root())
         .stdout(Stdio::null())
-        .stderr(Stdio::piped())
+        .stderr(writer)
         .spawn()
         .unwrap();
-    drop(child.stderr.take());
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(141));
 }
