@@ -22,6 +22,7 @@ fn pairs() -> Vec<(String, String)> {
         "examples/goalkeeper",
         "examples/office",
         "examples/soccer/attacker",
+        "examples/soccer/attacker-pass",
         "examples/soccer/defender",
         "examples/soccer/goalkeeper",
         "examples/soccer/goalkeeper-no-sensing",
