@@ -126,7 +126,11 @@ fn create(
         let b = behaviours.bind(py);
         let maker = match b.cast::<PyDict>() {
             Ok(map) => {
-                let schema = epicycle_exec::schema_name(name);
+                // The signature names the schema; a task built by hand has none.
+                let schema = task
+                    .signature
+                    .schema_name(action)
+                    .unwrap_or_else(|| epicycle_exec::schema_name(name));
                 let found = [name, schema, "*"]
                     .iter()
                     .find_map(|k| map.get_item(k).ok().flatten());
