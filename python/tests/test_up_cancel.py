@@ -24,8 +24,12 @@ BITS = 20
 
 NATIVE = textwrap.dedent(
     f"""
-    import sys, time
+    import signal, sys, time
     import epicycle
+
+    # Ctrl-C as a terminal delivers it: a shell that starts a job in the background (`cmd &`,
+    # as some CI runners do) passes SIGINT on ignored, and then Python raises nothing.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
     n = {BITS}
     names = [f"b{{i}}" for i in range(n)]
@@ -70,8 +74,9 @@ def bits_problem(n: int = BITS):  # type: ignore[no-untyped-def]
 
 THROUGH_UP = textwrap.dedent(
     f"""
-    import sys, warnings
+    import signal, sys, warnings
     warnings.simplefilter("ignore")
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # as in NATIVE
     sys.path.insert(0, {os.path.dirname(os.path.abspath(__file__))!r})
     import unified_planning.shortcuts as ups
     import epicycle.up
