@@ -23,19 +23,44 @@ pub struct LimitArgs {
     /// Give up when the process holds more than this many MiB of heap (exit 21).
     #[arg(long, value_name = "MIB", value_parser = mebibytes)]
     pub memory_limit: Option<u64>,
+    /// What `--time-limit` counts: `wall` time (the default) or the process's `cpu` time (user
+    /// and system, as planning competitions count it; Linux only). With `cpu`, a loaded
+    /// machine does not shorten the limit.
+    #[arg(long, value_name = "CLOCK", value_enum, default_value_t = Clock::Wall)]
+    pub clock: Clock,
+}
+
+/// The clock `--time-limit` is counted on.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Clock {
+    /// Wall-clock time from the start of the process.
+    #[default]
+    Wall,
+    /// CPU time (user and system) the process has used.
+    Cpu,
 }
 
 impl LimitArgs {
-    /// The run's budget: the deadline counted from `start` (the process start).
-    pub fn budget(&self, start: Instant) -> Budget {
+    /// The run's budget: the deadline counted from `start` (the process start), or on the
+    /// CPU time the process has used. Fails where the CPU clock cannot be read.
+    pub fn budget(&self, start: Instant) -> Result<Budget, String> {
         let mut budget = Budget::unlimited();
-        if let Some(limit) = self.time_limit {
-            budget = budget.with_deadline(start.checked_add(limit));
+        match (self.time_limit, self.clock) {
+            (Some(limit), Clock::Wall) => budget = budget.with_deadline(start.checked_add(limit)),
+            (Some(limit), Clock::Cpu) => {
+                if epicycle_task::process_cpu_time().is_none() {
+                    return Err(
+                        "`--clock cpu` needs /proc/self/stat (Linux); use `--clock wall`".into(),
+                    );
+                }
+                budget = budget.with_cpu_time_limit(limit);
+            }
+            (None, _) => {}
         }
         if let Some(mib) = self.memory_limit {
             budget = budget.with_memory_limit((mib as usize).saturating_mul(1024 * 1024));
         }
-        budget
+        Ok(budget)
     }
 }
 
@@ -152,10 +177,20 @@ mod tests {
         let limits = LimitArgs {
             time_limit: Some(Duration::from_secs(5)),
             memory_limit: None,
+            clock: Clock::Wall,
         };
         assert_eq!(
-            limits.budget(start).exhausted(),
+            limits.budget(start).unwrap().exhausted(),
             Some(epicycle_task::Exhausted::Time)
         );
+        // On the CPU clock the same limit has not passed: this process has not spent 5 s.
+        let cpu = LimitArgs {
+            clock: Clock::Cpu,
+            ..limits
+        };
+        if let Ok(budget) = cpu.budget(start) {
+            assert_eq!(budget.deadline(), None);
+            assert_eq!(budget.exhausted(), None);
+        }
     }
 }

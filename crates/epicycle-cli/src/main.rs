@@ -144,7 +144,7 @@ fn with_watchdog(
     if spawned.is_err() {
         return exit::INTERNAL_ERROR;
     }
-    if budget.deadline().is_none() && budget.memory_limit().is_none() {
+    if !budget.has_time_limit() && budget.memory_limit().is_none() {
         return rx.recv().unwrap_or(exit::INTERNAL_ERROR);
     }
     let mut over_memory_since: Option<Instant> = None;
@@ -160,7 +160,10 @@ fn with_watchdog(
             }
         }
         let now = Instant::now();
-        let late = budget.deadline().is_some_and(|d| now >= d + GRACE);
+        let late = budget.deadline().is_some_and(|d| now >= d + GRACE)
+            || budget.cpu_deadline().is_some_and(|d| {
+                epicycle_task::process_cpu_time().is_some_and(|used| used >= d + GRACE)
+            });
         let reason = if late {
             Some(epicycle_task::Exhausted::Time)
         } else if budget.over_memory(0) {
@@ -219,10 +222,14 @@ fn main() -> ExitCode {
             args.join(" ")
         );
     }));
-    let budget = cli
-        .command
-        .limits()
-        .map_or_else(Budget::unlimited, |l| l.budget(start));
+    let budget = match cli.command.limits().map(|l| l.budget(start)) {
+        None => Budget::unlimited(),
+        Some(Ok(budget)) => budget,
+        Some(Err(message)) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(exit::INPUT_ERROR.0);
+        }
+    };
     let json = cli.command.json();
     let watched = budget.clone();
     let code = with_watchdog(&watched, json, move || match cli.command {

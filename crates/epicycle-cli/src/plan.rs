@@ -354,7 +354,7 @@ fn certify(
 ) -> Certificate {
     // --certify, or a time limit: the rest of the run's budget; otherwise the re-proof's share
     // (twice what the search took, 1 s to 60 s).
-    let share = if args.certify || config.budget.deadline().is_some() {
+    let share = if args.certify || config.budget.has_time_limit() {
         None
     } else {
         epicycle_plan::search::portfolio::REPROOF

@@ -85,6 +85,53 @@ fn the_time_limit_holds_while_grounding_and_no_plan_is_written() {
 }
 
 #[test]
+fn a_cpu_time_limit_counts_the_cpu_the_run_spent() {
+    if !Path::new("/proc/self/stat").exists() {
+        return; // `--clock cpu` is refused there (tested by the flag's own error)
+    }
+    let dir = tempdir("cpu");
+    let (d, p) = slow_grounding(&dir);
+    let o = epicycle(&[
+        "solve",
+        &d,
+        &p,
+        "--time-limit",
+        "0.5",
+        "--clock",
+        "cpu",
+        "--json-summary",
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(20), "{err}");
+    // Half a second of CPU takes at least half a second of wall time (the budget's own tests
+    // check that sleeping does not count).
+    let summary: serde_json::Value = serde_json::from_str(
+        err.lines()
+            .rev()
+            .find(|l| l.starts_with('{'))
+            .expect("a JSON summary"),
+    )
+    .unwrap();
+    assert_eq!(summary["outcome"], "timeout", "{summary}");
+    assert_eq!(summary["stage"], "grounding", "{summary}");
+    assert!(summary["seconds"].as_f64().unwrap() >= 0.45, "{summary}");
+}
+
+#[test]
+fn the_clock_is_checked_like_any_other_flag() {
+    let (d, p) = (root().join(GOALKEEPER[0]), root().join(GOALKEEPER[1]));
+    let o = epicycle(&[
+        "solve",
+        d.to_str().unwrap(),
+        p.to_str().unwrap(),
+        "--clock",
+        "sundial",
+    ]);
+    assert_eq!(o.status.code(), Some(30));
+    assert!(stderr(&o).contains("--clock"), "{}", stderr(&o));
+}
+
+#[test]
 fn ground_and_verify_take_the_same_limits() {
     let dir = tempdir("ground");
     let (d, p) = slow_grounding(&dir);

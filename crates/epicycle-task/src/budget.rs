@@ -1,5 +1,11 @@
 //! What one run may spend: a deadline, a memory cap and a cancellation flag.
 //!
+//! The deadline is on the wall clock, or on the process's CPU time
+//! ([`Budget::with_cpu_time_limit`], the way planning competitions count): the latter keeps a
+//! limit independent of what else the machine runs. CPU time is read from the kernel
+//! (`/proc/self/stat`, Linux only), rarely: a process cannot spend more CPU time than wall time
+//! per busy thread, so the clock is read only when half the CPU time left could have passed.
+//!
 //! A [`Budget`] is made once by the caller (the CLI's `main`, the Python binding, the UP engine)
 //! before any work starts and handed to every stage: parsing, lowering, grounding, search,
 //! verification, output. Stages check it cooperatively, every few hundred steps, with
@@ -21,7 +27,7 @@
 //! assert_eq!(budget.exhausted(), Some(Exhausted::Cancelled));
 //! ```
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
@@ -43,8 +49,74 @@ pub enum Exhausted {
 #[derive(Clone, Debug, Default)]
 pub struct Budget {
     deadline: Option<Instant>,
+    cpu: Option<Arc<CpuDeadline>>,
     memory_limit: Option<usize>,
     cancel: Arc<AtomicBool>,
+}
+
+/// A deadline on the process's CPU time.
+#[derive(Debug)]
+struct CpuDeadline {
+    /// The CPU time (since the process started) at which the budget ends.
+    at: Duration,
+    /// Before this (nanoseconds on [`clock_origin`]) the CPU time cannot have reached `at`.
+    next_read: AtomicU64,
+}
+
+impl CpuDeadline {
+    fn new(at: Duration) -> Arc<Self> {
+        Arc::new(CpuDeadline {
+            at,
+            next_read: AtomicU64::new(0),
+        })
+    }
+
+    /// Whether the CPU time reached `at`; reads the clock only when it may have.
+    fn passed(&self) -> bool {
+        let now = nanos_since_origin();
+        if now < self.next_read.load(Ordering::Relaxed) {
+            return false;
+        }
+        let used = process_cpu_time().unwrap_or(Duration::ZERO);
+        if used >= self.at {
+            return true;
+        }
+        // Two busy threads spend CPU time twice as fast as the wall clock runs: waiting half
+        // the time left (at least a millisecond) never overshoots by more than that.
+        let wait = ((self.at - used) / 2).max(Duration::from_millis(1));
+        self.next_read.store(
+            now.saturating_add(wait.as_nanos() as u64),
+            Ordering::Relaxed,
+        );
+        false
+    }
+
+    fn remaining(&self) -> Duration {
+        self.at
+            .saturating_sub(process_cpu_time().unwrap_or(Duration::ZERO))
+    }
+}
+
+fn clock_origin() -> Instant {
+    static ORIGIN: OnceLock<Instant> = OnceLock::new();
+    *ORIGIN.get_or_init(Instant::now)
+}
+
+fn nanos_since_origin() -> u64 {
+    clock_origin().elapsed().as_nanos() as u64
+}
+
+/// The CPU time (user and system, all threads) the process has used, where the platform
+/// tells (Linux: `/proc/self/stat`, in clock ticks of 10 ms); `None` elsewhere.
+pub fn process_cpu_time() -> Option<Duration> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The command name (field 2) is parenthesised and may hold spaces: count after it.
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let mut fields = rest.split_whitespace().skip(11);
+    let utime: u64 = fields.next()?.parse().ok()?;
+    let stime: u64 = fields.next()?.parse().ok()?;
+    // USER_HZ is 100 on every Linux configuration that exposes it to user space.
+    Some(Duration::from_millis((utime + stime) * 10))
 }
 
 static MEMORY_PROBE: OnceLock<fn() -> usize> = OnceLock::new();
@@ -73,6 +145,26 @@ impl Budget {
         Budget { deadline, ..self }
     }
 
+    /// This budget ending when the process has used `limit` of CPU time (counted from the
+    /// process start, as a wall deadline from the start counts the whole run). Only where
+    /// [`process_cpu_time`] works: check it first.
+    pub fn with_cpu_time_limit(self, limit: Duration) -> Self {
+        Budget {
+            cpu: Some(CpuDeadline::new(limit)),
+            ..self
+        }
+    }
+
+    /// The CPU-time deadline (CPU time since the process start), if any.
+    pub fn cpu_deadline(&self) -> Option<Duration> {
+        self.cpu.as_ref().map(|c| c.at)
+    }
+
+    /// Whether the budget has a time limit of either kind.
+    pub fn has_time_limit(&self) -> bool {
+        self.deadline.is_some() || self.cpu.is_some()
+    }
+
     /// This budget ending at `deadline` (or never, with `None`).
     pub fn with_deadline(self, deadline: Option<Instant>) -> Self {
         Budget { deadline, ..self }
@@ -96,15 +188,31 @@ impl Budget {
         self.memory_limit
     }
 
-    /// The time left before the deadline (zero once it passed), or `None` without one.
+    /// The time left before the deadline (zero once it passed), or `None` without one; with
+    /// both kinds, the smaller.
     pub fn remaining(&self) -> Option<Duration> {
-        self.deadline
-            .map(|d| d.saturating_duration_since(Instant::now()))
+        let wall = self
+            .deadline
+            .map(|d| d.saturating_duration_since(Instant::now()));
+        let cpu = self.cpu.as_ref().map(|c| c.remaining());
+        match (wall, cpu) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
     }
 
     /// A child budget that ends after `share` from now, or with this one, whichever comes
-    /// first; it has the same memory cap and the same cancellation flag.
+    /// first; it has the same memory cap and the same cancellation flag. Under a CPU-time
+    /// limit the share is CPU time too (so a loaded machine does not shorten it).
     pub fn share(&self, share: Duration) -> Budget {
+        if let Some(cpu) = &self.cpu {
+            let used = process_cpu_time().unwrap_or(Duration::ZERO);
+            let at = cpu.at.min(used.saturating_add(share));
+            return Budget {
+                cpu: Some(CpuDeadline::new(at)),
+                ..self.clone()
+            };
+        }
         let own = Instant::now().checked_add(share);
         let deadline = match (self.deadline, own) {
             (Some(a), Some(b)) => Some(a.min(b)),
@@ -149,7 +257,9 @@ impl Budget {
     pub fn out_of_time(&self) -> Option<Exhausted> {
         if self.is_cancelled() {
             Some(Exhausted::Cancelled)
-        } else if self.deadline.is_some_and(|d| Instant::now() >= d) {
+        } else if self.deadline.is_some_and(|d| Instant::now() >= d)
+            || self.cpu.as_ref().is_some_and(|c| c.passed())
+        {
             Some(Exhausted::Time)
         } else {
             None
@@ -191,6 +301,37 @@ mod tests {
         assert_eq!(long.deadline(), parent.deadline());
         parent.cancel();
         assert_eq!(long.exhausted(), Some(Exhausted::Cancelled));
+    }
+
+    #[test]
+    fn a_cpu_deadline_passes_when_the_process_has_spent_it() {
+        if process_cpu_time().is_none() {
+            return; // not Linux: the CLI refuses `--clock cpu` there
+        }
+        let b = Budget::unlimited().with_cpu_time_limit(Duration::from_millis(30));
+        let start = Instant::now();
+        let mut spins = 0u64;
+        while b.out_of_time().is_none() {
+            spins = spins.wrapping_add(1);
+            assert!(start.elapsed() < Duration::from_secs(20), "never ended");
+        }
+        assert!(spins > 0);
+        assert!(process_cpu_time().unwrap() >= Duration::from_millis(30));
+        assert_eq!(b.deadline(), None, "no wall deadline");
+    }
+
+    #[test]
+    fn a_sleeping_process_keeps_its_cpu_budget() {
+        let Some(used) = process_cpu_time() else {
+            return;
+        };
+        let b = Budget::unlimited().with_cpu_time_limit(used + Duration::from_secs(5));
+        std::thread::sleep(Duration::from_millis(50));
+        assert_eq!(b.out_of_time(), None);
+        let share = b.share(Duration::from_secs(1));
+        assert!(share.cpu_deadline().unwrap() <= b.cpu_deadline().unwrap());
+        assert_eq!(share.deadline(), None, "a CPU share has no wall deadline");
+        assert!(share.remaining().unwrap() <= Duration::from_secs(1));
     }
 
     #[test]

@@ -35,7 +35,7 @@ mod state;
 mod successor;
 mod task;
 
-pub use budget::{memory_in_use, set_memory_probe, Budget, Exhausted};
+pub use budget::{memory_in_use, process_cpu_time, set_memory_probe, Budget, Exhausted};
 pub use ids::{ActionId, EventId, FluentId, Literal, ObjectId, PredicateId, SchemaId, Truth};
 pub use signature::{FluentOrigin, GroundAtom, GroundOperator, Signature};
 pub use state::{words_for, KnowledgeState};
