@@ -344,29 +344,43 @@ fn stats_text(stats: &epicycle_plan::SearchStats) -> String {
         .collect()
 }
 
-/// Re-proves an `unsolvable` answer: with `--certify` for the whole time limit, otherwise for
-/// the time left of it (without a limit: twice the search's time, between 1 and 60 s).
+/// Re-proves an `unsolvable` answer: for twice the search's time (1 s to 60 s), or with
+/// `--certify` as long as the limit allows; either way within the time left less a reserve, and
+/// under three quarters of the memory cap, so that a re-proof that runs out ends itself and
+/// the answer (`not re-proved`) is still written inside the run's limits.
 fn certify(
     task: &epicycle_task::Task,
     config: &SearchConfig,
     args: &SolveArgs,
     spent: Duration,
 ) -> Certificate {
-    // --certify, or a time limit: the rest of the run's budget; otherwise the re-proof's share
-    // (twice what the search took, 1 s to 60 s).
-    let share = if args.certify || config.budget.has_time_limit() {
+    // A labelling of a large graph is not interruptible: keep a tenth (at least half a second)
+    // of the time left for it to overshoot into and for the output.
+    let left = config
+        .budget
+        .remaining()
+        .map(|d| d.saturating_sub((d / 10).max(Duration::from_millis(500))));
+    if left.is_some_and(|d| d.is_zero()) {
+        return Certificate::NotReproved {
+            reason: "no time left".into(),
+        };
+    }
+    let own = if args.certify {
         None
     } else {
         epicycle_plan::search::portfolio::REPROOF
             .share
             .duration(spent)
     };
-    if config.budget.remaining().is_some_and(|b| b.is_zero()) {
-        return Certificate::NotReproved {
-            reason: "no time left".into(),
-        };
+    let share = match (own, left) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    };
+    let mut reproof = config.clone();
+    if let Some(cap) = config.budget.memory_limit() {
+        reproof.budget = config.budget.clone().with_memory_limit(cap / 4 * 3);
     }
-    epicycle_plan::certify(task, config, share)
+    epicycle_plan::certify(task, &reproof, share)
 }
 
 fn certificate_json(c: &Certificate) -> serde_json::Value {

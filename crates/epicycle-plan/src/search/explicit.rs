@@ -50,6 +50,9 @@ impl Search<'_> {
         let mut next_label = every;
         let mut found: Option<(Guarantee, label::Labels)> = None;
         let mut found_at = 0usize;
+        // How long the last labelling took: a labelling cannot be interrupted, and its cost
+        // grows with the graph, so one that would not end before the budget is not started.
+        let mut last_labelling = std::time::Duration::ZERO;
         loop {
             if self.out_of_budget() {
                 let limited = self.meter.outcome();
@@ -59,6 +62,11 @@ impl Search<'_> {
             }
             let exhausted = self.open_is_empty();
             if exhausted || (!self.config.optimal && self.stats.expanded >= next_label) {
+                let left = self.meter.budget().remaining();
+                if !exhausted && found.is_none() && left.is_some_and(|l| l < 2 * last_labelling) {
+                    break SolveOutcome::Timeout;
+                }
+                let labelling_start = self.meter.elapsed();
                 next_label = (self.stats.expanded * 5 / 4).max(self.stats.expanded + every);
                 self.stats.labellings += 1;
                 let strong = label::strong(&self.graph);
@@ -96,6 +104,7 @@ impl Search<'_> {
                         }
                     }
                 }
+                last_labelling = self.meter.elapsed().saturating_sub(labelling_start);
                 if exhausted {
                     break if self.incomplete {
                         SolveOutcome::Incomplete

@@ -51,6 +51,19 @@ pub(super) struct Search<'a> {
     pub(super) no_pruning: bool,
 }
 
+/// Frees a large graph on a thread of its own: millions of small allocations take seconds to
+/// free, and the answer (or the re-proof's deadline) should not wait for them.
+fn free_later(graph: SearchGraph) {
+    if graph.len() < 100_000 {
+        return;
+    }
+    let spawned = std::thread::Builder::new()
+        .name("free-graph".into())
+        .spawn(move || drop(graph));
+    // Without a thread the graph was moved into the failed closure and is freed here.
+    drop(spawned);
+}
+
 /// The heuristic value of a state not evaluated yet.
 const NOT_EVALUATED: u32 = u32::MAX - 1;
 
@@ -109,10 +122,12 @@ impl<'a> Search<'a> {
         self.stats.states = self.graph.len();
         self.stats.elapsed = self.meter.elapsed();
         self.stats.graph_bytes = self.stats.graph_bytes.max(self.graph.approximate_bytes());
-        SolveResult {
+        let result = SolveResult {
             outcome,
             stats: self.stats,
-        }
+        };
+        free_later(self.graph);
+        result
     }
 
     /// Returns true when a time or memory limit is reached; reports progress.
