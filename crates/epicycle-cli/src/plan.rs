@@ -271,6 +271,10 @@ fn summarize(
             "dead_ends": stats.dead_ends,
             "restarts": stats.restarts,
             "forbidden_pairs": stats.forbidden_pairs,
+            // memory (issue #16 item 3): the search graph's own accounting at its peak
+            "graph_nodes": stats.graph_nodes,
+            "graph_bytes": stats.graph_bytes,
+            "bytes_per_node": stats.bytes_per_node(),
             "worlds": stats.cases.as_ref().map(|c| c.worlds),
             "beliefs": stats.cases.as_ref().map(|c| c.beliefs),
             "seconds": stats.elapsed.as_secs_f64(),
@@ -330,6 +334,10 @@ fn stats_text(stats: &epicycle_plan::SearchStats) -> String {
         ("labellings", stats.labellings.to_string()),
         ("policy_nodes", stats.policy_nodes.to_string()),
         ("graph_bytes", stats.graph_bytes.to_string()),
+        // memory (issue #16 item 3): nodes and bytes per node where the graph's accounting peaked
+        ("graph_nodes", stats.graph_nodes.to_string()),
+        ("bytes_per_node", format!("{:.1}", stats.bytes_per_node())),
+        ("graph_memory", graph_memory_text(&stats.graph_memory)),
         ("seconds", format!("{:.3}", stats.elapsed.as_secs_f64())),
         ("strong_impossible", stats.strong_impossible.to_string()),
     ];
@@ -342,6 +350,14 @@ fn stats_text(stats: &epicycle_plan::SearchStats) -> String {
         .into_iter()
         .map(|(name, value)| format!("{name}: {value}\n"))
         .collect()
+}
+
+/// `--stats`' `graph_memory` line: the graph's accounting by part (issue #16 item 3).
+fn graph_memory_text(m: &epicycle_plan::search::graph::GraphMemory) -> String {
+    format!(
+        "states {} B, index {} B, transitions {} B, info {} B, lazy steps {} B",
+        m.states, m.index, m.transitions, m.info, m.lazy
+    )
 }
 
 /// Re-proves an `unsolvable` answer: with `--certify` for the whole time limit, otherwise for

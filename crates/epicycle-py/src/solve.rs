@@ -142,6 +142,9 @@ fn solve(
         "beliefs": s.cases.as_ref().map(|c| c.beliefs),
         "labellings": s.labellings,
         "graph_bytes": s.graph_bytes,
+        // memory (issue #16 item 3): nodes and bytes per node where the graph's accounting peaked
+        "graph_nodes": s.graph_nodes,
+        "bytes_per_node": s.bytes_per_node(),
         "seconds": s.elapsed.as_secs_f64(),
         "engine": s.engine,
     });

@@ -38,7 +38,7 @@ mod task;
 pub use budget::{memory_in_use, set_memory_probe, Budget, Exhausted};
 pub use ids::{ActionId, EventId, FluentId, Literal, ObjectId, PredicateId, SchemaId, Truth};
 pub use signature::{FluentOrigin, GroundAtom, GroundOperator, Signature};
-pub use state::{words_for, KnowledgeState};
+pub use state::{words_for, Knowledge, KnowledgeState};
 pub use successor::{NotApplicable, StepOutcome, Successor, Successors};
 pub use task::{
     Action, Clause, ClauseKind, Condition, ConditionalEffect, Conjunction, Event, Fluent,

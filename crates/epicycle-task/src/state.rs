@@ -1,23 +1,49 @@
 //! The knowledge state: two packed bitsets, known true and known false.
+//!
+//! [`KnowledgeState`] owns its words; [`Knowledge`] borrows them, from a `KnowledgeState` or
+//! from an arena that packs many states into one vector (the search graph does), and holds the
+//! read methods. It is a sized `Copy` view rather than an unsized `[u64]` newtype (as `Path` is
+//! to `PathBuf`) because casting `&[u64]` to such a type needs `unsafe`, which the workspace
+//! forbids.
 
 use crate::ids::{FluentId, Literal, Truth};
 
 /// What the robot knows: for each fluent, known true, known false or unknown.
 ///
 /// Stored as one boxed slice of `2 * words` 64-bit words: the known-true bits, then the
-/// known-false bits. A consistent state never has both bits of a fluent set.
+/// known-false bits. A consistent state never has both bits of a fluent set. The read methods
+/// are those of its [`view`](KnowledgeState::view).
 #[derive(Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct KnowledgeState {
     bits: Box<[u64]>,
 }
 
+/// A borrowed knowledge state (see [`KnowledgeState`] for the layout of its words).
+///
+/// Hashes, compares and orders exactly as the `KnowledgeState` with the same words, so either
+/// can look up the other.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Knowledge<'a> {
+    bits: &'a [u64],
+}
+
+fn debug_literals(k: Knowledge<'_>, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+    let lits: Vec<String> = k
+        .literals()
+        .map(|l| format!("{}{}", if l.positive { "" } else { "-" }, l.fluent.0))
+        .collect();
+    write!(f, "{{{}}}", lits.join(" "))
+}
+
 impl std::fmt::Debug for KnowledgeState {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let lits: Vec<String> = self
-            .literals()
-            .map(|l| format!("{}{}", if l.positive { "" } else { "-" }, l.fluent.0))
-            .collect();
-        write!(f, "{{{}}}", lits.join(" "))
+        debug_literals(self.view(), f)
+    }
+}
+
+impl std::fmt::Debug for Knowledge<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        debug_literals(*self, f)
     }
 }
 
@@ -27,22 +53,61 @@ pub fn words_for(fluents: usize) -> usize {
     fluents.div_ceil(64).max(1)
 }
 
-impl KnowledgeState {
-    /// Returns the state where nothing is known, for a task with `fluents` fluents.
-    pub fn unknown(fluents: usize) -> Self {
-        Self {
-            bits: vec![0; 2 * words_for(fluents)].into_boxed_slice(),
+impl<'a> From<&'a KnowledgeState> for Knowledge<'a> {
+    #[inline]
+    fn from(state: &'a KnowledgeState) -> Self {
+        state.view()
+    }
+}
+
+impl<'a> From<&Knowledge<'a>> for Knowledge<'a> {
+    #[inline]
+    fn from(state: &Knowledge<'a>) -> Self {
+        *state
+    }
+}
+
+impl From<Knowledge<'_>> for KnowledgeState {
+    fn from(state: Knowledge<'_>) -> Self {
+        state.to_state()
+    }
+}
+
+impl PartialEq<Knowledge<'_>> for KnowledgeState {
+    fn eq(&self, other: &Knowledge<'_>) -> bool {
+        *self.bits == *other.bits
+    }
+}
+
+impl PartialEq<KnowledgeState> for Knowledge<'_> {
+    fn eq(&self, other: &KnowledgeState) -> bool {
+        *self.bits == *other.bits
+    }
+}
+
+impl<'a> Knowledge<'a> {
+    /// Views `words` (known true, then known false; an even number) as a state.
+    #[inline]
+    pub fn from_words(words: &'a [u64]) -> Self {
+        debug_assert!(words.len() % 2 == 0, "a state has two halves");
+        Knowledge { bits: words }
+    }
+
+    /// Returns an owned copy.
+    pub fn to_state(self) -> KnowledgeState {
+        KnowledgeState {
+            bits: self.bits.into(),
         }
     }
 
     #[inline]
-    fn half(&self) -> usize {
+    fn half(self) -> usize {
         self.bits.len() / 2
     }
 
     /// Returns what is known of `fluent`.
     #[inline]
-    pub fn truth(&self, fluent: FluentId) -> Truth {
+    pub fn truth(self, fluent: FluentId) -> Truth {
         let (w, b) = (fluent.index() / 64, fluent.index() % 64);
         if self.bits[w] >> b & 1 == 1 {
             Truth::True
@@ -55,7 +120,7 @@ impl KnowledgeState {
 
     /// Returns whether `literal` is known to hold.
     #[inline]
-    pub fn knows(&self, literal: Literal) -> bool {
+    pub fn knows(self, literal: Literal) -> bool {
         let i = literal.fluent.index();
         let off = if literal.positive { 0 } else { self.half() };
         self.bits[off + i / 64] >> (i % 64) & 1 == 1
@@ -63,8 +128,123 @@ impl KnowledgeState {
 
     /// Returns whether `fluent` is unknown.
     #[inline]
-    pub fn is_unknown(&self, fluent: FluentId) -> bool {
+    pub fn is_unknown(self, fluent: FluentId) -> bool {
         self.truth(fluent) == Truth::Unknown
+    }
+
+    /// Returns whether everything `self` knows is also known in `other`.
+    #[inline]
+    pub fn is_entailed_by<'b>(self, other: impl Into<Knowledge<'b>>) -> bool {
+        let other = other.into();
+        self.bits
+            .iter()
+            .zip(other.bits.iter())
+            .all(|(a, b)| a & !b == 0)
+    }
+
+    /// Returns the knowledge common to `self` and `other`.
+    #[must_use]
+    pub fn meet<'b>(self, other: impl Into<Knowledge<'b>>) -> KnowledgeState {
+        let other = other.into();
+        let bits = self
+            .bits
+            .iter()
+            .zip(other.bits.iter())
+            .map(|(a, b)| a & b)
+            .collect();
+        KnowledgeState { bits }
+    }
+
+    /// Returns whether `self` and `other` contradict each other on some fluent.
+    pub fn contradicts<'b>(self, other: impl Into<Knowledge<'b>>) -> bool {
+        let other = other.into();
+        let h = self.half();
+        (0..h)
+            .any(|w| self.bits[w] & other.bits[h + w] != 0 || self.bits[h + w] & other.bits[w] != 0)
+    }
+
+    /// Iterates over the known literals, by fluent id.
+    pub fn literals(self) -> impl Iterator<Item = Literal> + 'a {
+        let h = self.half();
+        let bits_of = self.bits;
+        (0..h).flat_map(move |w| {
+            let mut bits = bits_of[w] | bits_of[h + w];
+            let positive = bits_of[w];
+            std::iter::from_fn(move || {
+                if bits == 0 {
+                    return None;
+                }
+                let b = bits.trailing_zeros();
+                bits &= bits - 1;
+                Some(Literal {
+                    fluent: FluentId((w * 64) as u32 + b),
+                    positive: positive >> b & 1 == 1,
+                })
+            })
+        })
+    }
+
+    /// Returns the number of known literals.
+    pub fn known_count(self) -> usize {
+        self.bits.iter().map(|w| w.count_ones() as usize).sum()
+    }
+
+    /// Returns the raw words (known true, then known false).
+    #[inline]
+    pub fn words(self) -> &'a [u64] {
+        self.bits
+    }
+
+    /// Returns the size of the state's bitsets in bytes.
+    pub fn byte_size(self) -> usize {
+        self.bits.len() * 8
+    }
+}
+
+impl KnowledgeState {
+    /// Returns the state where nothing is known, for a task with `fluents` fluents.
+    pub fn unknown(fluents: usize) -> Self {
+        Self {
+            bits: vec![0; 2 * words_for(fluents)].into_boxed_slice(),
+        }
+    }
+
+    /// Returns the borrowed view that holds the read methods.
+    #[inline]
+    pub fn view(&self) -> Knowledge<'_> {
+        Knowledge { bits: &self.bits }
+    }
+
+    /// Overwrites `self` with `other` (reusing the allocation when the sizes agree).
+    pub fn copy_from(&mut self, other: Knowledge<'_>) {
+        if self.bits.len() == other.bits.len() {
+            self.bits.copy_from_slice(other.bits);
+        } else {
+            self.bits = other.bits.into();
+        }
+    }
+
+    #[inline]
+    fn half(&self) -> usize {
+        self.bits.len() / 2
+    }
+
+    /// Returns what is known of `fluent`.
+    #[inline]
+    pub fn truth(&self, fluent: FluentId) -> Truth {
+        self.view().truth(fluent)
+    }
+
+    /// Returns whether `literal` is known to hold.
+    #[inline]
+    pub fn knows(&self, literal: Literal) -> bool {
+        self.view().knows(literal)
+    }
+
+    /// Returns whether `fluent` is unknown.
+    #[inline]
+    pub fn is_unknown(&self, fluent: FluentId) -> bool {
+        self.view().is_unknown(fluent)
     }
 
     /// Makes `literal` known, overriding what was known of its fluent.
@@ -103,55 +283,30 @@ impl KnowledgeState {
     }
 
     /// Returns whether everything `self` knows is also known in `other`.
-    pub fn is_entailed_by(&self, other: &KnowledgeState) -> bool {
-        self.bits
-            .iter()
-            .zip(other.bits.iter())
-            .all(|(a, b)| a & !b == 0)
+    #[inline]
+    pub fn is_entailed_by<'b>(&self, other: impl Into<Knowledge<'b>>) -> bool {
+        self.view().is_entailed_by(other)
     }
 
     /// Returns the knowledge common to `self` and `other`.
     #[must_use]
-    pub fn meet(&self, other: &KnowledgeState) -> KnowledgeState {
-        let bits = self
-            .bits
-            .iter()
-            .zip(other.bits.iter())
-            .map(|(a, b)| a & b)
-            .collect();
-        KnowledgeState { bits }
+    pub fn meet<'b>(&self, other: impl Into<Knowledge<'b>>) -> KnowledgeState {
+        self.view().meet(other)
     }
 
     /// Returns whether `self` and `other` contradict each other on some fluent.
-    pub fn contradicts(&self, other: &KnowledgeState) -> bool {
-        let h = self.half();
-        (0..h)
-            .any(|w| self.bits[w] & other.bits[h + w] != 0 || self.bits[h + w] & other.bits[w] != 0)
+    pub fn contradicts<'b>(&self, other: impl Into<Knowledge<'b>>) -> bool {
+        self.view().contradicts(other)
     }
 
     /// Iterates over the known literals, by fluent id.
     pub fn literals(&self) -> impl Iterator<Item = Literal> + '_ {
-        let h = self.half();
-        (0..h).flat_map(move |w| {
-            let mut bits = self.bits[w] | self.bits[h + w];
-            let positive = self.bits[w];
-            std::iter::from_fn(move || {
-                if bits == 0 {
-                    return None;
-                }
-                let b = bits.trailing_zeros();
-                bits &= bits - 1;
-                Some(Literal {
-                    fluent: FluentId((w * 64) as u32 + b),
-                    positive: positive >> b & 1 == 1,
-                })
-            })
-        })
+        self.view().literals()
     }
 
     /// Returns the number of known literals.
     pub fn known_count(&self) -> usize {
-        self.bits.iter().map(|w| w.count_ones() as usize).sum()
+        self.view().known_count()
     }
 
     /// Returns the raw words (known true, then known false).

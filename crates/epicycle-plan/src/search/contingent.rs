@@ -226,7 +226,7 @@ impl Search<'_> {
             return Status::Handled(Target::Goal(c));
         }
         let nodes = solved.ps.nodes.as_ref().expect("solved nodes");
-        if let Some(r) = nodes.find(&self.graph, &self.graph.states[c as usize], None) {
+        if let Some(r) = nodes.find(&self.graph, &self.graph.state(c), None) {
             return Status::Handled(Target::Node(r));
         }
         if failed.contains(&c) {
@@ -306,7 +306,7 @@ impl Search<'_> {
         let step = self.graph.info[x as usize].transitions[t as usize]
             .step
             .clone();
-        let xs = self.graph.states[x as usize].clone();
+        let xs = self.graph.state(x).to_state();
         let keep = |p: &mut KnowledgeState, f: FluentId| {
             for l in [Literal::pos(f), Literal::neg(f)] {
                 if xs.knows(l) {
@@ -355,7 +355,7 @@ impl Search<'_> {
             for (o, &c) in rtr.outcomes.iter().zip(rtr.succ.iter()) {
                 match xtr.outcomes.iter().position(|xo| same_outcome(xo, o)) {
                     Some(j) => {
-                        let cs = &self.graph.states[c as usize];
+                        let cs = &self.graph.state(c);
                         missing.extend(
                             targets[j]
                                 .literals()
@@ -426,7 +426,7 @@ impl Search<'_> {
                     ids.insert(r, NodeId(nodes.len() as u32));
                     order.push(r);
                     stack.extend(solved.plan[&r].1.iter().copied());
-                    (self.graph.states[r as usize].clone(), false)
+                    (self.graph.state(r).to_state(), false)
                 }
             };
             nodes.push(PlanNode {

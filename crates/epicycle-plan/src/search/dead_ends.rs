@@ -40,7 +40,7 @@ impl Search<'_> {
         let o = tr.outcomes[k].choices.first().map_or(0, |&o| o as usize);
         let Some(dead) = self
             .heuristic
-            .generalize_dead_end(&self.graph.states[c as usize], self.mutex.as_ref())
+            .generalize_dead_end(&self.graph.state(c).to_state(), self.mutex.as_ref())
         else {
             return;
         };

@@ -1,7 +1,15 @@
 //! The explicit part of the knowledge-state graph that the search has built so far.
+//!
+//! Memory: the states' words are packed in one vector with a fixed stride ([`StateArena`]) and
+//! interned through a table of indices, so each state is stored once, with no allocation of its
+//! own; readers get a borrowed [`Knowledge`]. The graph keeps its own accounting of what it
+//! holds ([`SearchGraph::memory`]), updated as it grows rather than recomputed, because the
+//! search asks for it every few hundred expansions.
 
-use epicycle_task::{ActionId, KnowledgeState, StepOutcome};
-use rustc_hash::FxHashMap;
+use epicycle_task::{ActionId, Knowledge, KnowledgeState, Literal, StepOutcome};
+use hashbrown::hash_table::{Entry, HashTable};
+use std::hash::BuildHasher;
+use std::mem::size_of;
 
 /// Index of a state in the [`SearchGraph`].
 pub type StateIndex = u32;
@@ -25,6 +33,23 @@ impl Transition {
     pub fn is_forget(&self) -> bool {
         self.step.is_empty()
     }
+
+    /// The bytes its boxed slices hold on the heap (the struct itself is counted by the
+    /// vector it is in).
+    fn heap_bytes(&self) -> usize {
+        let outcome_heap: usize = self
+            .outcomes
+            .iter()
+            .map(|o| {
+                o.choices.capacity() * size_of::<u16>()
+                    + o.observed.capacity() * size_of::<Literal>()
+            })
+            .sum();
+        self.step.len() * size_of::<ActionId>()
+            + self.succ.len() * size_of::<StateIndex>()
+            + self.outcomes.len() * size_of::<StepOutcome>()
+            + outcome_heap
+    }
 }
 
 /// What the search knows about a state.
@@ -40,9 +65,11 @@ pub struct StateInfo {
     pub h: u32,
     /// Depth at which it was first generated.
     pub g: u32,
-    /// Its transitions, once expanded.
+    /// Its transitions, once expanded (add them with [`SearchGraph::push_transition`], which
+    /// keeps the accounting).
     pub transitions: Vec<Transition>,
-    /// The steps found applicable and not all turned into transitions yet (lazy expansion).
+    /// The steps found applicable and not all turned into transitions yet (lazy expansion; set
+    /// and dropped with [`SearchGraph::set_lazy`] and [`SearchGraph::drop_lazy`]).
     pub lazy: Option<Box<LazySteps>>,
 }
 
@@ -81,38 +108,145 @@ impl LazySteps {
     pub fn step(&self, k: usize) -> &[ActionId] {
         &self.actions[self.starts[k] as usize..self.starts[k + 1] as usize]
     }
+
+    /// The bytes it holds: the box and its vectors' capacities.
+    fn bytes(&self) -> usize {
+        size_of::<LazySteps>()
+            + self.actions.capacity() * size_of::<ActionId>()
+            + self.starts.capacity() * size_of::<u32>()
+            + self.transition.capacity() * size_of::<u32>()
+    }
+}
+
+/// The states' words, packed one after another with a fixed stride (every state of a task has
+/// the same number of words).
+#[derive(Default)]
+pub struct StateArena {
+    words: Vec<u64>,
+    stride: usize,
+    len: usize,
+}
+
+impl StateArena {
+    /// Returns state `i`.
+    #[inline]
+    pub fn get(&self, i: StateIndex) -> Knowledge<'_> {
+        let at = i as usize * self.stride;
+        Knowledge::from_words(&self.words[at..at + self.stride])
+    }
+
+    /// Returns the number of states.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Returns whether there are no states.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Iterates over the states in index order.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = Knowledge<'_>> + '_ {
+        (0..self.len as StateIndex).map(|i| self.get(i))
+    }
+
+    fn push(&mut self, state: Knowledge<'_>) -> StateIndex {
+        let words = state.words();
+        if self.len == 0 {
+            self.stride = words.len();
+        }
+        // Mixed sizes would make every later index read the wrong words.
+        assert_eq!(words.len(), self.stride, "states of one task have one size");
+        self.words.extend_from_slice(words);
+        self.len += 1;
+        (self.len - 1) as StateIndex
+    }
+
+    /// The bytes its vector holds.
+    fn bytes(&self) -> usize {
+        self.words.capacity() * size_of::<u64>()
+    }
+}
+
+/// What the graph holds, in bytes, by part (its own accounting: the capacities of its vectors
+/// and tables, not what the allocator adds).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct GraphMemory {
+    /// The packed states.
+    pub states: usize,
+    /// The interning table.
+    pub index: usize,
+    /// The transitions: the per-state vectors and what their boxed slices hold.
+    pub transitions: usize,
+    /// The per-state [`StateInfo`] records.
+    pub info: usize,
+    /// Lazy steps not dropped yet.
+    pub lazy: usize,
+}
+
+impl GraphMemory {
+    /// The sum of the parts.
+    pub fn total(&self) -> usize {
+        self.states + self.index + self.transitions + self.info + self.lazy
+    }
 }
 
 /// Interned states and their transitions.
 #[derive(Default)]
 pub struct SearchGraph {
-    /// The states, by index.
-    pub states: Vec<KnowledgeState>,
+    /// The states, by index (see also [`SearchGraph::state`]).
+    pub states: StateArena,
     /// Per-state search data, parallel to `states`.
     pub info: Vec<StateInfo>,
-    index: FxHashMap<KnowledgeState, StateIndex>,
+    index: HashTable<StateIndex>,
     /// Number of transitions stored.
     pub transition_count: usize,
-    /// Bytes held by lazy steps.
-    pub lazy_bytes: usize,
+    transition_bytes: usize,
+    lazy_bytes: usize,
+}
+
+fn hash(state: Knowledge<'_>) -> u64 {
+    rustc_hash::FxBuildHasher.hash_one(state.words())
 }
 
 impl SearchGraph {
     /// Returns the index of `state`, inserting it if new (the flag says whether it was new).
     pub fn intern(&mut self, state: KnowledgeState) -> (StateIndex, bool) {
-        if let Some(&i) = self.index.get(&state) {
-            return (i, false);
+        self.intern_view(state.view())
+    }
+
+    /// As [`intern`](Self::intern), copying a borrowed state's words.
+    pub fn intern_view(&mut self, state: Knowledge<'_>) -> (StateIndex, bool) {
+        let states = &self.states;
+        let entry = self.index.entry(
+            hash(state),
+            |&i| states.get(i) == state,
+            |&i| hash(states.get(i)),
+        );
+        match entry {
+            Entry::Occupied(e) => (*e.get(), false),
+            Entry::Vacant(e) => {
+                let i = self.states.len() as StateIndex;
+                e.insert(i);
+                self.states.push(state);
+                self.info.push(StateInfo::default());
+                (i, true)
+            }
         }
-        let i = self.states.len() as StateIndex;
-        self.index.insert(state.clone(), i);
-        self.states.push(state);
-        self.info.push(StateInfo::default());
-        (i, true)
     }
 
     /// Returns the index of `state` if it is interned.
-    pub fn find(&self, state: &KnowledgeState) -> Option<StateIndex> {
-        self.index.get(state).copied()
+    pub fn find<'s>(&self, state: impl Into<Knowledge<'s>>) -> Option<StateIndex> {
+        let state = state.into();
+        self.index
+            .find(hash(state), |&i| self.states.get(i) == state)
+            .copied()
+    }
+
+    /// Returns state `i`.
+    #[inline]
+    pub fn state(&self, i: StateIndex) -> Knowledge<'_> {
+        self.states.get(i)
     }
 
     /// Returns the number of states.
@@ -125,11 +259,80 @@ impl SearchGraph {
         self.states.is_empty()
     }
 
-    /// Returns an estimate of the memory the graph holds, in bytes.
+    /// Appends a transition to state `s`; returns its index among `s`'s transitions.
+    pub fn push_transition(&mut self, s: StateIndex, transition: Transition) -> u32 {
+        let list = &mut self.info[s as usize].transitions;
+        let before = list.capacity();
+        self.transition_bytes += transition.heap_bytes();
+        list.push(transition);
+        self.transition_bytes += (list.capacity() - before) * size_of::<Transition>();
+        self.transition_count += 1;
+        (list.len() - 1) as u32
+    }
+
+    /// Gives the transitions of a fully expanded state `s` back their spare capacity (a
+    /// vector grows to four transitions at its first push; most states have fewer).
+    pub fn shrink_transitions(&mut self, s: StateIndex) {
+        let list = &mut self.info[s as usize].transitions;
+        let before = list.capacity();
+        list.shrink_to_fit();
+        self.transition_bytes -= (before - list.capacity()) * size_of::<Transition>();
+    }
+
+    /// Sets the lazy steps of `s` (replacing any).
+    pub fn set_lazy(&mut self, s: StateIndex, lazy: LazySteps) {
+        self.drop_lazy(s);
+        self.lazy_bytes += lazy.bytes();
+        self.info[s as usize].lazy = Some(Box::new(lazy));
+    }
+
+    /// Drops the lazy steps of `s`, if any.
+    pub fn drop_lazy(&mut self, s: StateIndex) {
+        if let Some(old) = self.info[s as usize].lazy.take() {
+            self.lazy_bytes -= old.bytes();
+        }
+    }
+
+    /// Returns what the graph holds, by part.
+    pub fn memory(&self) -> GraphMemory {
+        GraphMemory {
+            states: self.states.bytes(),
+            index: self.index.allocation_size(),
+            transitions: self.transition_bytes,
+            info: self.info.capacity() * size_of::<StateInfo>(),
+            lazy: self.lazy_bytes,
+        }
+    }
+
+    /// Returns the memory the graph holds, in bytes ([`memory`](Self::memory)'s total).
     pub fn approximate_bytes(&self) -> usize {
-        let state_bytes = self.states.first().map_or(0, |s| s.byte_size());
-        self.states.len() * (2 * state_bytes + 2 * 16 + 8 + std::mem::size_of::<StateInfo>())
-            + self.transition_count * (std::mem::size_of::<Transition>() + 24)
-            + self.lazy_bytes
+        self.memory().total()
+    }
+
+    /// Recounts [`memory`](Self::memory) from every vector's capacity (linear in the graph's
+    /// size; for checking the running accounting).
+    pub fn recount_memory(&self) -> GraphMemory {
+        let mut transitions = 0;
+        let mut lazy = 0;
+        for info in &self.info {
+            transitions += info.transitions.capacity() * size_of::<Transition>();
+            transitions += info
+                .transitions
+                .iter()
+                .map(Transition::heap_bytes)
+                .sum::<usize>();
+            lazy += info.lazy.as_ref().map_or(0, |l| l.bytes());
+        }
+        GraphMemory {
+            states: self.states.words.capacity() * size_of::<u64>(),
+            index: self.index.allocation_size(),
+            transitions,
+            info: self.info.capacity() * size_of::<StateInfo>(),
+            lazy,
+        }
     }
 }
+
+#[cfg(test)]
+#[path = "graph_tests.rs"]
+mod tests;

@@ -154,9 +154,23 @@ pub struct SearchStats {
     /// The engine that gave the answer ([`Engine::name`]; see [`portfolio`]). Empty when none
     /// ran.
     pub engine: &'static str,
+    // Memory (issue #16 item 3): the graph's own accounting where it peaked.
+    /// Nodes (interned states) in the search graph when its accounting peaked.
+    pub graph_nodes: usize,
+    /// The graph's accounting at its peak, by part; the total is `graph_bytes`.
+    pub graph_memory: graph::GraphMemory,
 }
 
 impl SearchStats {
+    /// The graph's bytes per node where its accounting peaked (0 with no graph).
+    pub fn bytes_per_node(&self) -> f64 {
+        if self.graph_nodes == 0 {
+            0.0
+        } else {
+            self.graph_bytes as f64 / self.graph_nodes as f64
+        }
+    }
+
     /// Adds the counters of `later`, an engine that ran after the one these are of and whose
     /// answer replaces it: counters add up, the answer's own flags are `later`'s.
     pub(crate) fn absorb(&mut self, later: SearchStats) {
@@ -170,6 +184,10 @@ impl SearchStats {
         self.forbidden_pairs += later.forbidden_pairs;
         self.labellings += later.labellings;
         self.policy_nodes += later.policy_nodes;
+        if later.graph_bytes >= self.graph_bytes {
+            self.graph_nodes = later.graph_nodes;
+            self.graph_memory = later.graph_memory;
+        }
         self.graph_bytes = self.graph_bytes.max(later.graph_bytes);
         self.elapsed += later.elapsed;
         self.strong_impossible = later.strong_impossible;

@@ -2,7 +2,7 @@
 //! nodes a state knows all of is cheap.
 
 use super::graph::{SearchGraph, StateIndex};
-use epicycle_task::{KnowledgeState, Literal};
+use epicycle_task::{Knowledge, Literal};
 use rustc_hash::FxHashMap;
 
 /// What the search keeps about a node.
@@ -41,19 +41,20 @@ pub(super) struct Nodes {
 impl Nodes {
     /// Returns the node closest to the goal among those `state` knows all of, and nearer the goal
     /// than `bound` steps.
-    pub(super) fn find(
+    pub(super) fn find<'s>(
         &self,
         graph: &SearchGraph,
-        state: &KnowledgeState,
+        state: impl Into<Knowledge<'s>>,
         bound: Option<u32>,
     ) -> Option<StateIndex> {
+        let state = state.into();
         let mut best: Option<(u32, StateIndex)> = bound.map(|b| (b, StateIndex::MAX));
         let mut consider = |candidates: &[(StateIndex, u32)]| {
             for &(r, d) in candidates {
                 if best.is_some_and(|(bd, _)| bd <= d) {
                     continue;
                 }
-                if graph.states[r as usize].is_entailed_by(state) {
+                if graph.state(r).is_entailed_by(state) {
                     best = Some((d, r));
                 }
             }
@@ -110,17 +111,18 @@ impl Nodes {
         }
     }
 
-    pub(super) fn insert(
+    pub(super) fn insert<'s>(
         &mut self,
         graph: &SearchGraph,
-        state: &KnowledgeState,
+        state: impl Into<Knowledge<'s>>,
         r: StateIndex,
         mut info: NodeInfo,
     ) {
+        let state = state.into();
         // A true literal if it has one: the one that the fewest of a sample of the states seen
         // so far know (a lookup visits its bucket only for them), then the smallest bucket.
         let stride = (graph.len() / 64).max(1);
-        let sample: Vec<&KnowledgeState> = graph.states.iter().step_by(stride).collect();
+        let sample: Vec<Knowledge<'_>> = graph.states.iter().step_by(stride).collect();
         info.key = state.literals().min_by_key(|&l| {
             let common = sample.iter().filter(|s| s.knows(l)).count();
             (!l.positive, common, self.bucket_len(l))
@@ -136,14 +138,14 @@ impl Nodes {
 
     /// Files node `r` (its own witness) at `dist` steps from the goal.
     pub(super) fn add(&mut self, graph: &SearchGraph, r: StateIndex, dist: u32) {
-        let state = graph.states[r as usize].clone();
+        let state = graph.state(r);
         let info = NodeInfo {
             key: None,
             dist,
             witness: r,
             witness_t: 0,
         };
-        self.insert(graph, &state, r, info);
+        self.insert(graph, state, r, info);
     }
 
     pub(super) fn remove(&mut self, r: StateIndex) {

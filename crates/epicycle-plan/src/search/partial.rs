@@ -156,7 +156,7 @@ impl Search<'_> {
         ps.nodes
             .as_ref()
             .expect("partial mode")
-            .find(&self.graph, &self.graph.states[c as usize], ps.bound)
+            .find(&self.graph, &self.graph.state(c), ps.bound)
             .map(Target::Node)
     }
 
@@ -174,9 +174,8 @@ impl Search<'_> {
         }
         let nodes = ps.nodes.as_ref().expect("partial mode");
         let &m = nodes.edges.get(&(n, k as u32))?;
-        (ps.policy.contains_key(&m)
-            && self.graph.states[m as usize].is_entailed_by(&self.graph.states[c as usize]))
-        .then_some(m)
+        (ps.policy.contains_key(&m) && self.graph.state(m).is_entailed_by(&self.graph.state(c)))
+            .then_some(m)
     }
 
     /// Makes nodes of the weak plan `path` from `start`, regressing from its end; returns the
@@ -209,14 +208,14 @@ impl Search<'_> {
                 None => tr
                     .succ
                     .iter()
-                    .position(|&c| target.is_entailed_by(&self.graph.states[c as usize])),
+                    .position(|&c| target.is_entailed_by(&self.graph.state(c))),
             }
             .expect("the weak plan follows its transitions");
             let regressed = self.regress(&target, x, t, j);
             dist += 1;
             node = self.make_node(regressed, x, t, dist, Some(end), ps, work);
             end = Target::Node(node);
-            target = self.graph.states[node as usize].clone();
+            target = self.graph.state(node).to_state();
         }
         node
     }
@@ -245,7 +244,7 @@ impl Search<'_> {
         while let Some(&next) = ps.nodes.as_ref().expect("partial mode").replaced.get(&r) {
             r = next;
         }
-        if r != w && !self.graph.states[r as usize].is_entailed_by(&self.graph.states[w as usize]) {
+        if r != w && !self.graph.state(r).is_entailed_by(&self.graph.state(w)) {
             r = w;
         }
         let step: Box<[ActionId]> = self.graph.info[w as usize].transitions[wt as usize]
@@ -275,7 +274,7 @@ impl Search<'_> {
             towards = tr
                 .succ
                 .iter()
-                .position(|&c| target.is_entailed_by(&self.graph.states[c as usize]));
+                .position(|&c| target.is_entailed_by(&self.graph.state(c)));
             if towards.is_none() {
                 t = None;
             }
@@ -290,12 +289,12 @@ impl Search<'_> {
                 self.graph.info[w as usize].transitions[wt as usize]
                     .succ
                     .iter()
-                    .position(|&c| target.is_entailed_by(&self.graph.states[c as usize]))
+                    .position(|&c| target.is_entailed_by(&self.graph.state(c)))
             });
         }
         let t = t.expect("a transition");
         ps.policy.insert(r, t);
-        let state = self.graph.states[r as usize].clone();
+        let state = self.graph.state(r).to_state();
         ps.nodes.as_mut().expect("partial mode").insert(
             &self.graph,
             &state,
@@ -347,12 +346,12 @@ impl Search<'_> {
                 && outcome
                     .observed
                     .iter()
-                    .all(|&l| self.graph.states[wtr.succ[j] as usize].knows(l))
+                    .all(|&l| self.graph.state(wtr.succ[j]).knows(l))
         });
         let Some(j) = j else {
             // The outcome cannot happen at the witness: the node must know why.
-            let mut stronger = self.graph.states[n as usize].clone();
-            let ws = &self.graph.states[w as usize];
+            let mut stronger = self.graph.state(n).to_state();
+            let ws = &self.graph.state(w);
             for l in &outcome.observed {
                 for v in [*l, l.negated()] {
                     if ws.knows(v) {
@@ -397,7 +396,7 @@ impl Search<'_> {
             return;
         }
         let target_state = self.target_state(target);
-        if target_state.is_entailed_by(&self.graph.states[c as usize]) {
+        if target_state.is_entailed_by(&self.graph.state(c)) {
             if let Target::Node(m) = target {
                 ps.nodes
                     .as_mut()
@@ -408,7 +407,7 @@ impl Search<'_> {
             return;
         }
         let mut stronger = self.regress(&target_state, w, wt, j);
-        for l in self.graph.states[n as usize].literals() {
+        for l in self.graph.state(n).literals() {
             stronger.set(l);
         }
         self.strengthen(n, stronger, Some(target), ps, work);
@@ -425,8 +424,8 @@ impl Search<'_> {
         work: &mut Vec<(StateIndex, usize)>,
     ) {
         let info = ps.nodes.as_ref().expect("partial mode").info[&n];
-        let stronger = if stronger == self.graph.states[n as usize] {
-            self.graph.states[info.witness as usize].clone()
+        let stronger = if stronger == self.graph.state(n) {
+            self.graph.state(info.witness).to_state()
         } else {
             stronger
         };
@@ -520,7 +519,7 @@ impl Search<'_> {
                 })
             } else {
                 nodes.push(PlanNode {
-                    state: self.graph.states[s as usize].clone(),
+                    state: self.graph.state(s).to_state(),
                     step: Vec::new(),
                     goal: false,
                     edges: Vec::new(),

@@ -10,14 +10,14 @@ impl Search<'_> {
     /// The knowledge a target asks for: a node's partial state, or the goal's literals.
     pub(super) fn target_state(&self, target: Target) -> KnowledgeState {
         match target {
-            Target::Node(r) => self.graph.states[r as usize].clone(),
+            Target::Node(r) => self.graph.state(r).to_state(),
             Target::Goal(c) => self.goal_literals(c),
         }
     }
 
     /// The literals of the first goal disjunct goal state `c` knows.
     pub(super) fn goal_literals(&self, c: StateIndex) -> KnowledgeState {
-        let state = &self.graph.states[c as usize];
+        let state = &self.graph.state(c);
         let mut out = KnowledgeState::unknown(self.task.fluent_count());
         if let Some(d) = self
             .task
@@ -42,7 +42,7 @@ impl Search<'_> {
         t: u32,
         j: usize,
     ) -> KnowledgeState {
-        let xs = &self.graph.states[x as usize];
+        let xs = &self.graph.state(x);
         let tr = &self.graph.info[x as usize].transitions[t as usize];
         let outcome = &tr.outcomes[j];
         let mut out = KnowledgeState::unknown(self.task.fluent_count());

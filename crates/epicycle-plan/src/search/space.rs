@@ -49,6 +49,9 @@ pub(super) struct Search<'a> {
     /// For the re-proof ([`super::Certify`]): every state's heuristic value is 0, so no state
     /// is pruned as a dead end.
     pub(super) no_pruning: bool,
+    /// A state copied out of the graph's arena for the functions that take an owned one (the
+    /// heuristics, the successor function): a copy of a few words, no allocation.
+    scratch: KnowledgeState,
 }
 
 /// The heuristic value of a state not evaluated yet.
@@ -88,6 +91,7 @@ impl<'a> Search<'a> {
             mutex: fully_known.then(|| MutexGroups::new(task)),
             symmetry: symmetry::Symmetry::new(task),
             no_pruning: false,
+            scratch: task.initial.clone(),
         }
     }
 
@@ -106,9 +110,11 @@ impl<'a> Search<'a> {
             };
         }
         let outcome = body(&mut self, init);
+        // The running accounting must match a recount (checked where tests run: `ci` profile).
+        debug_assert_eq!(self.graph.memory(), self.graph.recount_memory());
         self.stats.states = self.graph.len();
         self.stats.elapsed = self.meter.elapsed();
-        self.stats.graph_bytes = self.stats.graph_bytes.max(self.graph.approximate_bytes());
+        self.note_memory();
         SolveResult {
             outcome,
             stats: self.stats,
@@ -121,8 +127,7 @@ impl<'a> Search<'a> {
             return true;
         }
         if self.meter.tick(self.tuning.memory_check_every) {
-            let bytes = self.graph.approximate_bytes();
-            self.stats.graph_bytes = self.stats.graph_bytes.max(bytes);
+            let bytes = self.note_memory();
             if self.meter.over_memory(bytes) {
                 return true;
             }
@@ -136,6 +141,18 @@ impl<'a> Search<'a> {
             });
         }
         false
+    }
+
+    /// Records the graph's accounting if it is the largest yet; returns its total.
+    fn note_memory(&mut self) -> usize {
+        let memory = self.graph.memory();
+        let bytes = memory.total();
+        if bytes >= self.stats.graph_bytes {
+            self.stats.graph_bytes = bytes;
+            self.stats.graph_nodes = self.graph.len();
+            self.stats.graph_memory = memory;
+        }
+        bytes
     }
 
     /// Whether a time or memory limit stopped the search.
@@ -156,9 +173,9 @@ impl<'a> Search<'a> {
     /// Interns `state`. Its heuristic is computed lazily, when the state is first selected
     /// (deferred evaluation): most generated states are never selected.
     pub(super) fn add_state(&mut self, state: KnowledgeState, g: u32, parent_h: u32) -> StateIndex {
+        let goal = self.task.is_goal(&state);
         let (i, new) = self.graph.intern(state);
         if new {
-            let goal = self.task.is_goal(&self.graph.states[i as usize]);
             let info = &mut self.graph.info[i as usize];
             info.goal = goal;
             info.h = if goal { 0 } else { NOT_EVALUATED };
@@ -180,14 +197,13 @@ impl<'a> Search<'a> {
             self.graph.info[s as usize].h = 0;
             return 0;
         }
+        self.scratch.copy_from(self.graph.state(s));
         let h = if self.explicit {
-            self.heuristic.evaluate(&self.graph.states[s as usize])
+            self.heuristic.evaluate(&self.scratch)
         } else {
             // The policy search orders by h-FF and tries helpful actions first.
             let mut helpful = std::mem::take(&mut self.helpful_scratch);
-            let e = self
-                .heuristic
-                .evaluate_helpful(&self.graph.states[s as usize], &mut helpful);
+            let e = self.heuristic.evaluate_helpful(&self.scratch, &mut helpful);
             if !helpful.is_empty() {
                 self.helpful.insert(s, helpful.as_slice().into());
             }
@@ -217,10 +233,10 @@ impl<'a> Search<'a> {
         for k in 0..steps {
             self.materialize(s, k);
         }
-        let info = &mut self.graph.info[s as usize];
-        info.expanded = true;
+        self.graph.info[s as usize].expanded = true;
+        self.graph.shrink_transitions(s);
         if self.explicit {
-            info.lazy = None; // only the policy search refers to steps by number
+            self.graph.drop_lazy(s); // only the policy search refers to steps by number
         }
     }
 
@@ -232,7 +248,7 @@ impl<'a> Search<'a> {
             return;
         }
         self.stats.expanded += 1;
-        let state = self.graph.states[s as usize].clone();
+        let state = self.graph.state(s).to_state();
         let g = self.graph.info[s as usize].g;
         // The free forget transition: stale knowledge of non-inertial fluents may be dropped.
         let mut forgotten = state.clone();
@@ -240,13 +256,15 @@ impl<'a> Search<'a> {
         if forgotten != state {
             let h = self.graph.info[s as usize].h;
             let f = self.add_state(forgotten, g, h);
-            self.graph.info[s as usize].transitions.push(Transition {
-                step: Box::new([]),
-                succ: Box::new([f]),
-                outcomes: Box::new([Default::default()]),
-                fair: true,
-            });
-            self.graph.transition_count += 1;
+            self.graph.push_transition(
+                s,
+                Transition {
+                    step: Box::new([]),
+                    succ: Box::new([f]),
+                    outcomes: Box::new([Default::default()]),
+                    fair: true,
+                },
+            );
             self.stats.transitions += 1;
         }
         let mut applicable: Vec<ActionId> = Vec::new();
@@ -259,12 +277,12 @@ impl<'a> Search<'a> {
         }
         lazy.transition = vec![graph::PENDING; lazy.starts.len() - 1];
         lazy.pending = lazy.transition.len();
-        self.graph.lazy_bytes += 8 * lazy.pending + 4 * lazy.actions.len();
-        let info = &mut self.graph.info[s as usize];
-        if lazy.pending == 0 {
-            info.expanded = true;
+        let none = lazy.pending == 0;
+        self.graph.set_lazy(s, lazy);
+        if none {
+            self.graph.info[s as usize].expanded = true;
+            self.graph.shrink_transitions(s);
         }
-        info.lazy = Some(Box::new(lazy));
     }
 
     /// Turns lazy step `k` of `s` into a transition; returns its index, or `None` when the
@@ -280,31 +298,32 @@ impl<'a> Search<'a> {
             t => return Some(t),
         }
         let step = lazy.step(k).to_vec();
-        let state = &self.graph.states[s as usize];
-        let result = self.task.successors(state, &step);
+        self.scratch.copy_from(self.graph.state(s));
+        let result = self.task.successors(&self.scratch, &step);
         let g = self.graph.info[s as usize].g;
         let parent_h = self.graph.info[s as usize].h;
         let mut made = None;
         if let Ok(succ) = result {
             self.stats.successors += succ.items.len();
-            let state = &self.graph.states[s as usize];
+            let state = self.graph.state(s);
             // A step that changes nothing and learns nothing is no transition.
-            if !succ.items.iter().all(|x| &x.state == state) {
+            if !succ.items.iter().all(|x| x.state == state) {
                 let mut ids = Vec::with_capacity(succ.items.len());
                 let mut outcomes = Vec::with_capacity(succ.items.len());
                 for item in succ.items {
                     ids.push(self.add_state(item.state, g + 1, parent_h));
                     outcomes.push(item.outcome);
                 }
-                let info = &mut self.graph.info[s as usize];
-                made = Some(info.transitions.len() as u32);
-                info.transitions.push(Transition {
-                    step: step.into_boxed_slice(),
-                    succ: ids.into_boxed_slice(),
-                    outcomes: outcomes.into_boxed_slice(),
-                    fair: succ.fair,
-                });
-                self.graph.transition_count += 1;
+                let t = self.graph.push_transition(
+                    s,
+                    Transition {
+                        step: step.into_boxed_slice(),
+                        succ: ids.into_boxed_slice(),
+                        outcomes: outcomes.into_boxed_slice(),
+                        fair: succ.fair,
+                    },
+                );
+                made = Some(t);
                 self.stats.transitions += 1;
             }
         }
@@ -314,6 +333,7 @@ impl<'a> Search<'a> {
         lazy.pending -= 1;
         if lazy.pending == 0 {
             info.expanded = true;
+            self.graph.shrink_transitions(s);
         }
         made
     }
@@ -399,7 +419,7 @@ impl<'a> Search<'a> {
             *node_of.entry(s).or_insert_with(|| {
                 let id = NodeId(nodes.len() as u32);
                 nodes.push(PlanNode {
-                    state: self.graph.states[s as usize].clone(),
+                    state: self.graph.state(s).to_state(),
                     step: Vec::new(),
                     goal: self.graph.info[s as usize].goal,
                     edges: Vec::new(),

@@ -106,7 +106,7 @@ impl Search<'_> {
         // `symmetry.rs`): a state some permutation of which was visited is not searched again.
         let mut canonical: FxHashSet<Box<[u64]>> = FxHashSet::default();
         if let Some(sym) = &self.symmetry {
-            canonical.insert(sym.canonical(&self.graph.states[s as usize]));
+            canonical.insert(sym.canonical(&self.graph.state(s).to_state()));
         }
         let hs = self.evaluate(s);
         if hs == INFINITE {
@@ -163,7 +163,7 @@ impl Search<'_> {
                     return Some(path_to(&parent, s, c));
                 }
                 if let Some(sym) = &self.symmetry {
-                    if !canonical.insert(sym.canonical(&self.graph.states[c as usize])) {
+                    if !canonical.insert(sym.canonical(&self.graph.state(c).to_state())) {
                         continue;
                     }
                 }
@@ -194,7 +194,7 @@ impl Search<'_> {
         open: &mut OpenLists,
     ) -> Option<(u32, StateIndex)> {
         self.expand_lazily(x);
-        let state = &self.graph.states[x as usize];
+        let state = &self.graph.state(x).to_state();
         let info = &self.graph.info[x as usize];
         let forbidden = |step: &[ActionId]| ps.forbids(step, state);
         let usable = |t: u32| {
@@ -247,7 +247,7 @@ impl Search<'_> {
             }
         }
         let helpful = self.helpful.get(&x);
-        let state = &self.graph.states[x as usize];
+        let state = &self.graph.state(x).to_state();
         let info = &self.graph.info[x as usize];
         let forbidden = |step: &[ActionId]| ps.forbids(step, state);
         let is_helpful = |step: &[ActionId]| {
