@@ -339,6 +339,30 @@ mod tests {
     }
 
     #[test]
+    fn a_view_hashes_and_compares_as_its_owner() {
+        use std::hash::BuildHasher;
+        let mut a = KnowledgeState::unknown(100);
+        a.set(Literal::pos(FluentId(70)));
+        a.set(Literal::neg(FluentId(3)));
+        let words = a.words().to_vec();
+        let v = Knowledge::from_words(&words);
+        let h = std::collections::hash_map::RandomState::new();
+        assert_eq!(h.hash_one(&a), h.hash_one(v));
+        assert!(a == v && v == a);
+        assert_eq!(v.to_state(), a);
+        assert_eq!(
+            v.literals().collect::<Vec<_>>(),
+            a.literals().collect::<Vec<_>>()
+        );
+        let mut b = KnowledgeState::unknown(100);
+        assert!(b != v);
+        b.copy_from(v);
+        assert_eq!(b, a);
+        b.forget(FluentId(70));
+        assert!(b.view().is_entailed_by(v) && !v.is_entailed_by(&b));
+    }
+
+    #[test]
     fn entailment_and_meet() {
         let mut a = KnowledgeState::unknown(10);
         let mut b = KnowledgeState::unknown(10);

@@ -10,6 +10,7 @@ use epicycle_task::{ActionId, Knowledge, KnowledgeState, Literal, StepOutcome};
 use hashbrown::hash_table::{Entry, HashTable};
 use std::hash::BuildHasher;
 use std::mem::size_of;
+use std::sync::Arc;
 
 /// Index of a state in the [`SearchGraph`].
 pub type StateIndex = u32;
@@ -22,8 +23,10 @@ pub struct Transition {
     pub step: Box<[ActionId]>,
     /// One successor per outcome.
     pub succ: Box<[StateIndex]>,
-    /// The outcome labels, parallel to `succ`.
-    pub outcomes: Box<[StepOutcome]>,
+    /// The outcome labels, parallel to `succ`: one shared list for all the transitions with
+    /// the same labels (see [`SearchGraph::share_outcomes`]; few lists are distinct, and a
+    /// list of its own cost a transition more than everything else in it).
+    pub outcomes: Arc<[StepOutcome]>,
     /// Whether the step's branching is fair (see `epicycle_task::Successors::fair`).
     pub fair: bool,
 }
@@ -35,20 +38,9 @@ impl Transition {
     }
 
     /// The bytes its boxed slices hold on the heap (the struct itself is counted by the
-    /// vector it is in).
+    /// vector it is in, the shared outcome list by the graph).
     fn heap_bytes(&self) -> usize {
-        let outcome_heap: usize = self
-            .outcomes
-            .iter()
-            .map(|o| {
-                o.choices.capacity() * size_of::<u16>()
-                    + o.observed.capacity() * size_of::<Literal>()
-            })
-            .sum();
-        self.step.len() * size_of::<ActionId>()
-            + self.succ.len() * size_of::<StateIndex>()
-            + self.outcomes.len() * size_of::<StepOutcome>()
-            + outcome_heap
+        self.step.len() * size_of::<ActionId>() + self.succ.len() * size_of::<StateIndex>()
     }
 }
 
@@ -191,6 +183,18 @@ impl GraphMemory {
     }
 }
 
+/// The bytes one shared outcome list holds: the `Arc`'s two counters and the labels with
+/// what their vectors hold.
+fn outcome_list_bytes(list: &[StepOutcome]) -> usize {
+    let heap: usize = list
+        .iter()
+        .map(|o| {
+            o.choices.capacity() * size_of::<u16>() + o.observed.capacity() * size_of::<Literal>()
+        })
+        .sum();
+    2 * size_of::<usize>() + std::mem::size_of_val(list) + heap
+}
+
 /// Interned states and their transitions.
 #[derive(Default)]
 pub struct SearchGraph {
@@ -203,6 +207,9 @@ pub struct SearchGraph {
     pub transition_count: usize,
     transition_bytes: usize,
     lazy_bytes: usize,
+    /// The distinct outcome lists of the transitions.
+    outcome_lists: HashTable<Arc<[StepOutcome]>>,
+    outcome_list_bytes: usize,
 }
 
 fn hash(state: Knowledge<'_>) -> u64 {
@@ -259,6 +266,25 @@ impl SearchGraph {
         self.states.is_empty()
     }
 
+    /// Returns the shared copy of the outcome list `outcomes`, adding it if new.
+    pub fn share_outcomes(&mut self, outcomes: Vec<StepOutcome>) -> Arc<[StepOutcome]> {
+        let hash_of = |list: &[StepOutcome]| rustc_hash::FxBuildHasher.hash_one(list);
+        let entry = self.outcome_lists.entry(
+            hash_of(&outcomes),
+            |list| **list == *outcomes,
+            |list| hash_of(list),
+        );
+        match entry {
+            Entry::Occupied(e) => e.get().clone(),
+            Entry::Vacant(e) => {
+                let list: Arc<[StepOutcome]> = outcomes.into();
+                self.outcome_list_bytes += outcome_list_bytes(&list);
+                e.insert(list.clone());
+                list
+            }
+        }
+    }
+
     /// Appends a transition to state `s`; returns its index among `s`'s transitions.
     pub fn push_transition(&mut self, s: StateIndex, transition: Transition) -> u32 {
         let list = &mut self.info[s as usize].transitions;
@@ -298,7 +324,9 @@ impl SearchGraph {
         GraphMemory {
             states: self.states.bytes(),
             index: self.index.allocation_size(),
-            transitions: self.transition_bytes,
+            transitions: self.transition_bytes
+                + self.outcome_list_bytes
+                + self.outcome_lists.allocation_size(),
             info: self.info.capacity() * size_of::<StateInfo>(),
             lazy: self.lazy_bytes,
         }
@@ -323,6 +351,12 @@ impl SearchGraph {
                 .sum::<usize>();
             lazy += info.lazy.as_ref().map_or(0, |l| l.bytes());
         }
+        transitions += self.outcome_lists.allocation_size();
+        transitions += self
+            .outcome_lists
+            .iter()
+            .map(|l| outcome_list_bytes(l))
+            .sum::<usize>();
         GraphMemory {
             states: self.states.words.capacity() * size_of::<u64>(),
             index: self.index.allocation_size(),

@@ -74,12 +74,13 @@ fn accounting_matches_the_real_capacities() {
             let outcomes: Vec<StepOutcome> =
                 (0..succ.len()).map(|j| outcome(j % 3, t % 2)).collect();
             let step: Vec<ActionId> = (0..t as u32 % 3).map(ActionId).collect();
+            let outcomes = graph.share_outcomes(outcomes);
             graph.push_transition(
                 s,
                 Transition {
                     step: step.into_boxed_slice(),
                     succ: succ.into_boxed_slice(),
-                    outcomes: outcomes.into_boxed_slice(),
+                    outcomes,
                     fair: true,
                 },
             );
@@ -121,4 +122,16 @@ fn a_state_is_stored_once() {
     }
     assert_eq!(graph.len(), 1);
     assert_eq!(graph.states.words.len(), s.words().len());
+}
+
+#[test]
+fn equal_outcome_lists_are_shared() {
+    let mut graph = SearchGraph::default();
+    let a = graph.share_outcomes(vec![outcome(1, 0), outcome(2, 1)]);
+    let b = graph.share_outcomes(vec![outcome(1, 0), outcome(2, 1)]);
+    let c = graph.share_outcomes(vec![outcome(1, 0)]);
+    assert!(Arc::ptr_eq(&a, &b));
+    assert!(!Arc::ptr_eq(&a, &c));
+    assert_eq!(&*c, &[outcome(1, 0)]);
+    assert_eq!(graph.memory(), graph.recount_memory());
 }

@@ -256,12 +256,13 @@ impl<'a> Search<'a> {
         if forgotten != state {
             let h = self.graph.info[s as usize].h;
             let f = self.add_state(forgotten, g, h);
+            let outcomes = self.graph.share_outcomes(vec![Default::default()]);
             self.graph.push_transition(
                 s,
                 Transition {
                     step: Box::new([]),
                     succ: Box::new([f]),
-                    outcomes: Box::new([Default::default()]),
+                    outcomes,
                     fair: true,
                 },
             );
@@ -314,12 +315,13 @@ impl<'a> Search<'a> {
                     ids.push(self.add_state(item.state, g + 1, parent_h));
                     outcomes.push(item.outcome);
                 }
+                let outcomes = self.graph.share_outcomes(outcomes);
                 let t = self.graph.push_transition(
                     s,
                     Transition {
                         step: step.into_boxed_slice(),
                         succ: ids.into_boxed_slice(),
-                        outcomes: outcomes.into_boxed_slice(),
+                        outcomes,
                         fair: succ.fair,
                     },
                 );
