@@ -89,7 +89,7 @@ impl<'a> Knowledge<'a> {
     /// Views `words` (known true, then known false; an even number) as a state.
     #[inline]
     pub fn from_words(words: &'a [u64]) -> Self {
-        debug_assert!(words.len() % 2 == 0, "a state has two halves");
+        debug_assert!(words.len().is_multiple_of(2), "a state has two halves");
         Knowledge { bits: words }
     }
 
@@ -348,7 +348,8 @@ mod tests {
         let v = Knowledge::from_words(&words);
         let h = std::collections::hash_map::RandomState::new();
         assert_eq!(h.hash_one(&a), h.hash_one(v));
-        assert!(a == v && v == a);
+        assert_eq!(a, v);
+        assert_eq!(v, a);
         assert_eq!(v.to_state(), a);
         assert_eq!(
             v.literals().collect::<Vec<_>>(),

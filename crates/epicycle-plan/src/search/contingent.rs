@@ -226,7 +226,7 @@ impl Search<'_> {
             return Status::Handled(Target::Goal(c));
         }
         let nodes = solved.ps.nodes.as_ref().expect("solved nodes");
-        if let Some(r) = nodes.find(&self.graph, &self.graph.state(c), None) {
+        if let Some(r) = nodes.find(&self.graph, self.graph.state(c), None) {
             return Status::Handled(Target::Node(r));
         }
         if failed.contains(&c) {

@@ -156,7 +156,7 @@ impl Search<'_> {
         ps.nodes
             .as_ref()
             .expect("partial mode")
-            .find(&self.graph, &self.graph.state(c), ps.bound)
+            .find(&self.graph, self.graph.state(c), ps.bound)
             .map(Target::Node)
     }
 
@@ -174,7 +174,7 @@ impl Search<'_> {
         }
         let nodes = ps.nodes.as_ref().expect("partial mode");
         let &m = nodes.edges.get(&(n, k as u32))?;
-        (ps.policy.contains_key(&m) && self.graph.state(m).is_entailed_by(&self.graph.state(c)))
+        (ps.policy.contains_key(&m) && self.graph.state(m).is_entailed_by(self.graph.state(c)))
             .then_some(m)
     }
 
@@ -208,7 +208,7 @@ impl Search<'_> {
                 None => tr
                     .succ
                     .iter()
-                    .position(|&c| target.is_entailed_by(&self.graph.state(c))),
+                    .position(|&c| target.is_entailed_by(self.graph.state(c))),
             }
             .expect("the weak plan follows its transitions");
             let regressed = self.regress(&target, x, t, j);
@@ -244,7 +244,7 @@ impl Search<'_> {
         while let Some(&next) = ps.nodes.as_ref().expect("partial mode").replaced.get(&r) {
             r = next;
         }
-        if r != w && !self.graph.state(r).is_entailed_by(&self.graph.state(w)) {
+        if r != w && !self.graph.state(r).is_entailed_by(self.graph.state(w)) {
             r = w;
         }
         let step: Box<[ActionId]> = self.graph.info[w as usize].transitions[wt as usize]
@@ -274,7 +274,7 @@ impl Search<'_> {
             towards = tr
                 .succ
                 .iter()
-                .position(|&c| target.is_entailed_by(&self.graph.state(c)));
+                .position(|&c| target.is_entailed_by(self.graph.state(c)));
             if towards.is_none() {
                 t = None;
             }
@@ -289,7 +289,7 @@ impl Search<'_> {
                 self.graph.info[w as usize].transitions[wt as usize]
                     .succ
                     .iter()
-                    .position(|&c| target.is_entailed_by(&self.graph.state(c)))
+                    .position(|&c| target.is_entailed_by(self.graph.state(c)))
             });
         }
         let t = t.expect("a transition");
@@ -396,7 +396,7 @@ impl Search<'_> {
             return;
         }
         let target_state = self.target_state(target);
-        if target_state.is_entailed_by(&self.graph.state(c)) {
+        if target_state.is_entailed_by(self.graph.state(c)) {
             if let Target::Node(m) = target {
                 ps.nodes
                     .as_mut()

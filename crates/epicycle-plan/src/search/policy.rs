@@ -109,7 +109,7 @@ impl PolicySearch {
     /// `c` knows all of a node.
     pub(super) fn handles(&self, graph: &SearchGraph, c: StateIndex) -> bool {
         match &self.nodes {
-            Some(nodes) => nodes.find(graph, &graph.state(c), self.bound).is_some(),
+            Some(nodes) => nodes.find(graph, graph.state(c), self.bound).is_some(),
             None => self.policy.contains_key(&c),
         }
     }
