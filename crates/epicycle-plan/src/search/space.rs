@@ -104,6 +104,7 @@ impl<'a> Search<'a> {
         let init = self.add_state(self.task.initial.clone(), 0, 0);
         if self.evaluate(init) == INFINITE {
             self.stats.states = self.graph.len();
+            self.note_memory();
             return SolveResult {
                 outcome: SolveOutcome::Unsolvable,
                 stats: self.stats,
