@@ -123,8 +123,8 @@ pub fn load_within(
     budget: &Budget,
     json: bool,
 ) -> Result<epicycle_lang::Loaded, Exit> {
-    crate::output::enter(crate::output::Stage::Loading);
-    match epicycle_lang::load_with_budget(domain, problem, budget) {
+    let mut enter = |stage: epicycle_lang::Stage| crate::output::enter(stage.into());
+    match epicycle_lang::load_observed(domain, problem, budget, &mut enter) {
         Ok(loaded) => {
             report(&loaded.diagnostics, &loaded.sources, format);
             Ok(loaded)

@@ -1,6 +1,7 @@
 //! Writing results: to stdout, or atomically to a file; reporting a run its budget stopped.
 
 use crate::exit::{self, Exit};
+use epicycle_plan::search::EngineRun;
 use epicycle_plan::vocab::OutcomeKind;
 use epicycle_task::Exhausted;
 use std::io::Write;
@@ -12,26 +13,59 @@ use std::time::{Duration, Instant};
 static START: OnceLock<Instant> = OnceLock::new();
 static STAGE: AtomicU8 = AtomicU8::new(0);
 
-/// The stages of a run, for the report of where a budget ran out.
-const STAGES: [&str; 5] = ["loading", "search", "verification", "output", "re-proof"];
+/// The stages of a run as the watchdog names them when a budget runs out in one.
+const STAGES: [&str; 7] = [
+    "parsing",
+    "lowering",
+    "grounding",
+    "search",
+    "verification",
+    "output",
+    "re-proof",
+];
+
+/// The stages as `solve --stats` names them.
+const SPLIT_NAMES: [&str; 7] = [
+    "parse",
+    "lower",
+    "ground",
+    "search",
+    "verification",
+    "output",
+    "re-proof",
+];
 
 /// When each stage was entered, with the heap in use and the peak resident size then: what
 /// `solve --stats` splits the run's time and memory by ([`stage_split`]).
 static LOG: Mutex<Vec<(Stage, Instant, u64, u64)>> = Mutex::new(Vec::new());
 
 /// What the run is doing now (the watchdog names it when it has to end the process).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stage {
-    /// Reading, parsing, lowering and grounding the files.
-    Loading = 0,
+    /// Reading and parsing the files.
+    Parse = 0,
+    /// Lowering the syntax to the lifted model.
+    Lower = 1,
+    /// Grounding the model.
+    Ground = 2,
     /// Searching for a plan.
-    Search = 1,
+    Search = 3,
     /// Verifying a plan.
-    Verification = 2,
+    Verification = 4,
     /// Rendering and writing the result.
-    Output = 3,
+    Output = 5,
     /// Re-proving an `unsolvable` answer (`solve --certify`, `docs/answers.md`).
-    Reproof = 4,
+    Reproof = 6,
+}
+
+impl From<epicycle_lang::Stage> for Stage {
+    fn from(stage: epicycle_lang::Stage) -> Self {
+        match stage {
+            epicycle_lang::Stage::Parse => Stage::Parse,
+            epicycle_lang::Stage::Lower => Stage::Lower,
+            epicycle_lang::Stage::Ground => Stage::Ground,
+        }
+    }
 }
 
 /// Records the stage the run enters.
@@ -48,20 +82,27 @@ pub fn enter(stage: Stage) {
     }
 }
 
-/// Where the run's time and memory went, one line per stage in the order first entered: the
-/// wall-clock time spent in it (loading counted from the process start; a stage entered twice
-/// adds up), the heap in use when it ended and the peak resident size by then.
-pub fn stage_split() -> String {
+/// One stage's share of the run: its name, the wall-clock seconds spent in it, the heap in
+/// use when it (last) ended and the peak resident size by then.
+struct StageRow {
+    stage: Stage,
+    seconds: f64,
+    heap: u64,
+    peak: u64,
+}
+
+/// The stages in the order first entered, up to now: parsing counted from the process start,
+/// and a stage entered twice adds up.
+fn stage_rows() -> Vec<StageRow> {
     let Ok(log) = LOG.lock() else {
-        return String::new();
+        return Vec::new();
     };
     let now = (
         Instant::now(),
         epicycle_task::memory_in_use().unwrap_or(0) as u64,
         peak_memory_bytes().unwrap_or(0),
     );
-    // (name, seconds, heap at its last end, peak by then)
-    let mut rows: Vec<(&str, f64, u64, u64)> = Vec::new();
+    let mut rows: Vec<StageRow> = Vec::new();
     for (i, &(stage, at, ..)) in log.iter().enumerate() {
         let (end, heap, peak) = log.get(i + 1).map_or(now, |&(_, at, h, p)| (at, h, p));
         let begin = match (i, START.get()) {
@@ -69,21 +110,71 @@ pub fn stage_split() -> String {
             _ => at,
         };
         let seconds = end.saturating_duration_since(begin).as_secs_f64();
-        let name = STAGES[stage as usize];
-        match rows.iter_mut().find(|r| r.0 == name) {
-            Some(row) => *row = (name, row.1 + seconds, heap, peak),
-            None => rows.push((name, seconds, heap, peak)),
+        match rows.iter_mut().find(|r| r.stage == stage) {
+            Some(row) => {
+                row.seconds += seconds;
+                (row.heap, row.peak) = (heap, peak);
+            }
+            None => rows.push(StageRow {
+                stage,
+                seconds,
+                heap,
+                peak,
+            }),
         }
     }
-    rows.iter()
-        .map(|&(name, seconds, heap, peak)| {
-            format!(
-                "stage {name}: {seconds:.3} s, heap {} at its end, peak resident {}\n",
-                mib(heap),
-                mib(peak)
-            )
+    rows
+}
+
+/// Where the run's time and memory went, one line per stage in the order first entered: the
+/// wall-clock time spent in it, the heap in use when it ended and the peak resident size by
+/// then. After the search's line, one indented line per engine the portfolio ran (`runs`, in
+/// run order): its time, how it ended and the states it expanded.
+pub fn stage_split(runs: &[EngineRun]) -> String {
+    let mut out = String::new();
+    for row in stage_rows() {
+        out += &format!(
+            "stage {}: {:.3} s, heap {} at its end, peak resident {}\n",
+            SPLIT_NAMES[row.stage as usize],
+            row.seconds,
+            mib(row.heap),
+            mib(row.peak)
+        );
+        if row.stage == Stage::Search {
+            for run in runs {
+                out += &format!(
+                    "  engine {}: {:.3} s, {}, {} expanded\n",
+                    run.engine,
+                    run.elapsed.as_secs_f64(),
+                    run.end.name(),
+                    run.expanded
+                );
+            }
+        }
+    }
+    out
+}
+
+/// [`stage_split`] so far, for the JSON summary: the stages as a list of objects, and the
+/// engines the portfolio ran as another.
+pub fn stage_split_json(runs: &[EngineRun]) -> (serde_json::Value, serde_json::Value) {
+    let stages = stage_rows()
+        .iter()
+        .map(|row| {
+            serde_json::json!({
+                "stage": SPLIT_NAMES[row.stage as usize],
+                "seconds": row.seconds,
+                "heap_bytes": row.heap,
+                "peak_memory_bytes": row.peak,
+            })
         })
-        .collect()
+        .collect();
+    (stages, engine_runs_json(runs))
+}
+
+/// The engines the portfolio ran, in run order, as a JSON list.
+fn engine_runs_json(runs: &[EngineRun]) -> serde_json::Value {
+    runs.iter().map(EngineRun::to_json).collect()
 }
 
 /// The stage the run is in.

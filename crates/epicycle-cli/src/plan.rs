@@ -147,14 +147,20 @@ pub fn search_config(args: &SolveArgs, budget: &Budget) -> SearchConfig {
 
 pub fn solve(args: SolveArgs, budget: &Budget) -> Exit {
     let stats = args.stats;
-    let code = solve_and_write(args, budget);
+    let mut runs = Vec::new();
+    let code = solve_and_write(args, budget, &mut runs);
     if stats {
-        eprint!("{}", crate::output::stage_split());
+        eprint!("{}", crate::output::stage_split(&runs));
     }
     code
 }
 
-fn solve_and_write(args: SolveArgs, budget: &Budget) -> Exit {
+/// Solves and writes the plan; `runs` gets the engines the portfolio ran, for the stage split.
+fn solve_and_write(
+    args: SolveArgs,
+    budget: &Budget,
+    runs: &mut Vec<epicycle_plan::search::EngineRun>,
+) -> Exit {
     let json = args.json_summary;
     let loaded = match load_within(&args.domain, &args.problem, TextOrJson::Text, budget, json) {
         Ok(loaded) => loaded,
@@ -167,6 +173,7 @@ fn solve_and_write(args: SolveArgs, budget: &Budget) -> Exit {
     enter(Stage::Search);
     #[allow(unused_mut)] // the test hook below
     let mut result = epicycle_plan::solve(task, &config);
+    runs.clone_from(&result.stats.runs);
     if std::io::stderr().is_terminal() && result.stats.elapsed >= Duration::from_secs(1) {
         eprintln!();
     }
@@ -259,6 +266,7 @@ fn summarize(
         _ => "",
     };
     if args.json_summary {
+        let (stages, engines) = crate::output::stage_split_json(&stats.runs);
         let v = serde_json::json!({
             "outcome": outcome,
             "guarantee": guarantee.map(|g| g.name()),
@@ -279,6 +287,8 @@ fn summarize(
             "heap_bytes": epicycle_task::memory_in_use(),
             "peak_memory_bytes": peak,
             "certificate": certificate.map(certificate_json),
+            "stages": stages,
+            "engines": engines,
         });
         eprintln!("{v}");
     } else {

@@ -177,7 +177,11 @@ fn stats_split_the_run_by_stage() {
         })
         .collect();
     let names: Vec<&str> = stages.iter().map(|s| s.0).collect();
-    assert_eq!(names, ["loading", "search", "re-proof", "output"], "{err}");
+    assert_eq!(
+        names,
+        ["parse", "lower", "ground", "search", "re-proof", "output"],
+        "{err}"
+    );
     let total: f64 = stages.iter().map(|s| s.1).sum();
     assert!(total <= wall, "stages {total} s, run {wall} s");
 }

@@ -247,11 +247,23 @@ pub fn load_with_budget(
     problem: &Path,
     budget: &Budget,
 ) -> Result<Loaded, LoadError> {
+    load_observed(domain, problem, budget, &mut |_| {})
+}
+
+// (strategy, issue #16 item 4: the CLI's `--stats` times each stage of loading.)
+/// Like [`load_with_budget`], calling `on_stage` as each stage begins.
+pub fn load_observed(
+    domain: &Path,
+    problem: &Path,
+    budget: &Budget,
+    on_stage: &mut dyn FnMut(Stage),
+) -> Result<Loaded, LoadError> {
+    on_stage(Stage::Parse);
     let mut sources = SourceMap::new();
     let (d, mut diagnostics) = read(&mut sources, domain);
     let (p, more) = read(&mut sources, problem);
     diagnostics.extend(more);
-    finish(d, p, sources, diagnostics, budget)
+    finish(d, p, sources, diagnostics, budget, on_stage)
 }
 
 /// Like [`load`], from strings (for tests and embedding).
@@ -280,7 +292,14 @@ pub fn load_bytes(
     let (d, mut diagnostics) = parse_definitions(&mut sources, domain_name, domain_src);
     let (p, more) = parse_definitions(&mut sources, problem_name, problem_src);
     diagnostics.extend(more);
-    finish(d, p, sources, diagnostics, &Budget::unlimited())
+    finish(
+        d,
+        p,
+        sources,
+        diagnostics,
+        &Budget::unlimited(),
+        &mut |_| {},
+    )
 }
 
 /// Picks the definition of the wanted kind (a file may hold a domain and a problem).
@@ -296,6 +315,7 @@ fn finish(
     sources: SourceMap,
     mut diagnostics: Vec<Diagnostic>,
     budget: &Budget,
+    on_stage: &mut dyn FnMut(Stage),
 ) -> Result<Loaded, LoadError> {
     let fail = |diagnostics, sources| {
         Err(LoadError {
@@ -323,6 +343,7 @@ fn finish(
     let (Some(domain), Some(problem)) = (pick(domain, true), pick(problem, false)) else {
         return fail(diagnostics, sources);
     };
+    on_stage(Stage::Lower);
     let model = lower(&domain, &problem, &mut diagnostics);
     if let Some(reason) = budget.exhausted() {
         return stop(diagnostics, sources, reason, Stage::Lower);
@@ -330,6 +351,7 @@ fn finish(
     let Some(model) = model.filter(|_| !has_errors(&diagnostics)) else {
         return fail(diagnostics, sources);
     };
+    on_stage(Stage::Ground);
     let grounded = match ground_with_budget(&model, &mut diagnostics, budget) {
         Ok(grounded) => grounded,
         Err(s) => {

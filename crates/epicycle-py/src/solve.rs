@@ -37,8 +37,9 @@ impl SolveResult {
         self.plan.is_some()
     }
 
-    /// The search counters (`expanded`, `states`, `seconds`, …, and the `engine` that answered, as
-    /// in `--json-summary`).
+    /// The search counters (`expanded`, `states`, `seconds`, …, the `engine` that answered and
+    /// `engines`, every engine the portfolio ran with its time and how it ended, as in
+    /// `--json-summary`).
     #[getter]
     fn stats(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         json_to_py(py, &self.stats)
@@ -144,6 +145,7 @@ fn solve(
         "graph_bytes": s.graph_bytes,
         "seconds": s.elapsed.as_secs_f64(),
         "engine": s.engine,
+        "engines": s.runs.iter().map(|r| r.to_json()).collect::<Vec<_>>(),
     });
     let plan = match plan {
         Some(p) => Some(Py::new(py, Plan::new(rust_task, Arc::new(p)))?),

@@ -43,3 +43,61 @@ pub trait Engine: Sync {
         tuning: &Tuning,
     ) -> SolveResult;
 }
+
+/// How one engine's run ended, for the split of the search by engine (`solve --stats`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunEnd {
+    /// A plan, or `unsolvable`.
+    Answered,
+    /// `incomplete`: it stopped without a plan or a proof.
+    GaveUp,
+    /// Its share of the budget ran out (time, memory or cancellation).
+    OutOfBudget,
+}
+
+impl RunEnd {
+    /// How `outcome` ends a run.
+    pub fn of(outcome: &super::SolveOutcome) -> Self {
+        use super::SolveOutcome::*;
+        match outcome {
+            Solved(_) | Unsolvable => RunEnd::Answered,
+            Incomplete => RunEnd::GaveUp,
+            Timeout | OutOfMemory | Cancelled => RunEnd::OutOfBudget,
+        }
+    }
+
+    /// The name printed by the CLI and the Python package.
+    pub fn name(self) -> &'static str {
+        match self {
+            RunEnd::Answered => "answered",
+            RunEnd::GaveUp => "gave-up",
+            RunEnd::OutOfBudget => "out-of-budget",
+        }
+    }
+}
+
+/// One engine the portfolio ran: which, for how long, how it ended and what it expanded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EngineRun {
+    /// [`Engine::name`].
+    pub engine: &'static str,
+    /// Wall-clock time of the run, measured by the portfolio around it.
+    pub elapsed: std::time::Duration,
+    /// How it ended.
+    pub end: RunEnd,
+    /// States (or beliefs) it expanded.
+    pub expanded: usize,
+}
+
+impl EngineRun {
+    /// The run as the CLI's JSON summary and the Python package's stats give it:
+    /// `{"engine", "seconds", "end", "expanded"}`.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "engine": self.engine,
+            "seconds": self.elapsed.as_secs_f64(),
+            "end": self.end.name(),
+            "expanded": self.expanded,
+        })
+    }
+}

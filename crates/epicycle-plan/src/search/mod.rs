@@ -13,6 +13,7 @@ pub mod cases;
 mod certify;
 mod contingent;
 mod dead_ends;
+mod depth_first;
 mod engine;
 mod explicit;
 pub mod graph;
@@ -31,7 +32,8 @@ mod weak;
 pub use by_cases::ByCases;
 pub use certify::{certify, Certificate, Certify};
 pub use contingent::AndOr;
-pub use engine::{Engine, Proves, UnsolvableIs};
+pub use depth_first::DepthFirst;
+pub use engine::{Engine, EngineRun, Proves, RunEnd, UnsolvableIs};
 pub use explicit::Explicit;
 pub use partial::PartialPolicy;
 pub use policy::Policy;
@@ -154,6 +156,9 @@ pub struct SearchStats {
     /// The engine that gave the answer ([`Engine::name`]; see [`portfolio`]). Empty when none
     /// ran.
     pub engine: &'static str,
+    // Where the search's time went (the split by engine of `solve --stats`).
+    /// Every engine the portfolio ran, in run order (the answering one last).
+    pub runs: Vec<EngineRun>,
 }
 
 impl SearchStats {
@@ -175,6 +180,7 @@ impl SearchStats {
         self.strong_impossible = later.strong_impossible;
         self.cases = later.cases.or(self.cases.take());
         self.engine = later.engine;
+        self.runs.extend(later.runs);
     }
 }
 

@@ -1,10 +1,12 @@
 //! The portfolio: which engines exist, in which order they run, when, and with what share of
 //! the budget. Read [`PORTFOLIO`] top to bottom; [`solve_with`] does what it says.
 //!
-//! The knowledge-level engines (the first four slots) are alternatives: the first whose
-//! condition holds runs, and no other of them. The by-cases search is a fallback: it runs after
-//! them when they found no plan (`unsolvable` or `incomplete`) and the task qualifies. The
-//! engine whose answer is returned is named in [`SearchStats::engine`].
+//! The knowledge-level engines (the `Instead` slots) are alternatives: the first whose
+//! condition holds runs, and no other of them. The depth-first search is a second strategy: it
+//! runs after one of them gave up or used its share of the time. The by-cases search is a
+//! fallback: it runs after them when they found no plan (`unsolvable` or `incomplete`) and the
+//! task qualifies. The engine whose answer is returned is named in [`SearchStats::engine`];
+//! every engine that ran is in [`SearchStats::runs`].
 //!
 //! What an answer means for the task follows from the answering engine's [`Proves`]: an
 //! `unsolvable` that is a proof over knowledge states only becomes `incomplete` where the
@@ -16,7 +18,8 @@
 use super::by_cases::ByCases;
 use super::certify::Certify;
 use super::contingent::AndOr;
-use super::engine::{Engine, UnsolvableIs};
+use super::depth_first::DepthFirst;
+use super::engine::{Engine, EngineRun, RunEnd, UnsolvableIs};
 use super::explicit::Explicit;
 use super::partial::PartialPolicy;
 use super::policy::Policy;
@@ -36,6 +39,10 @@ pub enum Runs {
     /// If an earlier slot ran and found no plan (`unsolvable` or `incomplete`), and the
     /// condition holds; its answer replaces the earlier one.
     AfterNoPlan,
+    /// If an earlier slot ran and gave up (`incomplete`) or ran out of its share of the time
+    /// while the run has time left, and the condition holds; its answer replaces the earlier
+    /// one.
+    AfterGiveUp,
 }
 
 /// The time a slot may spend.
@@ -53,19 +60,34 @@ pub enum Share {
         /// At most this.
         max: Duration,
     },
+    /// `num / den` of the time left when the slot starts, where the run has a deadline; the
+    /// rest otherwise (so that a run without a time limit is not cut short).
+    OfRemaining {
+        /// Numerator.
+        num: u32,
+        /// Denominator.
+        den: u32,
+    },
 }
 
 impl Share {
-    /// The time of the share after a search that took `spent`; `None` for the rest.
+    /// The time of the share after a search that took `spent`; `None` for the rest (and for
+    /// [`Share::OfRemaining`], which depends on the budget: see [`Share::of`]).
     pub fn duration(&self, spent: Duration) -> Option<Duration> {
         match *self {
-            Share::Rest => None,
+            Share::Rest | Share::OfRemaining { .. } => None,
             Share::OfSearch { factor, min, max } => Some((spent * factor).clamp(min, max)),
         }
     }
 
     /// The share of `budget` for a slot, after a search that took `spent`.
     pub fn of(&self, budget: &Budget, spent: Duration) -> Budget {
+        if let Share::OfRemaining { num, den } = *self {
+            return match budget.remaining() {
+                Some(left) => budget.share(left * num / den.max(1)),
+                None => budget.clone(),
+            };
+        }
         match self.duration(spent) {
             None => budget.clone(),
             Some(share) => budget.share(share),
@@ -97,11 +119,19 @@ pub const PORTFOLIO: &[Slot] = &[
         when: explicit_requested,
         share: Share::Rest,
     },
-    // FOND (every state fully known): PRP-style policies over regressed partial states.
+    // FOND (every state fully known): PRP-style policies over regressed partial states, for
+    // most of the time (docs/engines.md has the measurement behind the share).
     Slot {
         engine: &PartialPolicy,
         runs: Runs::Instead,
         when: partial_states_apply,
+        share: Share::OfRemaining { num: 3, den: 4 },
+    },
+    // FOND, when the policy search gave up or used its share: iterative depth-first AND/OR.
+    Slot {
+        engine: &DepthFirst,
+        runs: Runs::AfterGiveUp,
+        when: depth_first_applies,
         share: Share::Rest,
     },
     // Deterministic with sensing: depth-first AND-OR with regressed solved states.
@@ -159,6 +189,13 @@ pub fn partial_states_apply(task: &Task, config: &SearchConfig, _: &Tuning) -> b
     config.partial_states && states_fully_known(task)
 }
 
+/// Whether the depth-first policy search applies: to the tasks of the partial-state policies
+/// ([`partial_states_apply`]), for strong cyclic plans (`auto` or exactly strong cyclic; the
+/// other requests go to the explicit search).
+pub fn depth_first_applies(task: &Task, config: &SearchConfig, tuning: &Tuning) -> bool {
+    partial_states_apply(task, config, tuning) && !explicit_requested(task, config, tuning)
+}
+
 /// Whether the depth-first AND-OR search applies: partial states are on and the task has
 /// sensing, deterministic actions and only inertial fluents, with outcomes observed. It comes
 /// after [`partial_states_apply`] in the table, so it is asked only about tasks whose states are
@@ -192,6 +229,11 @@ pub fn solve_with(task: &Task, config: &SearchConfig, tuning: &Tuning) -> SolveR
                 result.outcome,
                 SolveOutcome::Unsolvable | SolveOutcome::Incomplete
             ),
+            (Runs::AfterGiveUp, Some((result, _))) => match result.outcome {
+                SolveOutcome::Incomplete => true,
+                SolveOutcome::Timeout => config.budget.out_of_time().is_none(),
+                _ => false,
+            },
             _ => false,
         };
         if !due || !(slot.when)(task, config, tuning) {
@@ -201,8 +243,15 @@ pub fn solve_with(task: &Task, config: &SearchConfig, tuning: &Tuning) -> SolveR
             .as_ref()
             .map_or(Duration::ZERO, |(r, _)| r.stats.elapsed);
         let budget = slot.share.of(&config.budget, spent);
+        let started = std::time::Instant::now();
         let mut result = slot.engine.run(task, config, &budget, tuning);
         result.stats.engine = slot.engine.name();
+        result.stats.runs.push(EngineRun {
+            engine: slot.engine.name(),
+            elapsed: started.elapsed(),
+            end: RunEnd::of(&result.outcome),
+            expanded: result.stats.expanded,
+        });
         answer = Some(match answer {
             None => (result, slot.engine),
             Some((mut earlier, _)) => {

@@ -64,6 +64,11 @@ pub struct Tuning {
     /// The by-cases heuristic's extra cost per world beyond the first, so that steps that tell
     /// worlds apart come first. Default 2.
     pub world_bonus: u32,
+    /// The depth-first policy search (`search/depth_first.rs`) bounds steps from the initial
+    /// state plus the heuristic estimate by at most this, and gives up beyond. Default 1000:
+    /// far beyond the plans of the FOND suites, and a recursion of that depth stays within a
+    /// thread's default stack.
+    pub depth_first_max_depth: u32,
 }
 
 fn additive(task: &Task) -> Box<dyn Heuristic> {
@@ -89,6 +94,7 @@ impl Default for Tuning {
             max_depth: 100_000,
             stack_bytes: 256 << 20,
             world_bonus: 2,
+            depth_first_max_depth: 1000,
         }
     }
 }
