@@ -53,8 +53,8 @@ fn split(err: &str) -> (Vec<(String, f64)>, Vec<(String, String, f64, String)>) 
 #[test]
 fn the_search_is_split_by_engine_in_run_order() {
     let (d, p) = (
-        reference("blocksworld-new", "domain-fixed.pddl"),
-        reference("blocksworld-new", "p38.pddl"),
+        reference("first-responders-new", "domain-fixed.pddl"),
+        reference("first-responders-new", "p_28_30.pddl"),
     );
     let started = Instant::now();
     let o = epicycle(&[
@@ -62,7 +62,7 @@ fn the_search_is_split_by_engine_in_run_order() {
         &d,
         &p,
         "--time-limit",
-        "2",
+        "4",
         "--stats",
         "--json-summary",
     ]);
@@ -78,11 +78,7 @@ fn the_search_is_split_by_engine_in_run_order() {
     let total: f64 = stages.iter().map(|s| s.1).sum();
     assert!(total <= wall, "stages {total} s, run {wall} s\n{err}");
     let engine_names: Vec<&str> = engines.iter().map(|e| e.0.as_str()).collect();
-    assert_eq!(
-        engine_names[..2],
-        ["partial-policy", "depth-first"],
-        "{err}"
-    );
+    assert_eq!(engine_names, ["partial-policy"], "{err}");
     assert_eq!(engines[0].1, "out-of-budget", "{err}");
     assert!(engines.iter().all(|e| e.3 == "search"), "{err}");
     let searched: f64 = engines.iter().map(|e| e.2).sum();

@@ -1,10 +1,10 @@
 //! The depth-first policy search (`search/depth_first.rs`): its plans verify, with loops and
 //! without; it never claims `unsolvable` when it merely found nothing; and the portfolio runs
-//! it after the partial-state policy search gave up or used its share.
+//! it after the partial-state policy search gave up.
 
 use epicycle_plan::examples::{slippery, tireworld};
-use epicycle_plan::search::portfolio::{self, solve_with, Runs, Share, PORTFOLIO};
-use epicycle_plan::search::{DepthFirst, Engine, RunEnd, Tuning};
+use epicycle_plan::search::portfolio::{self, Runs, Share, PORTFOLIO};
+use epicycle_plan::search::{DepthFirst, Engine, Tuning};
 use epicycle_plan::{verify, Guarantee, Request, SearchConfig, SolveOutcome, SolveResult};
 use epicycle_task::{Budget, Task};
 use std::path::PathBuf;
@@ -78,7 +78,7 @@ fn finding_nothing_is_incomplete_not_unsolvable() {
 }
 
 #[test]
-fn the_table_runs_it_after_the_policy_search_gave_up_or_used_its_share() {
+fn the_table_runs_it_after_the_policy_search_gave_up() {
     let slot = PORTFOLIO
         .iter()
         .position(|s| s.engine.name() == "depth-first")
@@ -89,10 +89,8 @@ fn the_table_runs_it_after_the_policy_search_gave_up_or_used_its_share() {
         .expect("a slot");
     assert!(policy < slot);
     assert_eq!(PORTFOLIO[slot].runs, Runs::AfterGiveUp);
-    assert!(matches!(
-        PORTFOLIO[policy].share,
-        Share::OfRemaining { num, den } if num < den
-    ));
+    // The policy search keeps the whole budget (a share cost instances and gained none).
+    assert_eq!(PORTFOLIO[policy].share, Share::Rest);
     let tuning = Tuning::default();
     let fond = tireworld(true);
     let auto = SearchConfig::default();
@@ -107,25 +105,4 @@ fn the_table_runs_it_after_the_policy_search_gave_up_or_used_its_share() {
         ..SearchConfig::default()
     };
     assert!(!portfolio::depth_first_applies(&fond, &full, &tuning));
-}
-
-/// The partial-state policy search's share of a 2 s run is 1.5 s: on an instance it does not
-/// solve in that time, the depth-first search runs for the rest, and both are listed.
-#[test]
-fn with_a_deadline_the_second_strategy_gets_the_rest() {
-    let task = reference("blocksworld-new", "domain-fixed.pddl", "p38.pddl");
-    let config = SearchConfig {
-        budget: Budget::unlimited().share(Duration::from_secs(2)),
-        ..SearchConfig::default()
-    };
-    let result = solve_with(&task, &config, &Tuning::default());
-    let runs = &result.stats.runs;
-    assert_eq!(runs[0].engine, "partial-policy", "{runs:?}");
-    assert_eq!(runs[0].end, RunEnd::OutOfBudget, "{runs:?}");
-    assert!(runs[0].elapsed < Duration::from_millis(1900), "{runs:?}");
-    assert_eq!(runs[1].engine, "depth-first", "{runs:?}");
-    if let SolveOutcome::Solved(plan) = &result.outcome {
-        assert!(verify(&task, plan).is_ok());
-        assert_eq!(result.stats.engine, "depth-first");
-    }
 }

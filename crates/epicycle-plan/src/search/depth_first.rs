@@ -164,7 +164,7 @@ impl Search<'_> {
         dfs.index.insert(s, me);
         let bottom = dfs.stack.len();
         dfs.stack.push(s);
-        for (t, outcomes) in self.df_ordered_steps(s) {
+        for (t, outcomes) in self.df_ordered_steps(s, dfs) {
             dfs.policy.insert(s, t);
             let mut low = me;
             let mut closed = true;
@@ -200,10 +200,14 @@ impl Search<'_> {
         Some(Visit::Fail)
     }
 
-    /// The steps of expanded state `s` without a dead-end outcome, each with its outcomes
-    /// hardest first, in order of their worst outcome's heuristic value (helpful actions first
-    /// among equals).
-    fn df_ordered_steps(&mut self, s: StateIndex) -> Vec<(u32, Vec<StateIndex>)> {
+    /// The steps of expanded state `s`, each with its outcomes, in the order they are tried.
+    /// Steps that can make progress come first (a step whose every outcome is on the stack
+    /// only loops back, and would be chosen for its low estimate: climbing down the ladder in
+    /// acrobatics); then the helpful ones (h-FF's helpful actions), whose outcomes are
+    /// evaluated here: by their worst outcome's value, hardest outcome first, and none with a
+    /// dead-end outcome. The others follow unevaluated, in their order (an evaluation costs
+    /// far more than an expansion in the large FOND domains).
+    fn df_ordered_steps(&mut self, s: StateIndex, dfs: &Dfs) -> Vec<(u32, Vec<StateIndex>)> {
         let count = self.graph.info[s as usize].transitions.len();
         let helpful = self.helpful.get(&s).cloned().unwrap_or_default();
         let mut steps = Vec::with_capacity(count);
@@ -213,7 +217,12 @@ impl Search<'_> {
                 continue;
             }
             let step_helpful = tr.step.iter().all(|a| helpful.binary_search(a).is_ok());
+            let loops_back = tr.succ.iter().all(|c| dfs.index.contains_key(c));
             let succ = tr.succ.to_vec();
+            if !step_helpful {
+                steps.push(((loops_back, true, 0), t as u32, succ));
+                continue;
+            }
             let mut outcomes = Vec::with_capacity(succ.len());
             for c in succ {
                 let h = self.evaluate(c);
@@ -225,7 +234,7 @@ impl Search<'_> {
             outcomes.sort_unstable_by(|a, b| b.cmp(a));
             let worst = outcomes.first().map_or(0, |o| o.0);
             let outcomes = outcomes.into_iter().map(|(_, c)| c).collect();
-            steps.push(((worst, !step_helpful), t as u32, outcomes));
+            steps.push(((loops_back, false, worst), t as u32, outcomes));
         }
         steps.sort_by_key(|&(key, t, _)| (key, t));
         steps.into_iter().map(|(_, t, o)| (t, o)).collect()

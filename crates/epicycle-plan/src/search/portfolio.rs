@@ -60,34 +60,19 @@ pub enum Share {
         /// At most this.
         max: Duration,
     },
-    /// `num / den` of the time left when the slot starts, where the run has a deadline; the
-    /// rest otherwise (so that a run without a time limit is not cut short).
-    OfRemaining {
-        /// Numerator.
-        num: u32,
-        /// Denominator.
-        den: u32,
-    },
 }
 
 impl Share {
-    /// The time of the share after a search that took `spent`; `None` for the rest (and for
-    /// [`Share::OfRemaining`], which depends on the budget: see [`Share::of`]).
+    /// The time of the share after a search that took `spent`; `None` for the rest.
     pub fn duration(&self, spent: Duration) -> Option<Duration> {
         match *self {
-            Share::Rest | Share::OfRemaining { .. } => None,
+            Share::Rest => None,
             Share::OfSearch { factor, min, max } => Some((spent * factor).clamp(min, max)),
         }
     }
 
     /// The share of `budget` for a slot, after a search that took `spent`.
     pub fn of(&self, budget: &Budget, spent: Duration) -> Budget {
-        if let Share::OfRemaining { num, den } = *self {
-            return match budget.remaining() {
-                Some(left) => budget.share(left * num / den.max(1)),
-                None => budget.clone(),
-            };
-        }
         match self.duration(spent) {
             None => budget.clone(),
             Some(share) => budget.share(share),
@@ -119,15 +104,17 @@ pub const PORTFOLIO: &[Slot] = &[
         when: explicit_requested,
         share: Share::Rest,
     },
-    // FOND (every state fully known): PRP-style policies over regressed partial states, for
-    // most of the time (docs/engines.md has the measurement behind the share).
+    // FOND (every state fully known): PRP-style policies over regressed partial states. It
+    // keeps the whole budget: given three quarters, the depth-first search after it solved
+    // none of the instances it then timed out on (docs/engines.md).
     Slot {
         engine: &PartialPolicy,
         runs: Runs::Instead,
         when: partial_states_apply,
-        share: Share::OfRemaining { num: 3, den: 4 },
+        share: Share::Rest,
     },
-    // FOND, when the policy search gave up or used its share: iterative depth-first AND/OR.
+    // FOND, when the policy search gave up (or used a share, were it given one): iterative
+    // depth-first AND/OR.
     Slot {
         engine: &DepthFirst,
         runs: Runs::AfterGiveUp,
