@@ -1,5 +1,6 @@
 //! Iterative depth-first policy search over the AND/OR graph (Paladinus's idea): a second
-//! strategy for FOND tasks, run when the partial-state policy search used its share.
+//! strategy for FOND tasks, run when the partial-state policy search gave up (see
+//! `docs/engines.md` for why it gets no share of the time).
 //!
 //! The policy searches of `policy.rs` and `partial.rs` grow a policy from weak plans found
 //! greedily on the determinisation, so a misleading heuristic sends every weak plan the same
