@@ -49,6 +49,8 @@ pub(super) struct Search<'a> {
     /// For the re-proof ([`super::Certify`]): every state's heuristic value is 0, so no state
     /// is pruned as a dead end.
     pub(super) no_pruning: bool,
+    /// [contingent] A state whose idle sensing steps change nothing (`weak::idle_sensing`).
+    idle_useless: Option<StateIndex>,
 }
 
 /// The heuristic value of a state not evaluated yet.
@@ -88,6 +90,7 @@ impl<'a> Search<'a> {
             mutex: fully_known.then(|| MutexGroups::new(task)),
             symmetry: symmetry::Symmetry::new(task),
             no_pruning: false,
+            idle_useless: None, // [contingent]
         }
     }
 
@@ -281,7 +284,14 @@ impl<'a> Search<'a> {
         }
         let step = lazy.step(k).to_vec();
         let state = &self.graph.states[s as usize];
-        let result = self.task.successors(state, &step);
+        // [contingent] Every idle sensing step of a state has the same successor (the state,
+        // closed): once one changed nothing, the others are not computed.
+        let idle = super::weak::idle_sensing(self.task, state, &step);
+        let result = if idle && self.idle_useless == Some(s) {
+            Err(epicycle_task::NotApplicable::Inconsistent)
+        } else {
+            self.task.successors(state, &step)
+        };
         let g = self.graph.info[s as usize].g;
         let parent_h = self.graph.info[s as usize].h;
         let mut made = None;
@@ -307,6 +317,9 @@ impl<'a> Search<'a> {
                 self.graph.transition_count += 1;
                 self.stats.transitions += 1;
             }
+        }
+        if idle && made.is_none() {
+            self.idle_useless = Some(s); // [contingent]
         }
         let info = &mut self.graph.info[s as usize];
         let lazy = info.lazy.as_mut().expect("lazy steps");

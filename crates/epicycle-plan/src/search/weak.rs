@@ -6,7 +6,7 @@ use super::graph::{StateIndex, PENDING};
 use super::policy::PolicySearch;
 use super::Search;
 use crate::heuristics::INFINITE;
-use epicycle_task::ActionId;
+use epicycle_task::{ActionId, KnowledgeState, Task};
 use rustc_hash::{FxHashMap, FxHashSet};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -58,6 +58,25 @@ impl OpenLists {
     fn boost(&mut self, boost: i64) {
         self.priority[PREFERRED] -= boost;
     }
+}
+
+/// Whether `step` only senses fluents `state` already knows: actions with one outcome and no
+/// effects whose observed fluents are inertial and known. Its one successor is then `state`
+/// closed under the rules and constraints, whichever such step it is; for a state the
+/// successor function made (closed already) that is `state` itself, a step that changes
+/// nothing. Computing it costs a closure, which in tasks with thousands of constraints
+/// (unknown-blocksworld) is most of the search, and most steps there are idle sensing.
+pub(super) fn idle_sensing(task: &Task, state: &KnowledgeState, step: &[ActionId]) -> bool {
+    step.iter().all(|&a| {
+        let action = task.action(a);
+        !action.observes.is_empty()
+            && action.outcomes.len() == 1
+            && action.outcomes[0].effects.is_empty()
+            && action
+                .observes
+                .iter()
+                .all(|&f| !task.is_non_inertial(f) && !state.is_unknown(f))
+    })
 }
 
 /// The (state, transition) pairs from `s` to `target` along `parent`.
@@ -216,7 +235,12 @@ impl Search<'_> {
         let mut hit = None;
         if let Some(lazy) = &info.lazy {
             for k in 0..lazy.len() {
-                if lazy.transition[k] != PENDING || forbidden(lazy.step(k)) {
+                if lazy.transition[k] != PENDING
+                    || forbidden(lazy.step(k))
+                    || idle_sensing(self.task, state, lazy.step(k))
+                {
+                    // An idle sensing step's only successor is the state itself (closed),
+                    // which is neither the goal nor handled, or the search would be over.
                     continue;
                 }
                 let Ok(succ) = self.task.successors(state, lazy.step(k)) else {
