@@ -71,6 +71,9 @@ struct Frame {
     children: Vec<Target>,
     /// Whether every failure below was a proof (none came from cutting a loop).
     exact: bool,
+    /// Whether `order` holds only the weak plan's step so far: the other steps are expanded,
+    /// evaluated and ordered only if it fails ([`Search::rest_order`]).
+    rest_pending: bool,
 }
 
 /// The solved nodes: each partial state's transition and what handles each of its outcomes.
@@ -160,6 +163,15 @@ impl Search<'_> {
                 return Err(PolicyEnd::Limit);
             }
             let f = stack.last_mut().expect("a frame");
+            if f.next == f.order.len() && f.rest_pending {
+                // The weak plan's step failed: now the others.
+                let (s, tried) = (f.s, f.order[0]);
+                let rest = self.rest_order(s, Some(tried), None);
+                let f = stack.last_mut().expect("a frame");
+                f.order.extend(rest);
+                f.rest_pending = false;
+                continue;
+            }
             if f.next == f.order.len() {
                 // No transition works here.
                 let f = stack.pop().expect("a frame");
@@ -241,9 +253,14 @@ impl Search<'_> {
         Status::Open
     }
 
-    /// Expands `s` and orders its transitions: the step of a weak plan from `s` (to the goal or
-    /// a solved node) first, then helpful steps, then by the worst and the total heuristic value
-    /// of the outcomes. Steps with a dead-end outcome are left out.
+    /// Orders the transitions of `s`: the step of a weak plan from `s` (to the goal or a solved
+    /// node) first, then helpful steps, then by the worst and the total heuristic value of the
+    /// outcomes. Steps with a dead-end outcome are left out.
+    ///
+    /// The weak plan's step is usually the one that works, so when it has no outcome that loops
+    /// back to `s` it is the frame's only step at first: the other steps are expanded and their
+    /// outcomes evaluated only if it fails. On large grids with sensing (hazards, doors) those
+    /// evaluations were most of the search.
     fn frame(&mut self, s: StateIndex, solved: &mut Solved) -> Frame {
         if !solved.suggest.contains_key(&s) {
             if let Some(path) = self.weak_plan(s, &mut solved.ps) {
@@ -253,13 +270,33 @@ impl Search<'_> {
             }
         }
         let first = solved.suggest.get(&s).copied();
+        let alone = first.filter(|&t| {
+            let tr = &self.graph.info[s as usize].transitions[t as usize];
+            !tr.is_forget() && tr.succ.iter().all(|&c| c != s)
+        });
+        let (order, rest_pending) = match alone {
+            Some(t) => (vec![t], true),
+            None => (self.rest_order(s, None, first), false),
+        };
+        Frame {
+            s,
+            order,
+            next: 0,
+            children: Vec::new(),
+            exact: true,
+            rest_pending,
+        }
+    }
+
+    /// Expands `s` and orders its transitions but `skip`, `first` first (see [`Search::frame`]).
+    fn rest_order(&mut self, s: StateIndex, skip: Option<u32>, first: Option<u32>) -> Vec<u32> {
         self.expand(s);
         let helpful = self.helpful.get(&s).cloned().unwrap_or_default();
         let mut scored: Vec<(bool, u32, u64, u32)> = Vec::new();
         let count = self.graph.info[s as usize].transitions.len();
         'next: for t in 0..count {
             let tr = &self.graph.info[s as usize].transitions[t];
-            if tr.is_forget() {
+            if tr.is_forget() || Some(t as u32) == skip {
                 continue;
             }
             let pref = tr.step.iter().any(|a| helpful.binary_search(a).is_ok());
@@ -283,13 +320,7 @@ impl Search<'_> {
             scored.push((!pref && Some(t) != first, worst, total, t));
         }
         scored.sort_unstable();
-        Frame {
-            s,
-            order: scored.into_iter().map(|(_, _, _, t)| t).collect(),
-            next: 0,
-            children: Vec::new(),
-            exact: true,
-        }
+        scored.into_iter().map(|(_, _, _, t)| t).collect()
     }
 
     /// Makes the solved node for state `x`, whose transition `t` has every outcome handled by
