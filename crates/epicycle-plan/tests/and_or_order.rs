@@ -31,10 +31,18 @@ fn hazards(n: usize) -> Task {
         for c in 1..=n {
             objects += &format!(" {}", cell(r, c));
             if r < n {
-                init += &format!(" (adj {a} {b}) (adj {b} {a})", a = cell(r, c), b = cell(r + 1, c));
+                init += &format!(
+                    " (adj {a} {b}) (adj {b} {a})",
+                    a = cell(r, c),
+                    b = cell(r + 1, c)
+                );
             }
             if c < n {
-                init += &format!(" (adj {a} {b}) (adj {b} {a})", a = cell(r, c), b = cell(r, c + 1));
+                init += &format!(
+                    " (adj {a} {b}) (adj {b} {a})",
+                    a = cell(r, c),
+                    b = cell(r, c + 1)
+                );
             }
         }
         if r % 2 == 0 && r < n {

@@ -39,16 +39,27 @@ fn colorballs(side: usize) -> Task {
     for r in 1..=side {
         for c in 1..=side {
             if r < side {
-                init += &format!(" (adj p{r}-{c} p{}-{c}) (adj p{}-{c} p{r}-{c})", r + 1, r + 1);
+                init += &format!(
+                    " (adj p{r}-{c} p{}-{c}) (adj p{}-{c} p{r}-{c})",
+                    r + 1,
+                    r + 1
+                );
             }
             if c < side {
-                init += &format!(" (adj p{r}-{c} p{r}-{}) (adj p{r}-{} p{r}-{c})", c + 1, c + 1);
+                init += &format!(
+                    " (adj p{r}-{c} p{r}-{}) (adj p{r}-{} p{r}-{c})",
+                    c + 1,
+                    c + 1
+                );
             }
         }
     }
     for b in ["o1", "o2"] {
         let cells: Vec<String> = pos.iter().map(|p| format!("(obj-at {b} {p})")).collect();
-        init += &format!(" (oneof {}) (oneof (color {b} red) (color {b} blue))", cells.join(" "));
+        init += &format!(
+            " (oneof {}) (oneof (color {b} red) (color {b} blue))",
+            cells.join(" ")
+        );
     }
     let problem = format!(
         "(define (problem cb) (:domain colorballs)
