@@ -233,14 +233,15 @@ impl Search<'_> {
             }
         }
         let mut hit = None;
+        // An idle sensing step's only successor is the state itself (closed): a hit exactly
+        // when the state is one, so when it is not, such steps need no look-ahead.
+        let skip_idle = !(self.task.is_goal(state) || ps.handles_state(&self.graph, state));
         if let Some(lazy) = &info.lazy {
             for k in 0..lazy.len() {
                 if lazy.transition[k] != PENDING
                     || forbidden(lazy.step(k))
-                    || idle_sensing(self.task, state, lazy.step(k))
+                    || (skip_idle && idle_sensing(self.task, state, lazy.step(k)))
                 {
-                    // An idle sensing step's only successor is the state itself (closed),
-                    // which is neither the goal nor handled, or the search would be over.
                     continue;
                 }
                 let Ok(succ) = self.task.successors(state, lazy.step(k)) else {
