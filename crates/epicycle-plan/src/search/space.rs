@@ -52,6 +52,8 @@ pub(super) struct Search<'a> {
     /// A state copied out of the graph's arena for the functions that take an owned one (the
     /// heuristics, the successor function): a copy of a few words, no allocation.
     scratch: KnowledgeState,
+    /// [contingent] A state whose idle sensing steps change nothing (`weak::idle_sensing`).
+    idle_useless: Option<StateIndex>,
 }
 
 /// Frees a large graph on a thread of its own: millions of small allocations take seconds to
@@ -105,6 +107,7 @@ impl<'a> Search<'a> {
             symmetry: symmetry::Symmetry::new(task),
             no_pruning: false,
             scratch: task.initial.clone(),
+            idle_useless: None, // [contingent]
         }
     }
 
@@ -316,7 +319,14 @@ impl<'a> Search<'a> {
         }
         let step = lazy.step(k).to_vec();
         self.scratch.copy_from(self.graph.state(s));
-        let result = self.task.successors(&self.scratch, &step);
+        // [contingent] Every idle sensing step of a state has the same successor (the state,
+        // closed): once one changed nothing, the others are not computed.
+        let idle = super::weak::idle_sensing(self.task, &self.scratch, &step);
+        let result = if idle && self.idle_useless == Some(s) {
+            Err(epicycle_task::NotApplicable::Inconsistent)
+        } else {
+            self.task.successors(&self.scratch, &step)
+        };
         let g = self.graph.info[s as usize].g;
         let parent_h = self.graph.info[s as usize].h;
         let mut made = None;
@@ -344,6 +354,9 @@ impl<'a> Search<'a> {
                 made = Some(t);
                 self.stats.transitions += 1;
             }
+        }
+        if idle && made.is_none() {
+            self.idle_useless = Some(s); // [contingent]
         }
         let info = &mut self.graph.info[s as usize];
         let lazy = info.lazy.as_mut().expect("lazy steps");
