@@ -226,6 +226,8 @@ pub struct Domain {
     pub variables: Vec<Variable>,
     /// `(:default-sensing-model …)`.
     pub default_sensing_model: Option<Effect>,
+    /// `(:constraints …)`: the ψ of each `(always ψ)`.
+    pub constraints: Vec<Formula>,
     /// The whole file's definition.
     pub span: Span,
 }
@@ -263,6 +265,8 @@ pub struct Problem {
     pub goal: Option<Formula>,
     /// `(:hidden …)` sections: true hidden states for simulation.
     pub hidden: Vec<Vec<InitItem>>,
+    /// `(:constraints …)`: the ψ of each `(always ψ)`.
+    pub constraints: Vec<Formula>,
     /// The whole file's definition.
     pub span: Span,
 }

@@ -88,6 +88,9 @@ codes! {
     WrongFileKind = "E0211", "wrong-file-kind";
     /// A sensing section (`:observe ()`) that names no fluent.
     EmptyObservation = "E0212", "empty-observation";
+    /// A construct that would change what a plan must satisfy or what an action does and that
+    /// epicycle cannot honour (`sometime`, `:derived`, `:durative-action`, numeric conditions).
+    UnsupportedConstruct = "E0213", "unsupported-construct";
     /// The ground task is too large (too many outcomes or disjuncts).
     GroundingTooLarge = "E0301", "grounding-too-large";
     /// The initial state contradicts the `:init` constraints or the rules.

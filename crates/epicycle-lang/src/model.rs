@@ -193,6 +193,8 @@ pub struct Model {
     pub init: Vec<MInit>,
     /// The goal and its scope.
     pub goal: (Scope, MFormula),
+    /// The `(always ψ)` constraints of the domain and the problem, each ψ with its scope.
+    pub constraints: Vec<(Scope, MFormula)>,
     /// The `:hidden` states: each a list of true atoms printed as PDDL.
     pub hidden: Vec<Vec<String>>,
     /// Whether `:partial-observability` is required.

@@ -29,6 +29,7 @@
 //! ```
 
 mod budget;
+mod constraint;
 mod ids;
 mod signature;
 mod state;
@@ -36,6 +37,7 @@ mod successor;
 mod task;
 
 pub use budget::{memory_in_use, set_memory_probe, Budget, Exhausted};
+pub use constraint::{ConstraintRejection, StateConstraint};
 pub use ids::{ActionId, EventId, FluentId, Literal, ObjectId, PredicateId, SchemaId, Truth};
 pub use signature::{FluentOrigin, GroundAtom, GroundOperator, Signature};
 pub use state::{words_for, KnowledgeState};

@@ -17,9 +17,13 @@
 //!    closure then implies is no split of its own); here every known literal is firm, so
 //!    sensing never changes a known fluent.
 //!
+//! A step that may break a declared state constraint is not applicable
+//! ([`NotApplicable::Constraint`], see `constraint.rs`).
+//!
 //! `oneof` outcomes give one successor each, unless the task has partial observability, in which
 //! case the outcomes are merged (only what holds after all of them is known).
 
+use crate::constraint::ConstraintRejection;
 use crate::ids::{ActionId, FluentId, Literal};
 use crate::state::KnowledgeState;
 use crate::task::{Clause, ClauseKind, Task};
@@ -57,6 +61,9 @@ pub enum NotApplicable {
     Precondition(ActionId),
     /// Every outcome contradicts the rules or constraints (or the actions conflict).
     Inconsistent,
+    /// The step breaks a declared state constraint `(always ψ)`, or is not known to respect
+    /// it ([`Task::step_respects_constraints`]).
+    Constraint(ConstraintRejection),
 }
 
 /// The successors of one step and whether its branching is fair.
@@ -114,6 +121,8 @@ impl Task {
                 return Err(NotApplicable::Precondition(a));
             }
         }
+        self.step_respects_constraints(state, step)
+            .map_err(NotApplicable::Constraint)?;
         let mut fair = true;
         let after_effects = self.after_effects(state, step)?;
 
@@ -171,7 +180,7 @@ impl Task {
         let mut after_effects: Vec<(Vec<u16>, KnowledgeState)> = Vec::new();
         let mut choice = vec![0usize; step.len()];
         loop {
-            if let Some(s) = self.apply_effects(state, step, &choice) {
+            if let Some(s) = self.apply_effects(state, step, &choice, true) {
                 after_effects.push((choice.iter().map(|&c| c as u16).collect(), s));
             }
             // Next combination (odometer).
@@ -254,15 +263,20 @@ impl Task {
     }
 
     /// Applies the frame and the effects of one outcome combination and closes the result.
-    /// Returns `None` when the outcome contradicts the rules or constraints.
-    fn apply_effects(
+    /// Returns `None` when the outcome contradicts the rules or constraints. Without
+    /// `forget_non_inertial` the non-inertial fluents keep their values (what the step alone
+    /// does, for the state constraints).
+    pub(crate) fn apply_effects(
         &self,
         state: &KnowledgeState,
         step: &[ActionId],
         choice: &[usize],
+        forget_non_inertial: bool,
     ) -> Option<KnowledgeState> {
         let mut next = state.clone();
-        next.forget_mask(&self.non_inertial_mask);
+        if forget_non_inertial {
+            next.forget_mask(&self.non_inertial_mask);
+        }
         // Which literals the effects set, for the rules to respect: only needed with rules.
         let mut firm = if self.rules.is_empty() {
             None

@@ -1,5 +1,6 @@
 //! The ground task: fluents, actions, rules, constraints, events, initial state and goal.
 
+use crate::constraint::StateConstraint;
 use crate::ids::{ActionId, EventId, FluentId, Literal};
 use crate::signature::{FluentOrigin, Signature};
 use crate::state::{words_for, KnowledgeState};
@@ -219,6 +220,8 @@ pub struct Task {
     pub initial_constraints: Vec<InitialConstraint>,
     /// The exogenous events.
     pub events: Vec<Event>,
+    /// The declared state constraints `(always ψ)` (see [`StateConstraint`]).
+    pub constraints: Vec<StateConstraint>,
     /// Fluents declared non-inertial (the event-touched ones are added by `finalize`).
     pub non_inertial: Vec<FluentId>,
     /// When true, `oneof` outcomes are not observed.
@@ -284,6 +287,7 @@ impl Task {
             clauses: Vec::new(),
             initial_constraints: Vec::new(),
             events: Vec::new(),
+            constraints: Vec::new(),
             non_inertial: Vec::new(),
             partial_observability: false,
             approximate: false,

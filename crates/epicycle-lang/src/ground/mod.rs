@@ -12,13 +12,15 @@
 //!    fluents and the bindings of every action, event and rule that can ever apply.
 //! 4. `operators`: conditions become DNF [`Condition`](epicycle_task::Condition)s, effects become outcome lists (`oneof`
 //!    flattened by cross product, `forall` and `when` expanded, a disjunctive `when` split per
-//!    disjunct); rules and the goal likewise (`expand` holds the formula expansion).
+//!    disjunct); rules and the goal likewise (`expand` holds the formula expansion), and the
+//!    `(always ψ)` constraints (`constraints`).
 //! 5. `assemble`: the task, its initial state and its signature, finalized.
 //!
 //! The budget is looked at every 256 steps at the head of the binding loops (`reach`,
 //! `operators`, through [`Grounder::out_of_budget`]) and between the stages.
 
 mod assemble;
+mod constraints;
 mod expand;
 mod grounder;
 mod init;
@@ -102,15 +104,19 @@ pub fn ground_with_budget(
     let Some(goal) = operators::goal(&mut g, model, diagnostics) else {
         return Ok(None);
     };
+    let Some(constraints) = constraints::constraints(&mut g, model, diagnostics) else {
+        return Ok(None);
+    };
     g.stopped
         .set(g.stopped.get().or_else(|| budget.exhausted()));
     if let Some(s) = g.stopped_at(ops.len() + rules.len()) {
         return Err(s);
     }
     let goal = Grounder::condition(goal);
-    let Some(task) = assemble::assemble(&g, model, facts, ops, rules, goal, diagnostics) else {
+    let Some(mut task) = assemble::assemble(&g, model, facts, ops, rules, goal, diagnostics) else {
         return Ok(None);
     };
+    task.constraints = constraints;
     let stats = GroundStats {
         fluents: task.fluents.len(),
         actions: task.actions.len(),

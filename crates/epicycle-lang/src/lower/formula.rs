@@ -1,7 +1,7 @@
 //! Lowering of atoms, conditions, effects, rules and the paper's extensions.
 
 use super::{suggest, Lowerer};
-use crate::ast::{self, Domain, Effect, Formula, Name};
+use crate::ast::{self, Domain, Effect, Formula, Name, Problem};
 use crate::diagnostic::{Code, Diagnostic};
 use crate::model::{MAtom, MEffect, MFormula, MTerm, MVariable, RuleSchema, Scope, VarInfo};
 use crate::source::Span;
@@ -402,6 +402,16 @@ impl Lowerer<'_> {
             self.approximate_sensing_model(e);
             let eff = self.effect(e, &mut scope, &mut bound);
             self.model.default_sensing_model = Some((scope, eff));
+        }
+    }
+
+    /// Lowers the `(always ψ)` constraints of the domain and the problem.
+    pub(crate) fn constraints(&mut self, d: &Domain, p: &Problem) {
+        for psi in d.constraints.iter().chain(&p.constraints) {
+            let mut scope = Scope::default();
+            let mut bound = Vec::new();
+            let f = self.formula(psi, &mut scope, &mut bound, "a constraint");
+            self.model.constraints.push((scope, f));
         }
     }
 }

@@ -74,6 +74,7 @@ pub fn lower(domain: &Ast, problem: &Ast, diagnostics: &mut Vec<Diagnostic>) -> 
     l.rules(d);
     l.extensions(d);
     l.problem(p);
+    l.constraints(d, p);
     Some(l.model)
 }
 

@@ -76,7 +76,6 @@ impl Parser<'_> {
                         d.predicates.push(Predicate { name, params });
                     }
                 }
-                Some(":functions") => self.ignored(item.span(), "`:functions`"),
                 Some(k @ (":action" | ":sensor" | ":event")) => {
                     let kind = match k {
                         ":action" => OperatorKind::Action,
@@ -104,10 +103,8 @@ impl Parser<'_> {
                 Some(":default-sensing-model") => {
                     d.default_sensing_model = rest.first().and_then(|e| self.effect(e));
                 }
-                Some(w) if w.starts_with(':') => {
-                    let what = format!("the section `{w}`");
-                    self.ignored(item.span(), &what);
-                }
+                Some(":constraints") => self.constraints(rest, &mut d.constraints),
+                Some(w) if w.starts_with(':') => self.other_section(w, item.span()),
                 _ => {
                     self.error(Code::UnexpectedToken, item.span(), "expected a `(:section …)`")
                         .help("domain sections are `:requirements`, `:types`, `:constants`, `:predicates`, `:action`, …");

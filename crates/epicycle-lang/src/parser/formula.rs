@@ -115,8 +115,13 @@ impl Parser<'_> {
                 Some(Formula::Equal(a, b, span))
             }
             Some("=" | "<" | ">" | "<=" | ">=") => {
-                self.ignored(span, "a numeric comparison");
-                Some(Formula::Ignored(span))
+                // Read as true it would let actions apply where they do not: an error.
+                self.unsupported(
+                    span,
+                    "a numeric comparison",
+                    "numeric fluents are not supported (costs and `:metric` are read and ignored)",
+                );
+                None
             }
             Some(w) if w.starts_with(':') || w.starts_with('?') => {
                 self.error(Code::UnexpectedToken, head.span(), format!("`{w}` cannot start a formula"))

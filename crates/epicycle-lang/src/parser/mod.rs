@@ -4,6 +4,7 @@
 //! part below walks trees that are at most [`sexpr::MAX_DEPTH`] deep, so no input can
 //! overflow the stack. Every problem is reported and parsing goes on with the next item.
 
+mod constraints;
 mod domain;
 mod formula;
 mod problem;

@@ -61,11 +61,8 @@ impl Parser<'_> {
                     self.init_items(rest, &mut h);
                     p.hidden.push(h);
                 }
-                Some(":metric") => self.ignored(item.span(), "`:metric`"),
-                Some(w) if w.starts_with(':') => {
-                    let what = format!("the section `{w}`");
-                    self.ignored(item.span(), &what);
-                }
+                Some(":constraints") => self.constraints(rest, &mut p.constraints),
+                Some(w) if w.starts_with(':') => self.other_section(w, item.span()),
                 _ => {
                     self.error(
                         Code::UnexpectedToken,

@@ -79,6 +79,10 @@ pub enum Certificate {
 /// cyclic plan), within `config`'s budget, or a `share` of it from now. `config` also gives
 /// the step width.
 pub fn certify(task: &Task, config: &SearchConfig, share: Option<Duration>) -> Certificate {
+    // s7-constraints: no run at all satisfies a state constraint the initial state breaks.
+    if task.initial_respects_constraints() == epicycle_task::Truth::False {
+        return Certificate::Reproved { states: 0 };
+    }
     let budget = match share {
         Some(share) => config.budget.share(share),
         None => config.budget.clone(),
@@ -91,6 +95,9 @@ pub fn certify(task: &Task, config: &SearchConfig, share: Option<Duration>) -> C
         SolveOutcome::Solved(plan) => Certificate::Disagreement { plan },
         SolveOutcome::Unsolvable if task.approximate => Certificate::NotReproved {
             reason: "the task approximates a sensing model".into(),
+        },
+        SolveOutcome::Unsolvable if !task.constraints_are_decided() => Certificate::NotReproved {
+            reason: "a step was rejected where a state constraint is unknown".into(), // s7-constraints
         },
         SolveOutcome::Unsolvable
             if cases::has_unknowns(task) && !cases::knowledge_is_exact(task) =>

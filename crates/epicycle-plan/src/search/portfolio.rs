@@ -25,7 +25,7 @@ use super::{
     Tuning,
 };
 use crate::plan::Guarantee;
-use epicycle_task::{Budget, Task};
+use epicycle_task::{Budget, Task, Truth};
 use std::time::Duration;
 
 /// When a slot runs.
@@ -156,7 +156,8 @@ pub fn explicit_requested(_: &Task, config: &SearchConfig, _: &Tuning) -> bool {
 /// sensed may sense it again in a loop of its own (contingent doors), which this search does
 /// not yet avoid.
 pub fn partial_states_apply(task: &Task, config: &SearchConfig, _: &Tuning) -> bool {
-    config.partial_states && states_fully_known(task)
+    // s7-constraints: a regressed partial state does not hold what a state constraint reads.
+    config.partial_states && states_fully_known(task) && task.constraints.is_empty()
 }
 
 /// Whether the depth-first AND-OR search applies: partial states are on and the task has
@@ -165,6 +166,7 @@ pub fn partial_states_apply(task: &Task, config: &SearchConfig, _: &Tuning) -> b
 /// not all fully known (the others are FOND tasks, for the partial-state policies).
 pub fn and_or_applies(task: &Task, config: &SearchConfig, _: &Tuning) -> bool {
     config.partial_states
+        && task.constraints.is_empty() // s7-constraints: as for the partial-state policies.
         && task.actions.iter().any(|a| a.is_sensing())
         && task.actions.iter().all(|a| !a.is_nondeterministic())
         && !task.partial_observability
@@ -179,11 +181,26 @@ pub fn always(_: &Task, _: &SearchConfig, _: &Tuning) -> bool {
 /// The initial state leaves fluents unknown, the task is deterministic and it has at most
 /// [`Tuning::max_worlds`] initial worlds ([`cases::qualify_within`]).
 pub fn by_cases_qualifies(task: &Task, _: &SearchConfig, tuning: &Tuning) -> bool {
-    cases::has_unknowns(task) && cases::qualify_within(task, tuning.max_worlds).is_ok()
+    // s7-constraints: the by-cases search does not check state constraints.
+    task.constraints.is_empty()
+        && cases::has_unknowns(task)
+        && cases::qualify_within(task, tuning.max_worlds).is_ok()
 }
 
 /// Runs [`PORTFOLIO`] on `task` with `tuning`.
 pub fn solve_with(task: &Task, config: &SearchConfig, tuning: &Tuning) -> SolveResult {
+    // s7-constraints: the engines check `(always ψ)` on steps; the initial state is checked here.
+    let start = match task.initial_respects_constraints() {
+        Truth::True => None,
+        Truth::False => Some(SolveOutcome::Unsolvable),
+        Truth::Unknown => Some(SolveOutcome::Incomplete),
+    };
+    if let Some(outcome) = start {
+        return SolveResult {
+            outcome,
+            stats: SearchStats::default(),
+        };
+    }
     let mut answer: Option<(SolveResult, &'static dyn Engine)> = None;
     for slot in PORTFOLIO {
         let due = match (&slot.runs, &answer) {
@@ -218,7 +235,8 @@ pub fn solve_with(task: &Task, config: &SearchConfig, tuning: &Tuning) -> SolveR
             stats: SearchStats::default(),
         };
     };
-    let exact = !cases::has_unknowns(task) || cases::knowledge_is_exact(task);
+    let exact = (!cases::has_unknowns(task) || cases::knowledge_is_exact(task))
+        && task.constraints_are_decided(); // s7-constraints: a step rejected on an unknown ψ.
     if engine.proves().unsolvable == UnsolvableIs::KnowledgeLevel && !exact {
         // Exhausting the knowledge states proves nothing where the knowledge level is not exact
         // (found by the differential fuzzer: a strong plan by cases).

@@ -337,7 +337,12 @@ impl Symmetry {
     /// has rules, constraints or events, which this does not map, or its signature does not
     /// cover it).
     pub(super) fn new(task: &Task) -> Option<Self> {
-        if !task.rules.is_empty() || !task.clauses.is_empty() || !task.events.is_empty() {
+        if !task.rules.is_empty()
+            || !task.clauses.is_empty()
+            || !task.events.is_empty()
+            || !task.constraints.is_empty()
+        // s7-constraints: a state constraint is not mapped either.
+        {
             return None;
         }
         let index = Index::new(task)?;

@@ -161,6 +161,16 @@ fn run_world(task: &Task, plan: &Plan, world: &[bool]) -> Result<(), Violation> 
     let mut seen: std::collections::HashSet<(NodeId, Vec<bool>)> = Default::default();
     loop {
         let node = plan.node(at);
+        // Every state of the run, the initial one included, satisfies every `(always ψ)`.
+        if let Some(c) = task.constraints.iter().find(|c| {
+            !c.condition
+                .disjuncts
+                .iter()
+                .any(|d| d.literals.iter().all(|&l| holds(&w, l)))
+        }) {
+            let reason = format!("the state breaks the constraint (always {})", c.name);
+            return Err(fails(at, reason));
+        }
         if let Some(l) = node.state.literals().find(|&l| !holds(&w, l)) {
             let reason = format!(
                 "the node assumes {}, which does not hold",

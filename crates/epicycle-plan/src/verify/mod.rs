@@ -87,6 +87,19 @@ pub enum Violation {
         /// Why.
         reason: String,
     },
+    /// A node's step breaks a declared state constraint `(always ψ)`, or is not known to
+    /// respect it; at the initial node, the initial state itself may break it.
+    BreaksConstraint {
+        /// The node.
+        node: NodeId,
+        /// ψ, as PDDL.
+        constraint: String,
+        /// What breaks it: the step, or `the initial state`.
+        by: String,
+        /// True when ψ is known false (it certainly breaks); false when it is only not known
+        /// to hold.
+        certain: bool,
+    },
     /// A plan by cases goes wrong in one initial world.
     WorldFails {
         /// The initial world: the values of the fluents the initial state leaves unknown.
@@ -129,6 +142,12 @@ impl std::fmt::Display for Violation {
                 f,
                 "node {}: on a loop that can only be left through sensing a fluent nothing can change",
                 node.0
+            ),
+            Violation::BreaksConstraint { node, constraint, by, certain } => write!(
+                f,
+                "node {}: {by} {} the constraint (always {constraint})",
+                node.0,
+                if *certain { "breaks" } else { "is not known to respect" }
             ),
             Violation::CasesNotApplicable { reason } => {
                 write!(f, "the plan reasons by cases, which this task does not allow: {reason}")
@@ -174,6 +193,7 @@ pub fn verify(task: &Task, plan: &Plan) -> Result<Verdict, Violation> {
             .collect();
         return Err(Violation::InitialNotEntailed { assumed });
     }
+    check_initial_constraints(task, plan)?;
     let require_all = plan.guarantee != Guarantee::Weak;
     let reachable = reachable(plan);
     // fair[i]: whether node i's branching is fair.
@@ -194,6 +214,32 @@ pub fn verify(task: &Task, plan: &Plan) -> Result<Verdict, Violation> {
         strongest,
         reachable_nodes: reachable.len(),
         simulated_worlds: 0,
+    })
+}
+
+/// Checks that every initial world satisfies the declared state constraints (the steps are
+/// checked node by node, in `check_node`).
+fn check_initial_constraints(task: &Task, plan: &Plan) -> Result<(), Violation> {
+    if task.initial_respects_constraints() == epicycle_task::Truth::True {
+        return Ok(());
+    }
+    let (i, certain) = task
+        .constraints
+        .iter()
+        .enumerate()
+        .find_map(|(i, c)| {
+            if c.condition.known_false_in(&task.initial) {
+                Some((i, true))
+            } else {
+                (!c.condition.known_in(&task.initial)).then_some((i, false))
+            }
+        })
+        .unwrap_or((0, false));
+    Err(Violation::BreaksConstraint {
+        node: plan.initial,
+        constraint: task.constraints[i].name.clone(),
+        by: "the initial state".into(),
+        certain,
     })
 }
 
@@ -239,6 +285,14 @@ fn check_node(task: &Task, plan: &Plan, id: NodeId, require_all: bool) -> Result
             return Err(Violation::Inapplicable {
                 node: id,
                 action: step_name,
+            })
+        }
+        Err(NotApplicable::Constraint(r)) => {
+            return Err(Violation::BreaksConstraint {
+                node: id,
+                constraint: task.constraints[r.constraint].name.clone(),
+                by: step_name,
+                certain: r.known_false,
             })
         }
     };
