@@ -10,7 +10,10 @@
 //! The edge taken is every edge whose observed literals and whose target node's known
 //! literals hold in the world reached (the plan's `outcomes` indices, which number the
 //! grounding's outcomes, are not read). The claim is then checked per initial world on the
-//! graph of (node, world) configurations (`docs/answers.md`).
+//! graph of (node, world) configurations (`docs/answers.md`). Declared `(always ψ)` constraints
+//! are checked in every world reached, the initial ones included; the world a step gives before
+//! any non-inertial fluent drifts must satisfy them, and a drift that would break one does not
+//! happen (docs/language.md, "State constraints").
 //!
 //! ```
 //! let domain = "(define (domain d) (:predicates (at ?l) (road ?a ?b))

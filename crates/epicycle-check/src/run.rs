@@ -159,6 +159,9 @@ impl<'a> Graph<'a> {
                 Vec::new(),
             ))
         };
+        if let Some(i) = self.broken(w) {
+            return failed(format!("the world breaks state constraint {i} (`always`)"));
+        }
         if let Some(l) = node.known.iter().find(|l| w.contains(&l.0) != l.1) {
             return failed(format!(
                 "the node claims to know {}, which is false in this world",
@@ -237,27 +240,19 @@ impl<'a> Graph<'a> {
         let mut next: BTreeSet<World> = BTreeSet::new();
         let k = self.non_inertial.len();
         for combo in &combos {
+            // The step alone (no non-inertial fluent drifting) must keep every constraint.
+            if let Some(own) = self.apply(w, combo, None) {
+                if let Some(i) = self.broken(&own) {
+                    return Ok(Err(format!(
+                        "the step breaks state constraint {i} (`always`): the world becomes {}",
+                        diff(self.model, w, &own)
+                    )));
+                }
+            }
             for bits in 0u64..(1u64 << k) {
-                let mut w2 = w.clone();
-                for (j, a) in self.non_inertial.iter().enumerate() {
-                    if bits >> j & 1 == 1 {
-                        w2.insert(a.clone());
-                    } else {
-                        w2.remove(a);
-                    }
-                }
-                // Deletes before adds, as within one PDDL action.
-                for (a, _) in combo.iter().filter(|l| !l.1) {
-                    w2.remove(a);
-                }
-                for (a, _) in combo.iter().filter(|l| l.1) {
-                    w2.insert(a.clone());
-                }
-                let fired: Vec<Lit> = combo
-                    .iter()
-                    .map(|(a, _)| (a.clone(), w2.contains(a)))
-                    .collect();
-                if let Some(w3) = self.rules.close(w2, &fired) {
+                // A change the robot does not cause respects the constraints: a drift that
+                // breaks one does not happen.
+                if let Some(w3) = self.apply(w, combo, Some(bits)).filter(|x| self.broken(x).is_none()) {
                     next.insert(w3);
                 }
             }
@@ -268,6 +263,43 @@ impl<'a> Graph<'a> {
             ));
         }
         Ok(Ok(next))
+    }
+
+    /// The world after `combo` in `w`, with the non-inertial fluents set by `bits` (kept as in
+    /// `w` for `None`), closed under the rules; `None` when the rules make it impossible.
+    fn apply(&self, w: &World, combo: &[Lit], bits: Option<u64>) -> Option<World> {
+        let mut w2 = w.clone();
+        if let Some(bits) = bits {
+            for (j, a) in self.non_inertial.iter().enumerate() {
+                if bits >> j & 1 == 1 {
+                    w2.insert(a.clone());
+                } else {
+                    w2.remove(a);
+                }
+            }
+        }
+        // Deletes before adds, as within one PDDL action.
+        for (a, _) in combo.iter().filter(|l| !l.1) {
+            w2.remove(a);
+        }
+        for (a, _) in combo.iter().filter(|l| l.1) {
+            w2.insert(a.clone());
+        }
+        let fired: Vec<Lit> = combo
+            .iter()
+            .map(|(a, _)| (a.clone(), w2.contains(a)))
+            .collect();
+        self.rules.close(w2, &fired)
+    }
+
+    /// The number (from 1, in declaration order) of the first `(always ψ)` constraint `w`
+    /// breaks.
+    fn broken(&self, w: &World) -> Option<usize> {
+        self.model
+            .constraints
+            .iter()
+            .position(|(scope, psi)| !holds(psi, scope, w, &mut binding(scope)))
+            .map(|i| i + 1)
     }
 
     /// Per successor world, the (node, world) pairs of the edges that fit it: what the edge
