@@ -51,9 +51,9 @@ pub struct RolePlan {
     pub guarantee: Guarantee,
     /// The world-model kind of every fluent of the task.
     pub fluents: Vec<FluentKind>,
-    /// `None` if the plan respects the two-defender rule ([`crate::rule`]); otherwise the action
-    /// it may enter the area with unsensed (the baseline's `enter-area`).
-    pub enters_unsensed: Option<String>,
+    /// The state constraints its domain declares (the two-defender rule for every role but the
+    /// baseline, [`crate::rule`]), which the verifier checked the plan respects.
+    pub constraints: Vec<String>,
 }
 
 /// Every role's plan, solved and verified.
@@ -144,14 +144,15 @@ impl PlanLibrary {
                     ),
                 ));
             }
-            let enters_unsensed = crate::rule::two_defender_violation(&task, &fluents, &plan);
+            let constraints = crate::rule::declared_constraints(&task, &plan)
+                .map_err(|why| SimError::Domain(name.to_string(), why))?;
             plans.push(RolePlan {
                 name,
                 task,
                 plan,
                 guarantee: verdict.guarantee,
                 fluents,
-                enters_unsensed,
+                constraints,
             });
         }
         Ok(PlanLibrary { plans })
@@ -189,10 +190,15 @@ mod tests {
             assert!(verify(&p.task, &p.plan).is_ok(), "{}", p.name);
             assert!(!p.fluents.contains(&FluentKind::Unmodelled), "{}", p.name);
         }
-        // The two-defender rule: every role's plan respects it; only the baseline breaks it.
+        // The two-defender rule: every role's domain declares it (and its plan was verified
+        // against it); only the baseline does not.
         for p in &library.plans {
-            let expected = (p.name == "goalkeeper-no-sensing").then(|| "(enter-area me)".into());
-            assert_eq!(p.enters_unsensed, expected, "{}", p.name);
+            let expected: &[&str] = if p.name == "goalkeeper-no-sensing" {
+                &[]
+            } else {
+                &["(or (not (in-area me)) (area-free))"]
+            };
+            assert_eq!(p.constraints, expected, "{}", p.name);
         }
         // The defender tracks the ball while it walks: one step of two actions.
         let defender = library.get("defender").unwrap();

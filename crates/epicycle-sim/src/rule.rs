@@ -1,49 +1,59 @@
-//! The two-defender rule as a state constraint that every role's plan must respect, checked on
-//! the plans the library generates (the language has no state constraints over non-inertial
-//! fluents: an `:init` clause constrains only the initial state).
+//! The two-defender rule is PDDL: every role's domain in `examples/soccer/` declares it as a
+//! state constraint, `(:constraints (always (forall (?r - robot) (imply (in-area ?r)
+//! (area-free)))))`: while the robot is in its goal area, no teammate is. The planner takes a
+//! step only where the constraint is known to hold after it (docs/language.md, "State
+//! constraints"), so an entering step comes after a sensing that read the area free; the
+//! baseline `goalkeeper-no-sensing` declares nothing and enters blind (its plan is the
+//! experiment's control).
 //!
-//! The constraint: a robot enters its own goal area only in a step taken where `(area-free)` is
-//! known true. For a plan of a domain without `(area-free)` (the attacker, the defender) that
-//! means no step may make `(in-area me)` true at all, directly or through a causal rule. The
-//! baseline `goalkeeper-no-sensing` breaks it on purpose (its plan is the experiment's control).
-//! At the operative level, the keep-out wall of [`walk_to`](crate::behaviours::walk_to) keeps
-//! every walk that is not an entering action out of the area.
+//! Here the library checks each role's plan against the constraints its own domain declares,
+//! through the verifier; no fluent is named in Rust. At the operative level, the keep-out wall
+//! of [`walk_to`](crate::behaviours::walk_to) keeps every walk that is not an entering action
+//! out of the area.
 
-use crate::world_model::FluentKind;
-use epicycle_plan::Plan;
-use epicycle_task::{FluentId, Literal, Task};
+use epicycle_plan::{verify, Plan, Violation};
+use epicycle_task::Task;
 
-/// Returns `None` if `plan` respects the two-defender rule, or the name of the first action it
-/// may enter the area with although `(area-free)` is not known true there.
-pub fn two_defender_violation(task: &Task, fluents: &[FluentKind], plan: &Plan) -> Option<String> {
-    let find = |kind| fluents.iter().position(|&k| k == kind);
-    let in_area = find(FluentKind::InArea)?;
-    let in_area = Literal::pos(FluentId(in_area as u32));
-    // Fluents that make the robot in the area by a causal rule (at-goal-pos -> in-area).
-    let implies: Vec<Literal> = task
-        .rules
-        .iter()
-        .filter(|r| r.literals.contains(&in_area))
-        .flat_map(|r| r.condition.iter().copied())
-        .collect();
-    let free = find(FluentKind::AreaFree).map(|f| Literal::pos(FluentId(f as u32)));
-    for node in &plan.nodes {
-        if node.state.knows(in_area) || free.is_some_and(|f| node.state.knows(f)) {
-            continue;
-        }
-        for &a in &node.step {
-            let action = task.action(a);
-            let enters = action.outcomes.iter().any(|o| {
-                o.effects.iter().any(|e| {
-                    e.literals
-                        .iter()
-                        .any(|l| *l == in_area || implies.contains(l))
-                })
-            });
-            if enters {
-                return Some(action.name.clone());
-            }
-        }
+/// Returns the state constraints `task`'s domain and problem declare (each `ψ` of an
+/// `(always ψ)`, as PDDL), once the verifier has checked that `plan` respects them; or the
+/// verifier's reason when it breaks one (or is not known to respect it).
+pub fn declared_constraints(task: &Task, plan: &Plan) -> Result<Vec<String>, String> {
+    match verify(task, plan) {
+        Err(v @ Violation::BreaksConstraint { .. }) => Err(v.to_string()),
+        // Other faults are the library's business (it verifies every plan).
+        _ => Ok(task.constraints.iter().map(|c| c.name.clone()).collect()),
     }
-    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::library::SOURCES;
+
+    fn goalkeeper() -> Task {
+        let (_, domain, problem) = SOURCES[1];
+        epicycle_lang::load_str(domain, "gk.pddl", problem, "p.pddl")
+            .expect("loads")
+            .task
+    }
+
+    /// The goalkeeper's `enter-area` has no `(area-free)` precondition: only the declared
+    /// constraint keeps a plan from entering unsensed.
+    #[test]
+    fn a_goalkeeper_plan_entering_unsensed_breaks_the_declared_rule() {
+        let task = goalkeeper();
+        let plan = r#"{"format": "epicycle-plan/1", "guarantee": "strong", "initial": 0,
+          "nodes": [
+            {"id": 0, "known": [], "actions": ["(go-near-area me)"], "goal": false,
+             "edges": [{"to": 1, "observed": []}]},
+            {"id": 1, "known": ["(near-area me)"], "actions": ["(enter-area me)"],
+             "goal": false, "edges": [{"to": 2, "observed": []}]},
+            {"id": 2, "known": ["(in-area me)"], "actions": ["(go-to-goal-pos me)"],
+             "goal": false, "edges": [{"to": 3, "observed": []}]},
+            {"id": 3, "known": ["(at-goal-pos me)"], "actions": [], "goal": true, "edges": []}]}"#;
+        let plan = Plan::from_json(&task, plan).expect("reads");
+        let why = declared_constraints(&task, &plan).expect_err("breaks the rule");
+        assert!(why.contains("(enter-area me)"), "{why}");
+        assert!(why.contains("is not known to respect"), "{why}");
+    }
 }

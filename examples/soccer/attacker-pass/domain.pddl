@@ -3,12 +3,22 @@
 ; observed: the ball may not reach the teammate (too short, deflected, intercepted by noise), and
 ; then the robot goes to the ball again. Who attacks next is the coordination's business.
 (define (domain soccer-attacker-pass)
-  (:requirements :strips :typing :negative-preconditions :non-deterministic :exogenous-events)
+  (:requirements :strips :typing :negative-preconditions :non-deterministic :exogenous-events :constraints)
   (:types robot)
   (:predicates
+    (in-area ?r - robot)
+    (area-free)
     (ball-seen ?r - robot)
     (has-ball ?r - robot)
     (teammate-has-ball))
+
+  ; The two-defender rule (as in the goalkeeper's domain): while this robot is in its goal
+  ; area, no teammate is. Whether the area is free of teammates is not this robot's doing and
+  ; nothing here senses it: it is non-inertial, and a step that may put the robot in the area
+  ; is never taken (it would need `(area-free)` known).
+  (:non-inertial (area-free))
+  (:constraints (always (forall (?r - robot) (imply (in-area ?r) (area-free)))))
+
   ; Whether the ball is at the robot's feet changes with every touch: known only right after
   ; reaching the ball.
   (:non-inertial (has-ball ?r))

@@ -2,5 +2,8 @@
 (define (problem become-attacker)
   (:domain soccer-attacker)
   (:objects me - robot)
-  (:init (unknown (in-area me)) (unknown (ball-seen me)) (unknown (has-ball me)))
+  ; The two-defender rule held when the role was given: if this robot is in its area, no
+  ; teammate is (the planner must know that every initial world respects the rule).
+  (:init (unknown (in-area me)) (unknown (ball-seen me)) (unknown (has-ball me))
+         (or (not (in-area me)) (area-free)))
   (:goal (ball-advanced)))

@@ -6,12 +6,21 @@
 ; executor runs both behaviours together); two walks share the legs and never do. (The domain
 ; has one robot, `me`: resources are names, not `(legs ?r)`, which would also share `?r`.)
 (define (domain soccer-defender)
-  (:requirements :strips :typing :negative-preconditions :concurrency)
+  (:requirements :strips :typing :negative-preconditions :concurrency :constraints)
   (:types robot)
   (:predicates
     (in-area ?r - robot)
+    (area-free)
     (at-defence-pos ?r - robot)
     (ball-seen ?r - robot))
+
+  ; The two-defender rule (as in the goalkeeper's domain): while this robot is in its goal
+  ; area, no teammate is. Whether the area is free of teammates is not this robot's doing and
+  ; nothing here senses it: it is non-inertial, and a step that may put the robot in the area
+  ; is never taken (it would need `(area-free)` known).
+  (:non-inertial (area-free))
+  (:constraints (always (forall (?r - robot) (imply (in-area ?r) (area-free)))))
+
 
   (:action leave-area
     :parameters (?r - robot)

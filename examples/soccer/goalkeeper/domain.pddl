@@ -1,10 +1,10 @@
 ; The soccer goalkeeper role (Farinelli et al., Fig. 3b): a robot becoming goalkeeper walks near
 ; its goal area and may enter only after sensing that no teammate is in it (the two-defender
-; rule). Whether the area is free changes under the robot (the old goalkeeper leaves when it can):
+; rule, declared below as a state constraint). Whether the area is free changes under the robot (the old goalkeeper leaves when it can):
 ; an exogenous event, so knowledge of (area-free) does not persist and looping on the sensing is
 ; progress. The plan is strong cyclic (the seed's "partially strong" plan).
 (define (domain soccer-goalkeeper)
-  (:requirements :strips :typing :negative-preconditions :sensing :exogenous-events :ramifications)
+  (:requirements :strips :typing :negative-preconditions :sensing :exogenous-events :ramifications :constraints)
   (:types robot)
   (:predicates
     (near-area ?r - robot)
@@ -32,9 +32,15 @@
     :precondition (near-area ?r)
     :observe (area-free))
 
+  ; The two-defender rule: while this robot is in its goal area, no teammate is. The planner
+  ; takes a step only where the rule is known to hold after it, so `enter-area` (which has no
+  ; `(area-free)` precondition of its own) comes after a sensing that read the area free.
+  ; Teammates respect the rule too: `teammate-returns` does not happen while this robot is in.
+  (:constraints (always (forall (?r - robot) (imply (in-area ?r) (area-free)))))
+
   (:action enter-area
     :parameters (?r - robot)
-    :precondition (and (near-area ?r) (area-free))
+    :precondition (near-area ?r)
     :effect (and (in-area ?r) (not (near-area ?r))))
 
   (:action go-to-goal-pos

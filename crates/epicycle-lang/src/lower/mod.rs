@@ -38,6 +38,8 @@ const KNOWN_REQUIREMENTS: &[&str] = &[
     ":translation",
     ":derived-predicates",
     ":domain-axioms",
+    ":constraints",
+    ":preferences",
 ];
 
 /// Lowers a domain and a problem. Returns `None` when the files are not a domain and a
