@@ -34,8 +34,15 @@ def _accepted(expected: Any) -> list[Guarantee]:
 def test_every_case_gets_its_expected_answer(case: Path) -> None:
     expected = tomllib.loads((case / "expected.toml").read_text())
     assert expected["why"].strip()
+    if "error" in expected:  # an input the front end must reject (s7-constraints)
+        with pytest.raises(epicycle.InputError) as caught:
+            epicycle.ground(case / "domain.pddl", case / "problem.pddl")
+        errors = caught.value.errors
+        assert expected["error"] in [d.code for d in errors], case.name
+        assert all(d.line and d.column for d in errors if d.code == expected["error"])
+        return
     task = epicycle.ground(case / "domain.pddl", case / "problem.pddl")
-    for run in expected["solve"]:
+    for run in expected.get("solve", []):
         request = run.get("request", "auto")
         parallel = run.get("max_parallel", 1)
         result = epicycle.solve(task, request, time_limit=60, max_parallel=parallel)

@@ -252,7 +252,10 @@ impl<'a> Graph<'a> {
             for bits in 0u64..(1u64 << k) {
                 // A change the robot does not cause respects the constraints: a drift that
                 // breaks one does not happen.
-                if let Some(w3) = self.apply(w, combo, Some(bits)).filter(|x| self.broken(x).is_none()) {
+                if let Some(w3) = self
+                    .apply(w, combo, Some(bits))
+                    .filter(|x| self.broken(x).is_none())
+                {
                     next.insert(w3);
                 }
             }

@@ -32,7 +32,10 @@ fn outcome(domain: &str, problem: &str) -> SolveOutcome {
 /// The reproduction: the constraint used to be ignored and the plan `(a)` returned.
 #[test]
 fn a_step_that_breaks_the_constraint_is_never_taken() {
-    assert!(matches!(outcome(ONLY_A, EMPTY_INIT), SolveOutcome::Unsolvable));
+    assert!(matches!(
+        outcome(ONLY_A, EMPTY_INIT),
+        SolveOutcome::Unsolvable
+    ));
     let t = task(DETOUR, EMPTY_INIT);
     let SolveOutcome::Solved(plan) = solve(&t, &SearchConfig::default()).outcome else {
         panic!("the detour is a plan")
@@ -57,7 +60,11 @@ fn the_worlds_verifier_rejects_a_plan_that_breaks_the_constraint() {
     let r = epicycle_check::check(&model, plan, &Default::default()).expect("a verdict");
     assert!(!r.valid(), "{}", epicycle_check::render(&r));
     let f = r.first_failure.expect("a failure");
-    assert!(f.reason.contains("breaks state constraint 1"), "{}", f.reason);
+    assert!(
+        f.reason.contains("breaks state constraint 1"),
+        "{}",
+        f.reason
+    );
     // The same plan is rejected by the explicit verifier.
     let t = task(DETOUR, EMPTY_INIT);
     let p = epicycle_plan::Plan::from_json(&t, plan).expect("reads");
@@ -155,5 +162,9 @@ fn a_plan_entering_unsensed_is_rejected_by_both_verifiers() {
     let model = epicycle_check::model_from_str(KEEPER, KEEPER_P).expect("lowers");
     let r = epicycle_check::check(&model, plan, &Default::default()).expect("a verdict");
     assert!(!r.valid(), "{}", epicycle_check::render(&r));
-    assert!(r.first_failure.expect("fails").reason.contains("breaks state constraint"));
+    assert!(r
+        .first_failure
+        .expect("fails")
+        .reason
+        .contains("breaks state constraint"));
 }

@@ -16,6 +16,10 @@ mod common;
 struct Expected {
     /// Why the expectations hold, derived from the domain (never from the planner's output).
     why: String,
+    /// The diagnostic code the input must be rejected with (`E0213`): then `solve` is empty
+    /// and the case is only loaded (s7-constraints).
+    error: Option<String>,
+    #[serde(default)]
     solve: Vec<Run>,
 }
 
@@ -159,6 +163,27 @@ fn check(case: &Path, run: &Run) -> Result<(), String> {
     Ok(())
 }
 
+/// `epicycle solve` rejects the case's input with `code`, at a file, line and column, with
+/// the input-error exit code.
+fn check_error(case: &Path, code: &str) -> Result<(), String> {
+    let (domain, problem) = (case.join("domain.pddl"), case.join("problem.pddl"));
+    let out = common::epicycle(&["solve", domain.to_str().unwrap(), problem.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if out.status.code() != Some(30) {
+        return Err(format!(
+            "exit code {:?}, expected 30:\n{stderr}",
+            out.status.code()
+        ));
+    }
+    let located = stderr
+        .lines()
+        .any(|l| l.trim_start().starts_with("--> ") && l.matches(':').count() >= 2);
+    if !stderr.contains(&format!("error[{code}]")) || !located {
+        return Err(format!("no located error[{code}]:\n{stderr}"));
+    }
+    Ok(())
+}
+
 #[test]
 fn every_case_of_the_corpus_gets_its_expected_answer() {
     let cases = cases();
@@ -174,6 +199,12 @@ fn every_case_of_the_corpus_gets_its_expected_answer() {
             "{}: say why",
             case.display()
         );
+        if let Some(code) = &expected.error {
+            runs += 1;
+            if let Err(e) = check_error(case, code) {
+                failures.push(format!("{}: {e}", case.display()));
+            }
+        }
         for run in &expected.solve {
             runs += 1;
             if let Err(e) = check(case, run) {

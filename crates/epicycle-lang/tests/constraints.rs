@@ -45,7 +45,10 @@ fn a_problem_may_declare_constraints_too() {
       (:goal (p)) (:constraints (always (imply (p) (not (q a))))))";
     let loaded = load_str(&d, "d.pddl", p, "p.pddl").expect("loads");
     assert_eq!(loaded.task.constraints.len(), 1);
-    assert_eq!(loaded.task.constraints[0].name, "(or (not (p)) (not (q a)))");
+    assert_eq!(
+        loaded.task.constraints[0].name,
+        "(or (not (p)) (not (q a)))"
+    );
 }
 
 #[test]
@@ -78,7 +81,10 @@ fn other_modal_operators_are_errors_with_their_location() {
             rendered.contains(&format!("d.pddl:2:{column}")),
             "{op}: {rendered}"
         );
-        assert!(rendered.contains(&format!("`{op}` is not supported")), "{rendered}");
+        assert!(
+            rendered.contains(&format!("`{op}` is not supported")),
+            "{rendered}"
+        );
     }
 }
 
@@ -86,7 +92,10 @@ fn other_modal_operators_are_errors_with_their_location() {
 fn sections_that_change_the_plans_are_errors() {
     for (section, text) in [
         (":derived", "(:derived (p) (q a))"),
-        (":durative-action", "(:durative-action m :parameters () :duration (= ?duration 1))"),
+        (
+            ":durative-action",
+            "(:durative-action m :parameters () :duration (= ?duration 1))",
+        ),
         (":timeless", "(:timeless (p))"),
     ] {
         let d = domain(text);

@@ -94,8 +94,14 @@ fn fnv(text: &str) -> u64 {
 /// resources, rules, constraints, events, initial state and goal.
 fn dump(l: &Loaded) -> String {
     let t = &l.task;
+    // Declared state constraints only where there are some: the other digests stay as they were.
+    let constraints = if t.constraints.is_empty() {
+        String::new()
+    } else {
+        format!("|{:?}", t.constraints)
+    };
     format!(
-        "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+        "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}{constraints}",
         t.name,
         t.fluents,
         t.actions,

@@ -1,0 +1,6 @@
+(define (problem detour-1) (:domain detour)
+  (:objects s x d1 d2 g)
+  (:init (at s) (forbidden x)
+         (adj s x) (adj x g)
+         (adj s d1) (adj d1 d2) (adj d2 g))
+  (:goal (at g)))
