@@ -193,12 +193,14 @@ mod tests {
         // The two-defender rule: every role's domain declares it (and its plan was verified
         // against it); only the baseline does not.
         for p in &library.plans {
-            let expected: &[&str] = if p.name == "goalkeeper-no-sensing" {
-                &[]
-            } else {
-                &["(or (not (in-area me)) (area-free))"]
-            };
-            assert_eq!(p.constraints, expected, "{}", p.name);
+            let declares = p.name != "goalkeeper-no-sensing";
+            assert_eq!(p.constraints.len(), usize::from(declares), "{}", p.name);
+            for c in &p.constraints {
+                assert!(
+                    c.contains("(in-area me)") && c.contains("(area-free)"),
+                    "{c}"
+                );
+            }
         }
         // The defender tracks the ball while it walks: one step of two actions.
         let defender = library.get("defender").unwrap();

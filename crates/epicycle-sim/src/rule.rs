@@ -11,18 +11,15 @@
 //! of [`walk_to`](crate::behaviours::walk_to) keeps every walk that is not an entering action
 //! out of the area.
 
-use epicycle_plan::{verify, Plan, Violation};
+use epicycle_plan::{verify, Plan};
 use epicycle_task::Task;
 
 /// Returns the state constraints `task`'s domain and problem declare (each `ψ` of an
-/// `(always ψ)`, as PDDL), once the verifier has checked that `plan` respects them; or the
-/// verifier's reason when it breaks one (or is not known to respect it).
+/// `(always ψ)`, as PDDL), once the verifier has checked that `plan` respects them (and is
+/// valid); or the verifier's reason when it is not.
 pub fn declared_constraints(task: &Task, plan: &Plan) -> Result<Vec<String>, String> {
-    match verify(task, plan) {
-        Err(v @ Violation::BreaksConstraint { .. }) => Err(v.to_string()),
-        // Other faults are the library's business (it verifies every plan).
-        _ => Ok(task.constraints.iter().map(|c| c.name.clone()).collect()),
-    }
+    verify(task, plan).map_err(|v| v.to_string())?;
+    Ok(task.constraints.iter().map(|c| c.name.clone()).collect())
 }
 
 #[cfg(test)]
@@ -44,15 +41,23 @@ mod tests {
         let task = goalkeeper();
         let plan = r#"{"format": "epicycle-plan/1", "guarantee": "strong", "initial": 0,
           "nodes": [
-            {"id": 0, "known": [], "actions": ["(go-near-area me)"], "goal": false,
+            {"id": 0, "known": ["(not (in-area me))", "(not (near-area me))",
+               "(not (at-goal-pos me))"],
+             "actions": ["(go-near-area me)"], "goal": false,
              "edges": [{"to": 1, "observed": []}]},
-            {"id": 1, "known": ["(near-area me)"], "actions": ["(enter-area me)"],
+            {"id": 1, "known": ["(near-area me)", "(not (in-area me))", "(not (at-goal-pos me))"],
+             "actions": ["(enter-area me)"],
              "goal": false, "edges": [{"to": 2, "observed": []}]},
             {"id": 2, "known": ["(in-area me)"], "actions": ["(go-to-goal-pos me)"],
              "goal": false, "edges": [{"to": 3, "observed": []}]},
             {"id": 3, "known": ["(at-goal-pos me)"], "actions": [], "goal": true, "edges": []}]}"#;
         let plan = Plan::from_json(&task, plan).expect("reads");
         let why = declared_constraints(&task, &plan).expect_err("breaks the rule");
+        let v = verify(&task, &plan);
+        assert!(
+            matches!(v, Err(epicycle_plan::Violation::BreaksConstraint { .. })),
+            "{v:?}"
+        );
         assert!(why.contains("(enter-area me)"), "{why}");
         assert!(why.contains("is not known to respect"), "{why}");
     }
