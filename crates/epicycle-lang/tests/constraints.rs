@@ -131,3 +131,17 @@ fn costs_functions_and_metrics_stay_warnings() {
         .count();
     assert!(ignored >= 2, "{:?}", loaded.diagnostics);
 }
+
+/// The K-replanner grammar's problem-level `:constants` declare objects. They used to be read
+/// and ignored with a warning, which left their type empty: medpks' multi-valued problems
+/// grounded to 2 fluents instead of 12 and were answered `incomplete`.
+#[test]
+fn problem_constants_are_objects() {
+    let d = "(define (domain m) (:types illness) (:predicates (ill ?i - illness) (done))
+      (:action cure :parameters (?i - illness) :precondition (ill ?i) :effect (done)))";
+    let p = "(define (problem x) (:domain m) (:constants i1 i2 - illness)
+      (:init (oneof (ill i1) (ill i2))) (:goal (done)))";
+    let loaded = load_str(d, "d.pddl", p, "p.pddl").unwrap_or_else(|e| panic!("{}", e.render()));
+    assert_eq!(loaded.task.actions.len(), 2);
+    assert!(loaded.diagnostics.is_empty(), "{:?}", loaded.diagnostics);
+}

@@ -34,7 +34,9 @@ impl Parser<'_> {
                         Sexpr::List(..) => None,
                     }));
                 }
-                Some(":objects") => p.objects.extend(self.typed_list(rest, false)),
+                // The K-replanner grammar lets a problem declare `:constants`: they are objects
+                // (once read and ignored, which emptied the types they populate).
+                Some(":objects" | ":constants") => p.objects.extend(self.typed_list(rest, false)),
                 Some(":init") => {
                     let mut init = std::mem::take(&mut p.init);
                     self.init_items(rest, &mut init);
