@@ -38,6 +38,8 @@ const KNOWN_REQUIREMENTS: &[&str] = &[
     ":translation",
     ":derived-predicates",
     ":domain-axioms",
+    ":constraints",
+    ":preferences",
 ];
 
 /// Lowers a domain and a problem. Returns `None` when the files are not a domain and a
@@ -74,6 +76,7 @@ pub fn lower(domain: &Ast, problem: &Ast, diagnostics: &mut Vec<Diagnostic>) -> 
     l.rules(d);
     l.extensions(d);
     l.problem(p);
+    l.constraints(d, p);
     Some(l.model)
 }
 

@@ -34,7 +34,9 @@ impl Parser<'_> {
                         Sexpr::List(..) => None,
                     }));
                 }
-                Some(":objects") => p.objects.extend(self.typed_list(rest, false)),
+                // The K-replanner grammar lets a problem declare `:constants`: they are objects
+                // (once read and ignored, which emptied the types they populate).
+                Some(":objects" | ":constants") => p.objects.extend(self.typed_list(rest, false)),
                 Some(":init") => {
                     let mut init = std::mem::take(&mut p.init);
                     self.init_items(rest, &mut init);
@@ -61,11 +63,8 @@ impl Parser<'_> {
                     self.init_items(rest, &mut h);
                     p.hidden.push(h);
                 }
-                Some(":metric") => self.ignored(item.span(), "`:metric`"),
-                Some(w) if w.starts_with(':') => {
-                    let what = format!("the section `{w}`");
-                    self.ignored(item.span(), &what);
-                }
+                Some(":constraints") => self.constraints(rest, &mut p.constraints),
+                Some(w) if w.starts_with(':') => self.other_section(w, item.span()),
                 _ => {
                     self.error(
                         Code::UnexpectedToken,
