@@ -31,7 +31,11 @@ fn toggles() -> (PathBuf, PathBuf) {
         ),
     )
     .unwrap();
-    std::fs::write(&p, "(define (problem p) (:domain toggles) (:init) (:goal (g)))").unwrap();
+    std::fs::write(
+        &p,
+        "(define (problem p) (:domain toggles) (:init) (:goal (g)))",
+    )
+    .unwrap();
     (d, p)
 }
 
