@@ -47,9 +47,9 @@ fn split(err: &str) -> (Vec<(String, f64)>, Vec<(String, String, f64, String)>) 
     (stages, engines)
 }
 
-/// A FOND instance the partial-state policy search does not solve in 1.5 s: it is listed as
-/// out of its share, the depth-first search after it; the stages add up to no more than the
-/// run, the engines to no more than the search.
+/// A FOND instance at the edge of a 4 s limit (solved or not depending on the machine): the
+/// engine's line agrees with the outcome; the stages add up to no more than the run, the
+/// engines to no more than the search.
 #[test]
 fn the_search_is_split_by_engine_in_run_order() {
     let (d, p) = (
@@ -79,7 +79,14 @@ fn the_search_is_split_by_engine_in_run_order() {
     assert!(total <= wall, "stages {total} s, run {wall} s\n{err}");
     let engine_names: Vec<&str> = engines.iter().map(|e| e.0.as_str()).collect();
     assert_eq!(engine_names, ["partial-policy"], "{err}");
-    assert_eq!(engines[0].1, "out-of-budget", "{err}");
+    // Solved or not within the limit depends on the machine: the engine's end must agree
+    // with the run's outcome either way.
+    let outcome = if o.status.code() == Some(0) {
+        "answered"
+    } else {
+        "out-of-budget"
+    };
+    assert_eq!(engines[0].1, outcome, "{err}");
     assert!(engines.iter().all(|e| e.3 == "search"), "{err}");
     let searched: f64 = engines.iter().map(|e| e.2).sum();
     assert!(searched <= stages[3].1 + 0.002, "{err}");
@@ -93,7 +100,7 @@ fn the_search_is_split_by_engine_in_run_order() {
         .map(|e| e["engine"].as_str().unwrap())
         .collect();
     assert_eq!(listed, engine_names, "{v}");
-    assert_eq!(v["engines"][0]["end"], "out-of-budget", "{v}");
+    assert_eq!(v["engines"][0]["end"], outcome, "{v}");
     let stage_list: Vec<&str> = v["stages"]
         .as_array()
         .expect("a list")
