@@ -248,3 +248,19 @@ fn the_reproof_gets_twice_the_search_between_one_and_sixty_seconds() {
     assert_eq!(share.duration(s(300)), Some(s(60)));
     assert_eq!(Share::Rest.duration(s(5)), None);
 }
+
+/// An `(always ψ)` the initial state breaks is answered before any engine runs, and the answer
+/// names that check (it printed an empty engine name before).
+#[test]
+fn a_broken_initial_constraint_is_answered_by_the_initial_check() {
+    let domain = "(define (domain d) (:requirements :strips :negative-preconditions)
+      (:predicates (p) (q)) (:constraints (always (not (q))))
+      (:action a :effect (p)))";
+    let problem = "(define (problem x) (:domain d) (:init (q)) (:goal (p)))";
+    let task = epicycle_lang::load_str(domain, "d.pddl", problem, "p.pddl")
+        .expect("loads")
+        .task;
+    let result = solve(&task, &config(Request::Auto, true));
+    assert!(matches!(result.outcome, SolveOutcome::Unsolvable));
+    assert_eq!(result.stats.engine, "initial-check");
+}

@@ -211,6 +211,10 @@ pub fn by_cases_qualifies(task: &Task, _: &SearchConfig, tuning: &Tuning) -> boo
         && cases::qualify_within(task, tuning.max_worlds).is_ok()
 }
 
+/// The name of the answer given before any engine runs: the initial state breaks (or may
+/// break) an `(always ψ)` constraint.
+pub const INITIAL_CHECK: &str = "initial-check";
+
 /// Runs [`PORTFOLIO`] on `task` with `tuning`.
 pub fn solve_with(task: &Task, config: &SearchConfig, tuning: &Tuning) -> SolveResult {
     // s7-constraints: the engines check `(always ψ)` on steps; the initial state is checked here.
@@ -222,7 +226,10 @@ pub fn solve_with(task: &Task, config: &SearchConfig, tuning: &Tuning) -> SolveR
     if let Some(outcome) = start {
         return SolveResult {
             outcome,
-            stats: SearchStats::default(),
+            stats: SearchStats {
+                engine: INITIAL_CHECK,
+                ..SearchStats::default()
+            },
         };
     }
     let mut answer: Option<(SolveResult, &'static dyn Engine)> = None;
