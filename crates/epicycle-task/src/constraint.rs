@@ -150,16 +150,7 @@ impl Task {
             if let Some(s) = self.apply_effects(state, step, &choice, false) {
                 out.push(s);
             }
-            let mut i = 0;
-            while i < choice.len() {
-                choice[i] += 1;
-                if choice[i] < counts[i] {
-                    break;
-                }
-                choice[i] = 0;
-                i += 1;
-            }
-            if i == choice.len() {
+            if !crate::successor::next_combination(&mut choice, &counts) {
                 return out;
             }
         }

@@ -183,17 +183,7 @@ impl Task {
             if let Some(s) = self.apply_effects(state, step, &choice, true) {
                 after_effects.push((choice.iter().map(|&c| c as u16).collect(), s));
             }
-            // Next combination (odometer).
-            let mut i = 0;
-            while i < choice.len() {
-                choice[i] += 1;
-                if choice[i] < counts[i] {
-                    break;
-                }
-                choice[i] = 0;
-                i += 1;
-            }
-            if i == choice.len() {
+            if !next_combination(&mut choice, &counts) {
                 break;
             }
         }
@@ -468,4 +458,17 @@ pub(crate) fn propagate_clauses(state: &mut KnowledgeState, clauses: &[Clause]) 
             return true;
         }
     }
+}
+
+/// Advances `choice` to the next combination of outcome indices (an odometer over `counts`,
+/// the first index fastest); returns `false` once every combination has been visited.
+pub(crate) fn next_combination(choice: &mut [usize], counts: &[usize]) -> bool {
+    for (c, &n) in choice.iter_mut().zip(counts) {
+        *c += 1;
+        if *c < n {
+            return true;
+        }
+        *c = 0;
+    }
+    false
 }
