@@ -109,6 +109,9 @@ codes! {
     UnreachableGoal = "W0006", "unreachable-goal";
     /// A construct whose meaning differs between input dialects: says which reading was taken.
     DialectReading = "W0007", "dialect-reading";
+    /// A fact of `:init` that names an object the problem does not declare: dropped, since no
+    /// action or formula can mention it (what Fast Downward-based planners do).
+    UndeclaredInitObject = "W0008", "undeclared-init-object";
 }
 
 impl Code {

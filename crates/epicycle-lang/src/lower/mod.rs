@@ -65,6 +65,7 @@ pub fn lower(domain: &Ast, problem: &Ast, diagnostics: &mut Vec<Diagnostic>) -> 
         object_types: Vec::new(),
         predicate_ids: FxHashMap::default(),
         objects_of_type: Vec::new(),
+        dropped_init_facts: 0,
     };
     l.header(d, p);
     l.declare_types(d);
@@ -89,6 +90,8 @@ pub(crate) struct Lowerer<'d> {
     pub(crate) predicate_ids: FxHashMap<String, u32>,
     /// For each type, the objects of it or of a subtype.
     objects_of_type: Vec<Vec<u32>>,
+    /// Facts of `:init` dropped for naming an undeclared object (W0008 is said once).
+    dropped_init_facts: usize,
 }
 
 impl Lowerer<'_> {
@@ -428,10 +431,47 @@ impl Lowerer<'_> {
         Some((pred, args))
     }
 
+    /// Whether the known fact `a` of `:init` names an object that is not declared; if so,
+    /// warns that it is dropped. Published FOND benchmarks have such facts (miner's roads to a
+    /// column the problem never declares), and the planners they were published with accept
+    /// them: an undeclared object is of no type, so no parameter takes it, and naming it
+    /// anywhere else (a goal, a precondition) is an error (E0202). Dropping the fact is
+    /// therefore the same task. `unknown`, `oneof` and `or` keep the error: there the fact
+    /// would change which worlds are possible.
+    fn names_undeclared_object(&mut self, a: &ast::Atom) -> bool {
+        if !self.predicate_ids.contains_key(&a.predicate.text) {
+            return false; // the unknown predicate is the error to report
+        }
+        let Some(n) = a.args.iter().find_map(|t| match t {
+            ast::Term::Const(n) if !self.object_ids.contains_key(&n.text) => Some(n),
+            _ => None,
+        }) else {
+            return false;
+        };
+        self.dropped_init_facts += 1;
+        if self.dropped_init_facts > 1 {
+            return true;
+        }
+        self.error(
+            Code::UndeclaredInitObject,
+            n.span,
+            format!(
+                "`{}` is not declared: this fact of `:init` is dropped, and so is any other that \
+                 names an undeclared object",
+                n.text
+            ),
+        )
+        .label("not declared in :constants or :objects")
+        .help("declare it in `:objects` if an action should use it");
+        true
+    }
+
     fn init_item(&mut self, item: &InitItem, out: &mut Vec<MInit>) {
         match item {
             InitItem::Literal(a, positive) => {
-                out.extend(self.ground_atom(a).map(|a| MInit::Known(a, *positive)))
+                if !self.names_undeclared_object(a) {
+                    out.extend(self.ground_atom(a).map(|a| MInit::Known(a, *positive)))
+                }
             }
             InitItem::Unknown(a) => out.extend(self.ground_atom(a).map(MInit::Unknown)),
             InitItem::OneOf(fs, _) => {
