@@ -17,6 +17,20 @@ pub(super) struct NodeInfo {
     pub(super) witness_t: u32,
 }
 
+/// How many of a node's rarest literals besides its key are kept in its bucket entry.
+const GUARDS: usize = 2;
+
+/// A node as filed in a bucket: its distance to the goal and a few of its literals that few
+/// states know, tested against the looked-up state before the node's own words are read. The
+/// test is exact (a state that misses one cannot know all of the node) and reads only the
+/// looked-up state, already in cache, where the full check reads the node from the arena.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    r: StateIndex,
+    dist: u32,
+    guards: [Option<Literal>; GUARDS],
+}
+
 /// The live nodes of a partial-state policy, filed by one literal each so that finding the
 /// nodes a state knows all of looks only at the nodes whose literal the state knows. A node is
 /// filed under a true literal when it knows one: a state knows few fluents true, so a lookup
@@ -25,13 +39,16 @@ pub(super) struct NodeInfo {
 pub(super) struct Nodes {
     pub(super) info: FxHashMap<StateIndex, NodeInfo>,
     /// Nodes by the fluent of their positive key literal, with their distance to the goal.
-    by_true: Vec<Vec<(StateIndex, u32)>>,
+    by_true: Vec<Vec<Entry>>,
     /// Nodes that know no fluent true, by their negative key literal.
-    by_false: FxHashMap<Literal, Vec<(StateIndex, u32)>>,
+    by_false: FxHashMap<Literal, Vec<Entry>>,
     /// The keys of non-empty `by_false` buckets.
     false_keys: Vec<Literal>,
     /// Nodes that know nothing (they handle every state).
-    anywhere: Vec<(StateIndex, u32)>,
+    anywhere: Vec<Entry>,
+    /// Full entailment checks `find` made (for the tests of the guards).
+    #[cfg(test)]
+    checks: std::sync::atomic::AtomicUsize,
     /// Retired nodes and the nodes that replaced them.
     pub(super) replaced: FxHashMap<StateIndex, StateIndex>,
     /// The node each (node, outcome) leads to: the one its witness's outcome is handled by.
@@ -49,13 +66,19 @@ impl Nodes {
     ) -> Option<StateIndex> {
         let state = state.into();
         let mut best: Option<(u32, StateIndex)> = bound.map(|b| (b, StateIndex::MAX));
-        let mut consider = |candidates: &[(StateIndex, u32)]| {
-            for &(r, d) in candidates {
-                if best.is_some_and(|(bd, _)| bd <= d) {
+        let mut consider = |candidates: &[Entry]| {
+            for e in candidates {
+                if best.is_some_and(|(bd, _)| bd <= e.dist) {
                     continue;
                 }
-                if graph.state(r).is_entailed_by(state) {
-                    best = Some((d, r));
+                if !e.guards.iter().flatten().all(|&l| state.knows(l)) {
+                    continue;
+                }
+                #[cfg(test)]
+                self.checks
+                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                if graph.state(e.r).is_entailed_by(state) {
+                    best = Some((e.dist, e.r));
                 }
             }
         };
@@ -97,7 +120,7 @@ impl Nodes {
         }
     }
 
-    fn bucket(&mut self, key: Option<Literal>) -> &mut Vec<(StateIndex, u32)> {
+    fn bucket(&mut self, key: Option<Literal>) -> &mut Vec<Entry> {
         match key {
             None => &mut self.anywhere,
             Some(l) if l.positive => {
@@ -122,17 +145,36 @@ impl Nodes {
         // A true literal if it has one: the one that the fewest of a sample of the states seen
         // so far know (a lookup visits its bucket only for them), then the smallest bucket.
         let stride = (graph.len() / 64).max(1);
-        let sample: Vec<Knowledge<'_>> = graph.states.iter().step_by(stride).collect();
-        info.key = state.literals().min_by_key(|&l| {
-            let common = sample.iter().filter(|s| s.knows(l)).count();
-            (!l.positive, common, self.bucket_len(l))
-        });
+        // By index: stepping the arena's iterator reads every state it skips, which made each
+        // insertion linear in the graph (a tenth of colorballs-04-4's time).
+        let sample: Vec<Knowledge<'_>> = (0..graph.len())
+            .step_by(stride)
+            .map(|i| graph.state(i as StateIndex))
+            .collect();
+        let mut ranked: Vec<(usize, Literal)> = state
+            .literals()
+            .map(|l| (sample.iter().filter(|s| s.knows(l)).count(), l))
+            .collect();
+        info.key = ranked
+            .iter()
+            .min_by_key(|&&(common, l)| (!l.positive, common, self.bucket_len(l)))
+            .map(|&(_, l)| l);
+        ranked.retain(|&(_, l)| Some(l) != info.key);
+        ranked.sort_unstable_by_key(|&(common, l)| (common, l.fluent.index(), l.positive));
+        let mut guards = [None; GUARDS];
+        for (g, &(_, l)) in guards.iter_mut().zip(ranked.iter()) {
+            *g = Some(l);
+        }
         if let Some(l) = info.key.filter(|l| !l.positive) {
             if self.bucket_len(l) == 0 {
                 self.false_keys.push(l);
             }
         }
-        self.bucket(info.key).push((r, info.dist));
+        self.bucket(info.key).push(Entry {
+            r,
+            dist: info.dist,
+            guards,
+        });
         self.info.insert(r, info);
     }
 
@@ -153,10 +195,71 @@ impl Nodes {
             return;
         };
         let bucket = self.bucket(info.key);
-        bucket.retain(|&(x, _)| x != r);
+        bucket.retain(|e| e.r != r);
         let now_empty = bucket.is_empty();
         if let Some(l) = info.key.filter(|l| !l.positive && now_empty) {
             self.false_keys.retain(|&k| k != l);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use epicycle_task::{FluentId, KnowledgeState};
+    use std::sync::atomic::Ordering;
+
+    /// Node `i` knows `p` and not `q_i`, as in colorballs, where every node knows where the
+    /// robot is and the nodes differ in which cells they know empty: all of them are filed
+    /// under `p`, and a state that knows every `q_i` true matches none of them.
+    fn graph_and_nodes(n: u32) -> (SearchGraph, Nodes, Vec<StateIndex>) {
+        let fluents = n as usize + 1;
+        let p = Literal::pos(FluentId(0));
+        let mut graph = SearchGraph::default();
+        let mut nodes = Nodes::default();
+        let mut rs = Vec::new();
+        for i in 0..n {
+            let mut s = KnowledgeState::unknown(fluents);
+            s.set(p);
+            s.set(Literal::neg(FluentId(1 + i)));
+            let (r, _) = graph.intern(s);
+            rs.push(r);
+        }
+        for (i, &r) in rs.iter().enumerate() {
+            nodes.add(&graph, r, i as u32);
+        }
+        (graph, nodes, rs)
+    }
+
+    #[test]
+    fn guards_spare_the_full_check_of_nodes_a_state_cannot_know() {
+        let (graph, nodes, _) = graph_and_nodes(40);
+        let mut s = KnowledgeState::unknown(41);
+        s.set(Literal::pos(FluentId(0)));
+        for i in 1..=40 {
+            s.set(Literal::pos(FluentId(i)));
+        }
+        assert_eq!(nodes.find(&graph, &s, None), None);
+        // Without the guards every node filed under `p` was read from the arena: 40 checks.
+        assert_eq!(nodes.checks.load(Ordering::Relaxed), 0);
+    }
+
+    #[test]
+    fn guards_keep_the_answer() {
+        let (graph, nodes, rs) = graph_and_nodes(40);
+        let mut s = KnowledgeState::unknown(41);
+        s.set(Literal::pos(FluentId(0)));
+        for i in 1..=40 {
+            // Knows q_7 and q_20 false: nodes 6 and 19; 6 is nearer the goal.
+            s.set(if i == 7 || i == 20 {
+                Literal::neg(FluentId(i))
+            } else {
+                Literal::pos(FluentId(i))
+            });
+        }
+        assert_eq!(nodes.find(&graph, &s, None), Some(rs[6]));
+        assert_eq!(nodes.find(&graph, &s, Some(6)), None);
+        assert_eq!(nodes.find(&graph, &s, Some(20)), Some(rs[6]));
+        assert_eq!(nodes.checks.load(Ordering::Relaxed), 2);
     }
 }
