@@ -9,6 +9,14 @@ plan is strong cyclic. An all-outcomes determinisation sees the swim as a one-st
 every cell, so a heuristic built on it keeps pointing at the shortcut (issue #16, item 1).
 
   benchmarks/families/shortcut.py OUT_DIR [--sizes 4,8,16,32,64] [--crates-every 3]
+  benchmarks/families/shortcut.py OUT_DIR --vanish --gulls 3     # the islands variant
+
+With --vanish a drowned robot is nowhere (the outcome also deletes `robot-at`) and the goal does
+not mention `alive`, as in the published islands domain: then "the robot is at no cell" also
+explains the dead end, and a generalisation that keeps it instead of "not alive" forbids the
+swim only where the relaxation can route around it. With --gulls K, K gulls fly between the
+cells, an action with no bearing on the goal, multiplying the states of any plateau (islands'
+monkeys play that part).
 
 Writes OUT_DIR/domain.pddl and OUT_DIR/pNN.pddl (NN = corridor length). Every instance has a
 strong cyclic plan (walk, and push each crate until it moves) and no strong plan (a push may
@@ -19,10 +27,14 @@ from pathlib import Path
 
 DOMAIN = """(define (domain shortcut)
   (:requirements :typing :non-deterministic :negative-preconditions)
-  (:types cell crate)
+  (:types cell crate gull)
   (:predicates (robot-at ?c - cell) (next ?a ?b - cell) (crate-at ?k - crate ?c - cell)
                (free ?c - cell) (side ?c ?s - cell) (water ?a ?b - cell) (alive)
-               (switch-at ?c - cell) (on ?c - cell))
+               (switch-at ?c - cell) (on ?c - cell) (gull-at ?g - gull ?c - cell))
+  (:action fly
+    :parameters (?g - gull ?from ?to - cell)
+    :precondition (and (gull-at ?g ?from) (next ?from ?to))
+    :effect (and (not (gull-at ?g ?from)) (gull-at ?g ?to)))
   (:action press
     :parameters (?c - cell)
     :precondition (and (alive) (robot-at ?c) (switch-at ?c))
@@ -40,11 +52,15 @@ DOMAIN = """(define (domain shortcut)
     :parameters (?from ?to - cell)
     :precondition (and (alive) (robot-at ?from) (water ?from ?to))
     :effect (oneof (and (not (robot-at ?from)) (robot-at ?to))
-                   (not (alive)))))
+                   (and DROWN))))
 """
 
 
-def problem(n, crates_every, switches_every, water_all):
+def domain(vanish):
+    return DOMAIN.replace("DROWN", "(not (alive)) (not (robot-at ?from))" if vanish else "(not (alive))")
+
+
+def problem(n, crates_every, switches_every, water_all, vanish=False, gulls=0):
     cells = [f"c{i}" for i in range(n)]
     crate_cells = [i for i in range(1, n - 1) if i % crates_every == 0]
     sides = {i: f"s{i}" for i in crate_cells}
@@ -61,12 +77,15 @@ def problem(n, crates_every, switches_every, water_all):
             init.append(f"(switch-at {c})")
         targets = cells[i + 2:] if water_all else cells[-1:]
         init += [f"(water {c} {t})" for t in targets if t != c]
+    init += [f"(gull-at g{g} {cells[(g * 7) % n]})" for g in range(gulls)]
     objects = " ".join(cells + list(sides.values())) + " - cell " + " ".join(crates.values()) + " - crate"
+    if gulls:
+        objects += " " + " ".join(f"g{g}" for g in range(gulls)) + " - gull"
     body = "\n    ".join(init)
     goal_on = " ".join(f"(on {c})" for i, c in enumerate(cells)
                        if switches_every and i % switches_every == switches_every - 1)
     return (f"(define (problem shortcut-{n})\n  (:domain shortcut)\n  (:objects {objects})\n"
-            f"  (:init\n    {body})\n  (:goal (and (robot-at {cells[-1]}) (alive) {goal_on})))\n")
+            f"  (:init\n    {body})\n  (:goal (and (robot-at {cells[-1]}) {'' if vanish else '(alive) '}{goal_on})))\n")
 
 
 def main():
@@ -76,12 +95,15 @@ def main():
     ap.add_argument("--crates-every", type=int, default=3)
     ap.add_argument("--switches-every", type=int, default=0, help="a switch every S cells, all must be on")
     ap.add_argument("--water-all", action="store_true", help="swim from any cell to any cell two or more ahead")
+    ap.add_argument("--vanish", action="store_true", help="a drowned robot is nowhere; the goal omits `alive`")
+    ap.add_argument("--gulls", type=int, default=0, help="gulls flying between cells, irrelevant to the goal")
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "domain.pddl").write_text(DOMAIN)
+    (out / "domain.pddl").write_text(domain(a.vanish))
     for n in map(int, a.sizes.split(",")):
-        (out / f"p{n:02d}.pddl").write_text(problem(n, a.crates_every, a.switches_every, a.water_all))
+        (out / f"p{n:02d}.pddl").write_text(problem(n, a.crates_every, a.switches_every, a.water_all,
+                                                             a.vanish, a.gulls))
 
 
 if __name__ == "__main__":

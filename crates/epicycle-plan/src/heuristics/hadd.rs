@@ -339,6 +339,15 @@ impl AdditiveHeuristic {
                 kept.set(Literal::pos(true_member[&g]));
             }
         }
+        // Greedy forgetting keeps what it meets last, so meet last the literals whose complement
+        // many operators need: they explain the dead end for many states at once. (A drowned
+        // robot is a dead end because it is not alive, not because it is at no place; in the
+        // other order the kept set is "at no place", whose regression forbids nothing the
+        // relaxation cannot route around, and the search stalls on that plateau.)
+        rest.sort_by_key(|l| {
+            let c = fact(l.negated()) as usize;
+            self.pre_of_start[c + 1] - self.pre_of_start[c]
+        });
         for l in rest {
             start.push(fact(l.negated()));
             self.explore_facts(start.iter().copied());

@@ -49,13 +49,13 @@ impl Search<'_> {
         };
         let mut learned = self.forbid(a, regressed, ps);
         // The dead end is a property of the state, not of the action that reached it: every
-        // other action with an outcome that makes all of its literals true leads to it from
-        // anywhere, and is forbidden everywhere (and dropped from the relaxation, which gets
-        // cheaper). Learning them one dead end at a time cost a search and a relaxation rebuild
-        // each (quadratic on `benchmarks/families/shortcut.py`). Only empty regressions: the
-        // partial-state ones add an operator to every later evaluation, and measured on the
-        // tireworlds (same expansions, 2-3 times the time) they did not pay for themselves;
-        // those pairs are still learned when the search meets them.
+        // other action with an outcome through which it regresses to the empty partial state
+        // leads to it from anywhere, and is forbidden everywhere (and dropped from the
+        // relaxation, which gets cheaper). Learning them one dead end at a time cost a search
+        // and a relaxation rebuild each (quadratic on `benchmarks/families/shortcut.py`). Only
+        // empty regressions: the partial-state ones add an operator to every later evaluation,
+        // and measured on the tireworlds (same expansions, 2-3 times the time) they did not pay
+        // for themselves; those pairs are still learned when the search meets them.
         for (b, ob) in self.dead_end_adders(&dead, ps) {
             if b == a {
                 continue;
@@ -65,8 +65,11 @@ impl Search<'_> {
             {
                 continue;
             }
-            if let Some(regressed) = self.regress_dead_end(b, ob, &dead) {
-                learned |= self.forbid(b, regressed, ps);
+            match self.regress_dead_end(b, ob, &dead) {
+                Some(regressed) if regressed.literals().next().is_none() => {
+                    learned |= self.forbid(b, regressed, ps);
+                }
+                _ => {}
             }
         }
         if learned && self.compile_forbidden {
@@ -74,18 +77,16 @@ impl Search<'_> {
         }
     }
 
-    /// The actions with an outcome that makes every literal of `dead` true unconditionally
-    /// (so that `dead` regresses through it to the empty partial state), each with that
-    /// outcome. Looked up by the first literal in an index built on first use.
+    /// The actions with an outcome that makes a literal of `dead` true unconditionally, each
+    /// with that outcome: those through which `dead` may regress to the empty partial state
+    /// (the others of its literals being ones the action's precondition implies). Looked up in
+    /// an index built on first use.
     fn dead_end_adders(
         &self,
         dead: &KnowledgeState,
         ps: &mut PolicySearch,
     ) -> Vec<(ActionId, usize)> {
         let lits: Vec<_> = dead.literals().collect();
-        let Some(first) = lits.first() else {
-            return Vec::new();
-        };
         let task = self.task;
         let adders = ps.adders.get_or_insert_with(|| {
             let mut index: FxHashMap<Literal, Vec<(ActionId, usize)>> = FxHashMap::default();
@@ -106,9 +107,13 @@ impl Search<'_> {
                 .iter()
                 .any(|e| e.condition.is_empty() && e.literals.contains(l))
         };
-        let mut found: Vec<_> = adders.get(first).cloned().unwrap_or_default();
-        found.retain(|&(b, o)| lits[1..].iter().all(|l| adds(b, o, l)));
+        let mut found: Vec<_> = lits
+            .iter()
+            .flat_map(|l| adders.get(l).into_iter().flatten().copied())
+            .collect();
+        found.sort_unstable();
         found.dedup();
+        found.retain(|&(b, o)| lits.iter().any(|l| adds(b, o, l)));
         found
     }
 
@@ -146,9 +151,36 @@ impl Search<'_> {
             if self.task.is_non_inertial(l.fluent) {
                 return None;
             }
+            if self.precondition_implies(a, l) {
+                continue; // wherever `a` applies, `l` holds: it adds no condition
+            }
             regressed.set(l);
         }
         Some(regressed)
+    }
+
+    /// Whether every state in which `a` applies knows `l`: `l` is in its precondition, or `l`
+    /// is `(not f)` for a member `f` of an at-most-one group another member of which the
+    /// precondition requires. A swim from one place to the goal requires being at that place,
+    /// so "not at the goal" adds nothing to the states where it drowns the robot, and the
+    /// swim is forbidden everywhere (islands' swims, `shortcut.py --vanish`). The groups are
+    /// invariants of the reachable states, which are fully known here.
+    fn precondition_implies(&self, a: ActionId, l: Literal) -> bool {
+        let [pre] = self.task.action(a).precondition.disjuncts.as_slice() else {
+            return false;
+        };
+        if pre.literals.contains(&l) {
+            return true;
+        }
+        let Some(mutex) = self.mutex.as_ref().filter(|_| !l.positive) else {
+            return false;
+        };
+        let Some(g) = mutex.group(l.fluent) else {
+            return false;
+        };
+        pre.literals
+            .iter()
+            .any(|p| p.positive && p.fluent != l.fluent && mutex.group(p.fluent) == Some(g))
     }
 
     /// Forbids `a` in every state that knows `regressed`; returns whether that was new. The
