@@ -29,6 +29,7 @@
 //! ```
 
 mod budget;
+mod clauses;
 mod constraint;
 mod ids;
 mod signature;
@@ -37,6 +38,7 @@ mod successor;
 mod task;
 
 pub use budget::{memory_in_use, process_cpu_time, set_memory_probe, Budget, Exhausted};
+pub use clauses::clause_visits;
 pub use constraint::{ConstraintRejection, StateConstraint};
 pub use ids::{ActionId, EventId, FluentId, Literal, ObjectId, PredicateId, SchemaId, Truth};
 pub use signature::{FluentOrigin, GroundAtom, GroundOperator, Signature};

@@ -314,6 +314,13 @@ impl KnowledgeState {
         &self.bits
     }
 
+    /// Returns the raw words to change in place (clause propagation works on whole words).
+    /// The caller keeps the state consistent: no fluent with both bits set.
+    #[inline]
+    pub(crate) fn words_mut(&mut self) -> &mut [u64] {
+        &mut self.bits
+    }
+
     /// Returns the size of the state's bitsets in bytes.
     pub fn byte_size(&self) -> usize {
         self.bits.len() * 8

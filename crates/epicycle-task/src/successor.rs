@@ -26,7 +26,7 @@
 use crate::constraint::ConstraintRejection;
 use crate::ids::{ActionId, FluentId, Literal};
 use crate::state::KnowledgeState;
-use crate::task::{Clause, ClauseKind, Task};
+use crate::task::Task;
 
 /// Which outcome of a step a successor stands for.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
@@ -124,7 +124,10 @@ impl Task {
         self.step_respects_constraints(state, step)
             .map_err(NotApplicable::Constraint)?;
         let mut fair = true;
-        let after_effects = self.after_effects(state, step)?;
+        // A closed parent (as every state of a search is) lets the closures of its successors
+        // start from what the step changed.
+        let parent_closed = self.clauses_closed(state);
+        let (after_effects, merged) = self.after_effects(state, step, parent_closed)?;
 
         // Observation: split on every observed fluent still unknown.
         let mut items = Vec::new();
@@ -142,9 +145,10 @@ impl Task {
             }
             if observed.is_empty() {
                 // Nothing to observe: the state after the effects is the successor (closed
-                // again: a merge of outcomes may allow more propagation).
+                // again: a merge of outcomes may allow more propagation, and rules may fire
+                // on what the effects' closure left; otherwise it is closed already).
                 let mut t = s;
-                if self.close(&mut t, None) {
+                if (!merged && self.rules.is_empty()) || self.close(&mut t, None) {
                     items.push(Successor {
                         outcome: StepOutcome {
                             choices,
@@ -155,7 +159,7 @@ impl Task {
                 }
                 continue;
             }
-            self.split_on(s, &choices, &observed, &mut items);
+            self.split_on(s, !merged, &choices, &observed, &mut items);
         }
         if items.is_empty() {
             return Err(NotApplicable::Inconsistent);
@@ -165,12 +169,14 @@ impl Task {
 
     /// The states after the effects of `step`, one per combination of `oneof` outcomes that
     /// is consistent, with the outcome chosen of each action (none when nothing branches);
-    /// merged into one under partial observability.
+    /// merged into one under partial observability (then `true`: the merge is not closed).
+    #[allow(clippy::type_complexity)]
     fn after_effects(
         &self,
         state: &KnowledgeState,
         step: &[ActionId],
-    ) -> Result<Vec<(Vec<u16>, KnowledgeState)>, NotApplicable> {
+        parent_closed: bool,
+    ) -> Result<(Vec<(Vec<u16>, KnowledgeState)>, bool), NotApplicable> {
         // Enumerate the combinations of oneof outcomes.
         let counts: Vec<usize> = step
             .iter()
@@ -180,7 +186,7 @@ impl Task {
         let mut after_effects: Vec<(Vec<u16>, KnowledgeState)> = Vec::new();
         let mut choice = vec![0usize; step.len()];
         loop {
-            if let Some(s) = self.apply_effects(state, step, &choice, true) {
+            if let Some(s) = self.apply_effects_from(state, step, &choice, true, parent_closed) {
                 after_effects.push((choice.iter().map(|&c| c as u16).collect(), s));
             }
             if !next_combination(&mut choice, &counts) {
@@ -195,11 +201,11 @@ impl Task {
             for (_, s) in &after_effects[1..] {
                 merged = merged.meet(s);
             }
-            after_effects = vec![(Vec::new(), merged)];
+            return Ok((vec![(Vec::new(), merged)], true));
         } else if !branching {
             after_effects[0].0.clear();
         }
-        Ok(after_effects)
+        Ok((after_effects, false))
     }
 
     /// Appends to `items` the successors of observing `observed` in `s`.
@@ -208,16 +214,18 @@ impl Task {
     /// then imply is no split of its own (observing which of k places a `oneof` puts the robot
     /// in gives k outcomes, not 2^k). The last fluent is split first and false comes before
     /// true, so outcomes come in the order of counting in binary with the first fluent as the
-    /// lowest bit.
+    /// lowest bit. `closed` says whether `s` is closed (each split's closure then starts from
+    /// the one fluent it sets).
     fn split_on(
         &self,
         s: KnowledgeState,
+        closed: bool,
         choices: &[u16],
         observed: &[FluentId],
         items: &mut Vec<Successor>,
     ) {
-        let mut open = vec![(s, observed.len())];
-        while let Some((t, mut i)) = open.pop() {
+        let mut open = vec![(s, observed.len(), closed)];
+        while let Some((t, mut i, closed)) = open.pop() {
             while i > 0 && !t.is_unknown(observed[i - 1]) {
                 i -= 1;
             }
@@ -245,8 +253,8 @@ impl Task {
                     fluent: f,
                     positive,
                 });
-                if self.close(&mut u, None) {
-                    open.push((u, i - 1));
+                if self.close_from(&mut u, None, closed.then_some(&t)) {
+                    open.push((u, i - 1, true));
                 }
             }
         }
@@ -263,6 +271,20 @@ impl Task {
         choice: &[usize],
         forget_non_inertial: bool,
     ) -> Option<KnowledgeState> {
+        self.apply_effects_from(state, step, choice, forget_non_inertial, false)
+    }
+
+    /// [`apply_effects`](Task::apply_effects), told whether `state` is closed under the
+    /// clauses (the closure then starts from what the effects changed).
+    fn apply_effects_from(
+        &self,
+        state: &KnowledgeState,
+        step: &[ActionId],
+        choice: &[usize],
+        forget_non_inertial: bool,
+        state_closed: bool,
+    ) -> Option<KnowledgeState> {
+        let base = state_closed.then_some(state);
         let mut next = state.clone();
         if forget_non_inertial {
             next.forget_mask(&self.non_inertial_mask);
@@ -321,9 +343,9 @@ impl Task {
             }
         }
         let closed = match firm.as_mut() {
-            Some(firm) => self.close(&mut next, Some(firm)),
+            Some(firm) => self.close_from(&mut next, Some(firm), base),
             // Without rules nothing overrides a literal: every known one may count as firm.
-            None => self.close(&mut next, None),
+            None => self.close_from(&mut next, None, base),
         };
         closed.then_some(next)
     }
@@ -334,7 +356,18 @@ impl Task {
     pub(crate) fn close(
         &self,
         state: &mut KnowledgeState,
+        firm: Option<&mut KnowledgeState>,
+    ) -> bool {
+        self.close_from(state, firm, None)
+    }
+
+    /// [`close`](Task::close), given `base`: a state closed under the clauses that `state` was
+    /// made from, so that the clause propagation starts from the fluents where they differ.
+    pub(crate) fn close_from(
+        &self,
+        state: &mut KnowledgeState,
         mut firm: Option<&mut KnowledgeState>,
+        base: Option<&KnowledgeState>,
     ) -> bool {
         if self.rules.is_empty() && self.clauses.is_empty() {
             return true;
@@ -342,8 +375,13 @@ impl Task {
         if let Some(f) = firm.as_deref() {
             self.forget_overridable(state, f);
         }
+        let half = state.words().len() / 2;
+        let mut first = true;
         loop {
             let mut changed = false;
+            // What the rules set this round: after the first, the clauses were closed and
+            // only these can make one unit.
+            let mut ruled = vec![0u64; if first { 0 } else { half }];
             for r in &self.rules {
                 if !r.condition.iter().all(|&l| state.knows(l)) {
                     continue;
@@ -362,14 +400,25 @@ impl Task {
                     if let Some(f) = firm.as_deref_mut() {
                         f.set(l);
                     }
+                    if let Some(w) = ruled.get_mut(l.fluent.index() / 64) {
+                        *w |= 1 << (l.fluent.index() % 64);
+                    }
                     changed = true;
                 }
             }
-            let before = state.known_count();
-            if !propagate_clauses(state, &self.clauses) {
-                return false;
+            let seed = if first {
+                base.map(|b| differing(state, b))
+            } else {
+                Some(ruled)
+            };
+            first = false;
+            if !self.clauses.is_empty() && seed.as_ref().is_none_or(|s| s.iter().any(|&w| w != 0)) {
+                let before = state.known_count();
+                if !self.propagate_clauses(state, seed) {
+                    return false;
+                }
+                changed |= state.known_count() != before;
             }
-            changed |= state.known_count() != before;
             if !changed {
                 return true;
             }
@@ -405,59 +454,13 @@ impl Task {
     }
 }
 
-/// Unit-propagates `clauses` on `state` to a fixpoint. Returns false on a contradiction.
-pub(crate) fn propagate_clauses(state: &mut KnowledgeState, clauses: &[Clause]) -> bool {
-    loop {
-        let mut changed = false;
-        for c in clauses {
-            if let Some(v) = c.validity {
-                if !state.knows(Literal::pos(v)) {
-                    continue;
-                }
-            }
-            let mut true_count = 0;
-            let mut open: Option<Literal> = None;
-            let mut open_count = 0;
-            for &l in &c.literals {
-                if state.knows(l) {
-                    true_count += 1;
-                } else if !state.knows(l.negated()) {
-                    open_count += 1;
-                    open = Some(l);
-                }
-            }
-            match c.kind {
-                ClauseKind::ExactlyOne => {
-                    if true_count > 1 || (true_count == 0 && open_count == 0) {
-                        return false;
-                    }
-                    if true_count == 1 && open_count > 0 {
-                        for &l in &c.literals {
-                            if !state.knows(l) {
-                                state.set(l.negated());
-                            }
-                        }
-                        changed = true;
-                    } else if true_count == 0 && open_count == 1 {
-                        state.set(open.expect("one open literal"));
-                        changed = true;
-                    }
-                }
-                ClauseKind::AtLeastOne => {
-                    if true_count == 0 && open_count == 0 {
-                        return false;
-                    }
-                    if true_count == 0 && open_count == 1 {
-                        state.set(open.expect("one open literal"));
-                        changed = true;
-                    }
-                }
-            }
-        }
-        if !changed {
-            return true;
-        }
-    }
+/// The fluents whose knowledge differs between `a` and `b`, one bit each.
+fn differing(a: &KnowledgeState, b: &KnowledgeState) -> Vec<u64> {
+    let (a, b) = (a.words(), b.words());
+    let h = a.len() / 2;
+    (0..h)
+        .map(|w| (a[w] ^ b[w]) | (a[h + w] ^ b[h + w]))
+        .collect()
 }
 
 /// Advances `choice` to the next combination of outcome indices (an odometer over `counts`,

@@ -241,6 +241,8 @@ pub struct Task {
     pub(crate) non_inertial_mask: Vec<u64>,
     /// For each fluent, the clauses that mention it (derived).
     pub(crate) clauses_of: Vec<Vec<u32>>,
+    /// The clauses as word masks, for propagation (derived).
+    pub(crate) clause_masks: crate::clauses::ClauseMasks,
     /// For each fluent, the rules whose condition mentions it (derived).
     pub(crate) rules_of: Vec<Vec<u32>>,
     /// For each literal fact (`2f` true, `2f+1` false), the actions watching it: an action is
@@ -296,6 +298,7 @@ impl Task {
             signature: Signature::default(),
             non_inertial_mask: Vec::new(),
             clauses_of: Vec::new(),
+            clause_masks: Default::default(),
             rules_of: Vec::new(),
             watch: Vec::new(),
             unwatched: Vec::new(),
@@ -344,7 +347,7 @@ impl Task {
         // initially) and the rules.
         let mut init = self.initial.clone();
         let all_clauses: Vec<Clause> = self.clauses.iter().cloned().chain(initial_only).collect();
-        if !crate::successor::propagate_clauses(&mut init, &all_clauses)
+        if !crate::clauses::propagate_reference(&mut init, &all_clauses)
             || !self.close(&mut init, None)
         {
             return Err(TaskError::InconsistentInitialState);
@@ -431,6 +434,7 @@ impl Task {
                 self.clauses_of[v.index()].push(i as u32);
             }
         }
+        self.clause_masks = crate::clauses::ClauseMasks::compile(&self.clauses, words_for(n));
         self.rules_of = vec![Vec::new(); n];
         for (i, r) in self.rules.iter().enumerate() {
             for l in &r.condition {

@@ -1,0 +1,534 @@
+//! Unit propagation of the `:init` clauses over word masks.
+//!
+//! Closing every successor under the clauses dominated contingent search on domains that state
+//! many of them (unknown-blocksworld lists every cycle of `on` as a clause: 2 486 on 7 blocks,
+//! each `on` fluent in some 300 of them). Two things make it cheap here, and neither changes
+//! the closure (unit propagation to a fixpoint is the same whatever order the clauses are
+//! visited in, and fails on the same states):
+//!
+//! 1. A clause is stored as, per state word it mentions, the masks of its positive and its
+//!    negative literals, so counting its true and open literals is a few AND and popcount
+//!    operations instead of a bit lookup per literal.
+//! 2. Only clauses that can have become unit are visited: a pass after the first visits those
+//!    that mention a fluent (or the validity fluent) the previous pass changed, and, given a
+//!    base state already closed that the state was made from, the first pass visits those that
+//!    mention a fluent where the two differ. Any other clause is as it was when it was last
+//!    seen: neither unit nor violated.
+//!
+//! A clause with a repeated fluent (`(or p p)`, `(or p (not p))`) does not fit the masks'
+//! counting and is evaluated literal by literal, as before.
+
+use std::cell::{Cell, RefCell};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use crate::ids::Literal;
+use crate::state::KnowledgeState;
+use crate::task::{Clause, ClauseKind};
+
+/// The literals of one clause that fall in one state word.
+#[derive(Clone, Copy, Debug)]
+struct Part {
+    word: u32,
+    pos: u64,
+    neg: u64,
+}
+
+/// One compiled clause: its parts are `parts[start..end]`.
+#[derive(Clone, Copy, Debug)]
+struct Compiled {
+    start: u32,
+    end: u32,
+    exactly_one: bool,
+    /// The validity fluent's word and bit mask (`mask == 0`: always valid).
+    validity_word: u32,
+    validity_mask: u64,
+    /// Evaluated literal by literal (a fluent occurs twice).
+    by_literal: bool,
+}
+
+/// The task's clauses compiled to word masks (derived by `Task::finalize`).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ClauseMasks {
+    clauses: Vec<Compiled>,
+    parts: Vec<Part>,
+    /// For each fluent `f`, the clauses that mention it or have it as validity fluent:
+    /// `occurs[occurs_start[f]..occurs_start[f + 1]]`, ascending.
+    occurs_start: Vec<u32>,
+    occurs: Vec<u32>,
+    /// Tells compilations apart (for the cache of the last state found closed); 0 for none.
+    id: u64,
+}
+
+/// Adds `bits` (at most one per literal: no fluent repeats in a clause evaluated by masks) to
+/// a count that stops at 2, all that unit propagation needs to know.
+#[inline]
+fn add_saturating(count: u32, bits: u64) -> u32 {
+    if bits == 0 {
+        count
+    } else if bits & (bits - 1) != 0 {
+        2
+    } else {
+        (count + 1).min(2)
+    }
+}
+
+thread_local! {
+    static VISITS: Cell<u64> = const { Cell::new(0) };
+    /// The last state found closed, with the id of the masks it was checked against: the
+    /// search asks for the successors of every step of one state in a row.
+    static LAST_CLOSED: RefCell<(u64, Vec<u64>)> = const { RefCell::new((0, Vec::new())) };
+}
+
+static COMPILATIONS: AtomicU64 = AtomicU64::new(1);
+
+/// Returns how many clauses unit propagation has evaluated on this thread so far: the work
+/// of closing states under the `:init` clauses, for tests and profiles (a counter that does
+/// not depend on the machine's speed).
+pub fn clause_visits() -> u64 {
+    VISITS.with(Cell::get)
+}
+
+fn count_visits(n: u64) {
+    VISITS.with(|v| v.set(v.get() + n));
+}
+
+impl ClauseMasks {
+    /// Compiles `clauses` for states of `words` words per half.
+    pub(crate) fn compile(clauses: &[Clause], words: usize) -> Self {
+        let mut out = ClauseMasks {
+            id: COMPILATIONS.fetch_add(1, Ordering::Relaxed),
+            ..ClauseMasks::default()
+        };
+        let mut occurs: Vec<Vec<u32>> = vec![Vec::new(); 64 * words];
+        for (ci, c) in clauses.iter().enumerate() {
+            let mut fluents: Vec<usize> = c.literals.iter().map(|l| l.fluent.index()).collect();
+            fluents.extend(c.validity.map(|v| v.index()));
+            fluents.sort_unstable();
+            fluents.dedup();
+            for f in fluents {
+                occurs[f].push(ci as u32);
+            }
+            let start = out.parts.len() as u32;
+            let mut by_literal = false;
+            let mut lits: Vec<Literal> = c.literals.clone();
+            lits.sort_by_key(|l| l.fluent);
+            for (k, l) in lits.iter().enumerate() {
+                if k > 0 && lits[k - 1].fluent == l.fluent {
+                    by_literal = true;
+                }
+                let (w, bit) = (l.fluent.index() / 64, 1u64 << (l.fluent.index() % 64));
+                debug_assert!(w < words, "a clause's fluent outside the state");
+                if out.parts.len() == start as usize
+                    || out.parts.last().is_some_and(|p| p.word as usize != w)
+                {
+                    out.parts.push(Part {
+                        word: w as u32,
+                        pos: 0,
+                        neg: 0,
+                    });
+                }
+                let p = out.parts.last_mut().expect("pushed above");
+                if l.positive {
+                    p.pos |= bit;
+                } else {
+                    p.neg |= bit;
+                }
+            }
+            let (validity_word, validity_mask) = match c.validity {
+                Some(v) => ((v.index() / 64) as u32, 1u64 << (v.index() % 64)),
+                None => (0, 0),
+            };
+            out.clauses.push(Compiled {
+                start,
+                end: out.parts.len() as u32,
+                exactly_one: c.kind == ClauseKind::ExactlyOne,
+                validity_word,
+                validity_mask,
+                by_literal,
+            });
+        }
+        out.occurs_start.push(0);
+        for list in occurs {
+            out.occurs.extend(list);
+            out.occurs_start.push(out.occurs.len() as u32);
+        }
+        out
+    }
+
+    /// Marks in `candidates` (one bit per clause) every clause that mentions a fluent of
+    /// `filter` (one bit per fluent).
+    fn mark_candidates(&self, filter: &[u64], candidates: &mut [u64]) {
+        candidates.iter_mut().for_each(|w| *w = 0);
+        for (w, &word) in filter.iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let f = 64 * w + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let (a, b) = (self.occurs_start[f], self.occurs_start[f + 1]);
+                for &c in &self.occurs[a as usize..b as usize] {
+                    candidates[c as usize / 64] |= 1 << (c % 64);
+                }
+            }
+        }
+    }
+
+    /// Returns the number of compiled clauses.
+    pub(crate) fn len(&self) -> usize {
+        self.clauses.len()
+    }
+
+    /// Returns whether no clause of `state` is unit or violated (`state` is closed under
+    /// them), visiting every valid clause once.
+    pub(crate) fn is_closed(&self, state: &KnowledgeState, source: &[Clause]) -> bool {
+        let bits = state.words();
+        let known = LAST_CLOSED.with(|c| {
+            let c = c.borrow();
+            c.0 == self.id && c.1 == bits
+        });
+        if known {
+            return true;
+        }
+        let h = bits.len() / 2;
+        let mut visits = 0;
+        let mut closed = true;
+        for (i, c) in self.clauses.iter().enumerate() {
+            if c.validity_mask != 0 && bits[c.validity_word as usize] & c.validity_mask == 0 {
+                continue;
+            }
+            visits += 1;
+            let (t, open) = if c.by_literal {
+                count_literals(state, &source[i])
+            } else {
+                self.count(c, bits, h)
+            };
+            if t > 1 && c.exactly_one || t == 0 && open <= 1 || c.exactly_one && t == 1 && open > 0
+            {
+                closed = false;
+                break;
+            }
+        }
+        count_visits(visits);
+        if closed {
+            LAST_CLOSED.with(|c| {
+                let mut c = c.borrow_mut();
+                c.0 = self.id;
+                c.1.clear();
+                c.1.extend_from_slice(bits);
+            });
+        }
+        closed
+    }
+
+    /// Returns the true and the open literals of a clause evaluated by masks, each counted up
+    /// to 2.
+    #[inline]
+    fn count(&self, c: &Compiled, bits: &[u64], h: usize) -> (u32, u32) {
+        let (mut t, mut open) = (0, 0);
+        for p in &self.parts[c.start as usize..c.end as usize] {
+            let (tw, fw) = (bits[p.word as usize], bits[h + p.word as usize]);
+            let unknown = !(tw | fw);
+            t = add_saturating(t, (tw & p.pos) | (fw & p.neg));
+            open = add_saturating(open, unknown & (p.pos | p.neg));
+        }
+        (t, open)
+    }
+
+    /// Unit-propagates the clauses on `state` to a fixpoint; returns false on a contradiction
+    /// (the state is then of no use). With `seed`, a mask of fluents (one bit per fluent),
+    /// the first pass visits only clauses that mention one of them: the caller vouches that
+    /// every other valid clause is neither unit nor violated in `state`.
+    pub(crate) fn propagate(
+        &self,
+        state: &mut KnowledgeState,
+        source: &[Clause],
+        seed: Option<Vec<u64>>,
+    ) -> bool {
+        let h = state.words().len() / 2;
+        let mut filter = seed;
+        let mut delta = vec![0u64; h];
+        let mut candidates = vec![0u64; self.clauses.len().div_ceil(64)];
+        let mut visits = 0u64;
+        let result = loop {
+            let mut changed = false;
+            let mut failed = false;
+            if let Some(f) = filter.as_deref() {
+                self.mark_candidates(f, &mut candidates);
+            }
+            let mut next = 0usize;
+            loop {
+                // The next clause to visit: every one, or the next candidate.
+                let i = match filter {
+                    None if next < self.clauses.len() => next,
+                    None => break,
+                    Some(_) => match next_bit(&candidates, next) {
+                        Some(i) => i,
+                        None => break,
+                    },
+                };
+                next = i + 1;
+                let c = &self.clauses[i];
+                let bits = state.words();
+                if c.validity_mask != 0 && bits[c.validity_word as usize] & c.validity_mask == 0 {
+                    continue;
+                }
+                visits += 1;
+                let step = if c.by_literal {
+                    unit_by_literal(state, &source[i], &mut delta)
+                } else {
+                    self.unit_by_masks(c, state, &mut delta)
+                };
+                match step {
+                    Unit::Conflict => {
+                        failed = true;
+                        break;
+                    }
+                    Unit::Set => changed = true,
+                    Unit::Nothing => {}
+                }
+            }
+            if failed {
+                break false;
+            }
+            if !changed {
+                break true;
+            }
+            // The next pass needs only the clauses of what this one set.
+            match filter.as_mut() {
+                Some(f) => f.copy_from_slice(&delta),
+                None => filter = Some(delta.clone()),
+            }
+            delta.iter_mut().for_each(|w| *w = 0);
+        };
+        count_visits(visits);
+        result
+    }
+
+    /// Applies one clause evaluated by masks, recording in `delta` the fluents it sets.
+    #[inline]
+    fn unit_by_masks(&self, c: &Compiled, state: &mut KnowledgeState, delta: &mut [u64]) -> Unit {
+        let bits = state.words_mut();
+        let h = bits.len() / 2;
+        let (t, open) = self.count(c, bits, h);
+        let parts = &self.parts[c.start as usize..c.end as usize];
+        if c.exactly_one {
+            if t > 1 || t == 0 && open == 0 {
+                return Unit::Conflict;
+            }
+            if t == 1 && open > 0 {
+                // The one true literal excludes the open ones.
+                for p in parts {
+                    let w = p.word as usize;
+                    let unknown = !(bits[w] | bits[h + w]);
+                    bits[h + w] |= p.pos & unknown;
+                    bits[w] |= p.neg & unknown;
+                    delta[w] |= (p.pos | p.neg) & unknown;
+                }
+                return Unit::Set;
+            }
+        } else if t == 0 && open == 0 {
+            return Unit::Conflict;
+        }
+        if t == 0 && open == 1 {
+            // The only literal left must hold.
+            for p in parts {
+                let w = p.word as usize;
+                let unknown = !(bits[w] | bits[h + w]);
+                bits[w] |= p.pos & unknown;
+                bits[h + w] |= p.neg & unknown;
+                delta[w] |= (p.pos | p.neg) & unknown;
+            }
+            return Unit::Set;
+        }
+        Unit::Nothing
+    }
+}
+
+/// The first set bit of `bits` at or after `from`.
+#[inline]
+fn next_bit(bits: &[u64], from: usize) -> Option<usize> {
+    let mut w = from / 64;
+    let mut word = bits.get(w)? & (!0u64 << (from % 64));
+    loop {
+        if word != 0 {
+            return Some(64 * w + word.trailing_zeros() as usize);
+        }
+        w += 1;
+        word = *bits.get(w)?;
+    }
+}
+
+/// What applying one clause did.
+enum Unit {
+    Nothing,
+    Set,
+    Conflict,
+}
+
+/// The true and open literals of `c`, literal by literal.
+fn count_literals(state: &KnowledgeState, c: &Clause) -> (u32, u32) {
+    let (mut t, mut open) = (0, 0);
+    for &l in &c.literals {
+        if state.knows(l) {
+            t += 1;
+        } else if !state.knows(l.negated()) {
+            open += 1;
+        }
+    }
+    (t, open)
+}
+
+/// Applies one clause literal by literal (the rule of [`propagate_reference`]).
+fn unit_by_literal(state: &mut KnowledgeState, c: &Clause, delta: &mut [u64]) -> Unit {
+    let (t, open) = count_literals(state, c);
+    let mut set = |state: &mut KnowledgeState, l: Literal| {
+        if !state.knows(l) {
+            state.set(l);
+            delta[l.fluent.index() / 64] |= 1 << (l.fluent.index() % 64);
+        }
+    };
+    match c.kind {
+        ClauseKind::ExactlyOne if t > 1 || t == 0 && open == 0 => Unit::Conflict,
+        ClauseKind::ExactlyOne if t == 1 && open > 0 => {
+            for &l in &c.literals {
+                if !state.knows(l) {
+                    set(state, l.negated());
+                }
+            }
+            Unit::Set
+        }
+        ClauseKind::AtLeastOne if t == 0 && open == 0 => Unit::Conflict,
+        _ if t == 0 && open == 1 => {
+            let l = c
+                .literals
+                .iter()
+                .copied()
+                .find(|&l| !state.knows(l) && !state.knows(l.negated()))
+                .expect("one open literal");
+            set(state, l);
+            Unit::Set
+        }
+        _ => Unit::Nothing,
+    }
+}
+
+/// Unit-propagates `clauses` on `state` to a fixpoint by full passes, literal by literal.
+/// Returns false on a contradiction. The plain definition of the closure: the initial state
+/// uses it (with the clauses that only hold initially), and debug builds check
+/// [`ClauseMasks::propagate`] against it.
+pub(crate) fn propagate_reference(state: &mut KnowledgeState, clauses: &[Clause]) -> bool {
+    let mut visits = 0u64;
+    let result = loop {
+        let mut changed = false;
+        let mut failed = false;
+        for c in clauses {
+            if let Some(v) = c.validity {
+                if !state.knows(Literal::pos(v)) {
+                    continue;
+                }
+            }
+            visits += 1;
+            let mut true_count = 0;
+            let mut open: Option<Literal> = None;
+            let mut open_count = 0;
+            for &l in &c.literals {
+                if state.knows(l) {
+                    true_count += 1;
+                } else if !state.knows(l.negated()) {
+                    open_count += 1;
+                    open = Some(l);
+                }
+            }
+            match c.kind {
+                ClauseKind::ExactlyOne => {
+                    if true_count > 1 || (true_count == 0 && open_count == 0) {
+                        failed = true;
+                        break;
+                    }
+                    if true_count == 1 && open_count > 0 {
+                        for &l in &c.literals {
+                            if !state.knows(l) {
+                                state.set(l.negated());
+                            }
+                        }
+                        changed = true;
+                    } else if true_count == 0 && open_count == 1 {
+                        state.set(open.expect("one open literal"));
+                        changed = true;
+                    }
+                }
+                ClauseKind::AtLeastOne => {
+                    if true_count == 0 && open_count == 0 {
+                        failed = true;
+                        break;
+                    }
+                    if true_count == 0 && open_count == 1 {
+                        state.set(open.expect("one open literal"));
+                        changed = true;
+                    }
+                }
+            }
+        }
+        if failed {
+            break false;
+        }
+        if !changed {
+            break true;
+        }
+    };
+    count_visits(visits);
+    result
+}
+
+impl crate::task::Task {
+    /// Returns `state` closed under the causal rules and the `:init` clauses, as every
+    /// successor is, or `None` when it contradicts them.
+    pub fn closure(&self, state: &KnowledgeState) -> Option<KnowledgeState> {
+        let mut s = state.clone();
+        self.close(&mut s, None).then_some(s)
+    }
+
+    /// Whether the compiled masks are those of `self.clauses` (a task whose clauses were
+    /// changed after `finalize` falls back to the literal-by-literal passes).
+    fn masks_current(&self) -> bool {
+        self.clause_masks.len() == self.clauses.len()
+    }
+
+    /// Returns whether `state` is closed under the clauses (no valid clause unit or violated).
+    pub(crate) fn clauses_closed(&self, state: &KnowledgeState) -> bool {
+        !self.clauses.is_empty()
+            && self.masks_current()
+            && self.clause_masks.is_closed(state, &self.clauses)
+    }
+
+    /// Unit-propagates the clauses on `state` to a fixpoint (false on a contradiction); with
+    /// `seed`, starting from those fluents (see [`ClauseMasks::propagate`]). Debug builds
+    /// check the result against [`propagate_reference`].
+    pub(crate) fn propagate_clauses(
+        &self,
+        state: &mut KnowledgeState,
+        seed: Option<Vec<u64>>,
+    ) -> bool {
+        if !self.masks_current() {
+            return propagate_reference(state, &self.clauses);
+        }
+        let before = cfg!(debug_assertions).then(|| state.clone());
+        let ok = self.clause_masks.propagate(state, &self.clauses, seed);
+        if let Some(mut expected) = before {
+            // Not counted: the check is no work of the closure's.
+            let visits = clause_visits();
+            let expected_ok = propagate_reference(&mut expected, &self.clauses);
+            VISITS.with(|v| v.set(visits));
+            assert_eq!(
+                ok, expected_ok,
+                "clause propagation disagrees with the full passes"
+            );
+            if ok {
+                assert_eq!(
+                    *state, expected,
+                    "clause propagation disagrees with the full passes"
+                );
+            }
+        }
+        ok
+    }
+}
