@@ -57,6 +57,19 @@ pub(crate) struct ClauseMasks {
     occurs: Vec<u32>,
     /// Tells compilations apart (for the cache of the last state found closed); 0 for none.
     id: u64,
+    /// The clauses without a validity fluent, one bit each.
+    always: Vec<u64>,
+    /// Runs of clauses whose validity fluents are consecutive fluents (as `finalize` makes
+    /// them), so that which clauses hold in a state is a copy of bits.
+    runs: Vec<ValidityRun>,
+}
+
+/// Clauses `clause..clause + len` have validity fluents `fluent..fluent + len`.
+#[derive(Clone, Copy, Debug)]
+struct ValidityRun {
+    clause: u32,
+    fluent: u32,
+    len: u32,
 }
 
 /// Adds `bits` (at most one per literal: no fluent repeats in a clause evaluated by masks) to
@@ -100,7 +113,21 @@ impl ClauseMasks {
             ..ClauseMasks::default()
         };
         let mut occurs: Vec<Vec<u32>> = vec![Vec::new(); 64 * words];
+        out.always = vec![0; clauses.len().div_ceil(64)];
         for (ci, c) in clauses.iter().enumerate() {
+            match c.validity {
+                None => out.always[ci / 64] |= 1 << (ci % 64),
+                Some(v) => match out.runs.last_mut() {
+                    Some(r) if r.clause + r.len == ci as u32 && r.fluent + r.len == v.0 => {
+                        r.len += 1;
+                    }
+                    _ => out.runs.push(ValidityRun {
+                        clause: ci as u32,
+                        fluent: v.0,
+                        len: 1,
+                    }),
+                },
+            }
             let mut fluents: Vec<usize> = c.literals.iter().map(|l| l.fluent.index()).collect();
             fluents.extend(c.validity.map(|v| v.index()));
             fluents.sort_unstable();
@@ -155,9 +182,38 @@ impl ClauseMasks {
         out
     }
 
+    /// Sets `valid` (one bit per clause) to the clauses that hold in a state whose known-true
+    /// words are `known_true`: those without a validity fluent and those whose validity
+    /// fluent is known true.
+    fn valid_clauses(&self, known_true: &[u64], valid: &mut [u64]) {
+        valid.copy_from_slice(&self.always);
+        for r in &self.runs {
+            let mut k = 0;
+            while k < r.len {
+                let n = (r.len - k).min(64);
+                let bits = extract(known_true, (r.fluent + k) as usize, n);
+                deposit(valid, (r.clause + k) as usize, bits);
+                k += n;
+            }
+        }
+    }
+
     /// Marks in `candidates` (one bit per clause) every clause that mentions a fluent of
-    /// `filter` (one bit per fluent).
-    fn mark_candidates(&self, filter: &[u64], candidates: &mut [u64]) {
+    /// `filter` (one bit per fluent). Returns false, marking nothing, when that would cost
+    /// more than visiting every clause (the fluents occur in more clauses than there are).
+    fn mark_candidates(&self, filter: &[u64], candidates: &mut [u64]) -> bool {
+        let mut occurrences = 0;
+        for (w, &word) in filter.iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let f = 64 * w + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                occurrences += (self.occurs_start[f + 1] - self.occurs_start[f]) as usize;
+            }
+        }
+        if occurrences >= self.clauses.len() {
+            return false;
+        }
         candidates.iter_mut().for_each(|w| *w = 0);
         for (w, &word) in filter.iter().enumerate() {
             let mut bits = word;
@@ -170,6 +226,7 @@ impl ClauseMasks {
                 }
             }
         }
+        true
     }
 
     /// Returns the number of compiled clauses.
@@ -191,10 +248,12 @@ impl ClauseMasks {
         let h = bits.len() / 2;
         let mut visits = 0;
         let mut closed = true;
-        for (i, c) in self.clauses.iter().enumerate() {
-            if c.validity_mask != 0 && bits[c.validity_word as usize] & c.validity_mask == 0 {
-                continue;
-            }
+        let mut valid = vec![0u64; self.always.len()];
+        self.valid_clauses(&bits[..h], &mut valid);
+        let mut next = 0;
+        while let Some(i) = next_bit(&valid, next) {
+            next = i + 1;
+            let c = &self.clauses[i];
             visits += 1;
             let (t, open) = if c.by_literal {
                 count_literals(state, &source[i])
@@ -246,25 +305,24 @@ impl ClauseMasks {
         let h = state.words().len() / 2;
         let mut filter = seed;
         let mut delta = vec![0u64; h];
-        let mut candidates = vec![0u64; self.clauses.len().div_ceil(64)];
+        let mut candidates = vec![0u64; self.always.len()];
+        let mut valid = vec![0u64; self.always.len()];
         let mut visits = 0u64;
         let result = loop {
             let mut changed = false;
             let mut failed = false;
-            if let Some(f) = filter.as_deref() {
-                self.mark_candidates(f, &mut candidates);
+            // The clauses to visit: the valid ones (of those the filter's fluents occur in).
+            self.valid_clauses(&state.words()[..h], &mut valid);
+            let marked = filter
+                .as_deref()
+                .is_some_and(|f| self.mark_candidates(f, &mut candidates));
+            if marked {
+                candidates.iter_mut().zip(&valid).for_each(|(c, v)| *c &= v);
+            } else {
+                candidates.copy_from_slice(&valid);
             }
             let mut next = 0usize;
-            loop {
-                // The next clause to visit: every one, or the next candidate.
-                let i = match filter {
-                    None if next < self.clauses.len() => next,
-                    None => break,
-                    Some(_) => match next_bit(&candidates, next) {
-                        Some(i) => i,
-                        None => break,
-                    },
-                };
+            while let Some(i) = next_bit(&candidates, next) {
                 next = i + 1;
                 let c = &self.clauses[i];
                 let bits = state.words();
@@ -340,6 +398,30 @@ impl ClauseMasks {
             return Unit::Set;
         }
         Unit::Nothing
+    }
+}
+
+/// The `n` (1 to 64) bits of `words` from bit `at`.
+#[inline]
+fn extract(words: &[u64], at: usize, n: u32) -> u64 {
+    let (w, o) = (at / 64, at % 64);
+    let mut v = words[w] >> o;
+    if o > 0 && w + 1 < words.len() {
+        v |= words[w + 1] << (64 - o);
+    }
+    if n < 64 {
+        v &= (1u64 << n) - 1;
+    }
+    v
+}
+
+/// ORs `v` into `words` from bit `at` (the bits past the end are dropped: there are none).
+#[inline]
+fn deposit(words: &mut [u64], at: usize, v: u64) {
+    let (w, o) = (at / 64, at % 64);
+    words[w] |= v << o;
+    if o > 0 && w + 1 < words.len() {
+        words[w + 1] |= v >> (64 - o);
     }
 }
 
