@@ -51,8 +51,12 @@ struct Compiled {
 pub(crate) struct ClauseMasks {
     clauses: Vec<Compiled>,
     parts: Vec<Part>,
-    /// For each fluent `f`, the clauses that mention it or have it as validity fluent:
-    /// `occurs[occurs_start[f]..occurs_start[f + 1]]`, ascending.
+    /// For each fluent `f`, the clauses that may become unit (or violated) when `f` becomes
+    /// known true, `occurs[occurs_start[f]..occurs_start[f + 1]]`, and when it becomes known
+    /// false, at `f + 64 * words`; ascending. Known true: every `oneof` that mentions `f`,
+    /// every `or` with `(not f)`, every clause whose validity fluent `f` is. Known false:
+    /// every `oneof` that mentions `f` and every `or` with `f`. (An `or` a literal of which
+    /// becomes true is satisfied, not unit.)
     occurs_start: Vec<u32>,
     occurs: Vec<u32>,
     /// Tells compilations apart (for the cache of the last state found closed); 0 for none.
@@ -101,8 +105,13 @@ pub fn clause_visits() -> u64 {
     VISITS.with(Cell::get)
 }
 
-fn count_visits(n: u64) {
+pub(crate) fn count_visits(n: u64) {
     VISITS.with(|v| v.set(v.get() + n));
+}
+
+/// Puts the counter back (a check's own visits are no work of the closure's).
+pub(crate) fn set_clause_visits(n: u64) {
+    VISITS.with(|v| v.set(n));
 }
 
 impl ClauseMasks {
@@ -112,7 +121,8 @@ impl ClauseMasks {
             id: COMPILATIONS.fetch_add(1, Ordering::Relaxed),
             ..ClauseMasks::default()
         };
-        let mut occurs: Vec<Vec<u32>> = vec![Vec::new(); 64 * words];
+        let fluents = 64 * words;
+        let mut occurs: Vec<Vec<u32>> = vec![Vec::new(); 2 * fluents];
         out.always = vec![0; clauses.len().div_ceil(64)];
         for (ci, c) in clauses.iter().enumerate() {
             match c.validity {
@@ -128,12 +138,24 @@ impl ClauseMasks {
                     }),
                 },
             }
-            let mut fluents: Vec<usize> = c.literals.iter().map(|l| l.fluent.index()).collect();
-            fluents.extend(c.validity.map(|v| v.index()));
-            fluents.sort_unstable();
-            fluents.dedup();
-            for f in fluents {
-                occurs[f].push(ci as u32);
+            // (list index, clause): true is `f`, false is `fluents + f`.
+            let exactly_one = c.kind == ClauseKind::ExactlyOne;
+            let mut lists: Vec<usize> = Vec::new();
+            for l in &c.literals {
+                let f = l.fluent.index();
+                if exactly_one {
+                    lists.extend([f, fluents + f]);
+                } else if l.positive {
+                    lists.push(fluents + f);
+                } else {
+                    lists.push(f);
+                }
+            }
+            lists.extend(c.validity.map(|v| v.index()));
+            lists.sort_unstable();
+            lists.dedup();
+            for k in lists {
+                occurs[k].push(ci as u32);
             }
             let start = out.parts.len() as u32;
             let mut by_literal = false;
@@ -198,15 +220,17 @@ impl ClauseMasks {
         }
     }
 
-    /// Marks in `candidates` (one bit per clause) every clause that mentions a fluent of
-    /// `filter` (one bit per fluent). Returns false, marking nothing, when that would cost
-    /// more than visiting every clause (the fluents occur in more clauses than there are).
+    /// Marks in `candidates` (one bit per clause) every clause that may have become unit by
+    /// what `filter` says became known: in the layout of a state, the fluents that became
+    /// known true, then those that became known false. Returns false, marking nothing, when
+    /// that would cost more than visiting every clause (the lists are longer than that).
     fn mark_candidates(&self, filter: &[u64], candidates: &mut [u64]) -> bool {
+        let h = filter.len() / 2;
         let mut occurrences = 0;
         for (w, &word) in filter.iter().enumerate() {
             let mut bits = word;
             while bits != 0 {
-                let f = 64 * w + bits.trailing_zeros() as usize;
+                let f = 64 * (w % h) + bits.trailing_zeros() as usize + 64 * h * (w / h);
                 bits &= bits - 1;
                 occurrences += (self.occurs_start[f + 1] - self.occurs_start[f]) as usize;
             }
@@ -218,7 +242,7 @@ impl ClauseMasks {
         for (w, &word) in filter.iter().enumerate() {
             let mut bits = word;
             while bits != 0 {
-                let f = 64 * w + bits.trailing_zeros() as usize;
+                let f = 64 * (w % h) + bits.trailing_zeros() as usize + 64 * h * (w / h);
                 bits &= bits - 1;
                 let (a, b) = (self.occurs_start[f], self.occurs_start[f + 1]);
                 for &c in &self.occurs[a as usize..b as usize] {
@@ -295,7 +319,8 @@ impl ClauseMasks {
     /// Unit-propagates the clauses on `state` to a fixpoint; returns false on a contradiction
     /// (the state is then of no use). With `seed`, a mask of fluents (one bit per fluent),
     /// the first pass visits only clauses that mention one of them: the caller vouches that
-    /// every other valid clause is neither unit nor violated in `state`.
+    /// every other valid clause is neither unit nor violated in `state`. Each later pass
+    /// visits the clauses that what the pass before set may have made unit.
     pub(crate) fn propagate(
         &self,
         state: &mut KnowledgeState,
@@ -303,8 +328,9 @@ impl ClauseMasks {
         seed: Option<Vec<u64>>,
     ) -> bool {
         let h = state.words().len() / 2;
-        let mut filter = seed;
-        let mut delta = vec![0u64; h];
+        // Anything may have happened to a seed fluent: it counts as become true and false.
+        let mut filter = seed.map(|s| [s.as_slice(), s.as_slice()].concat());
+        let mut delta = vec![0u64; 2 * h];
         let mut candidates = vec![0u64; self.always.len()];
         let mut valid = vec![0u64; self.always.len()];
         let mut visits = 0u64;
@@ -361,7 +387,8 @@ impl ClauseMasks {
         result
     }
 
-    /// Applies one clause evaluated by masks, recording in `delta` the fluents it sets.
+    /// Applies one clause evaluated by masks, recording in `delta` (laid out as a state) the
+    /// literals it sets.
     #[inline]
     fn unit_by_masks(&self, c: &Compiled, state: &mut KnowledgeState, delta: &mut [u64]) -> Unit {
         let bits = state.words_mut();
@@ -379,7 +406,8 @@ impl ClauseMasks {
                     let unknown = !(bits[w] | bits[h + w]);
                     bits[h + w] |= p.pos & unknown;
                     bits[w] |= p.neg & unknown;
-                    delta[w] |= (p.pos | p.neg) & unknown;
+                    delta[h + w] |= p.pos & unknown;
+                    delta[w] |= p.neg & unknown;
                 }
                 return Unit::Set;
             }
@@ -393,7 +421,8 @@ impl ClauseMasks {
                 let unknown = !(bits[w] | bits[h + w]);
                 bits[w] |= p.pos & unknown;
                 bits[h + w] |= p.neg & unknown;
-                delta[w] |= (p.pos | p.neg) & unknown;
+                delta[w] |= p.pos & unknown;
+                delta[h + w] |= p.neg & unknown;
             }
             return Unit::Set;
         }
@@ -459,13 +488,16 @@ fn count_literals(state: &KnowledgeState, c: &Clause) -> (u32, u32) {
     (t, open)
 }
 
-/// Applies one clause literal by literal (the rule of [`propagate_reference`]).
+/// Applies one clause literal by literal (the rule of the full passes in `closure.rs`), recording in
+/// `delta` (laid out as a state) the literals it sets.
 fn unit_by_literal(state: &mut KnowledgeState, c: &Clause, delta: &mut [u64]) -> Unit {
     let (t, open) = count_literals(state, c);
+    let h = delta.len() / 2;
     let mut set = |state: &mut KnowledgeState, l: Literal| {
         if !state.knows(l) {
             state.set(l);
-            delta[l.fluent.index() / 64] |= 1 << (l.fluent.index() % 64);
+            let off = if l.positive { 0 } else { h };
+            delta[off + l.fluent.index() / 64] |= 1 << (l.fluent.index() % 64);
         }
     };
     match c.kind {
@@ -490,127 +522,5 @@ fn unit_by_literal(state: &mut KnowledgeState, c: &Clause, delta: &mut [u64]) ->
             Unit::Set
         }
         _ => Unit::Nothing,
-    }
-}
-
-/// Unit-propagates `clauses` on `state` to a fixpoint by full passes, literal by literal.
-/// Returns false on a contradiction. The plain definition of the closure: the initial state
-/// uses it (with the clauses that only hold initially), and debug builds check
-/// [`ClauseMasks::propagate`] against it.
-pub(crate) fn propagate_reference(state: &mut KnowledgeState, clauses: &[Clause]) -> bool {
-    let mut visits = 0u64;
-    let result = loop {
-        let mut changed = false;
-        let mut failed = false;
-        for c in clauses {
-            if let Some(v) = c.validity {
-                if !state.knows(Literal::pos(v)) {
-                    continue;
-                }
-            }
-            visits += 1;
-            let mut true_count = 0;
-            let mut open: Option<Literal> = None;
-            let mut open_count = 0;
-            for &l in &c.literals {
-                if state.knows(l) {
-                    true_count += 1;
-                } else if !state.knows(l.negated()) {
-                    open_count += 1;
-                    open = Some(l);
-                }
-            }
-            match c.kind {
-                ClauseKind::ExactlyOne => {
-                    if true_count > 1 || (true_count == 0 && open_count == 0) {
-                        failed = true;
-                        break;
-                    }
-                    if true_count == 1 && open_count > 0 {
-                        for &l in &c.literals {
-                            if !state.knows(l) {
-                                state.set(l.negated());
-                            }
-                        }
-                        changed = true;
-                    } else if true_count == 0 && open_count == 1 {
-                        state.set(open.expect("one open literal"));
-                        changed = true;
-                    }
-                }
-                ClauseKind::AtLeastOne => {
-                    if true_count == 0 && open_count == 0 {
-                        failed = true;
-                        break;
-                    }
-                    if true_count == 0 && open_count == 1 {
-                        state.set(open.expect("one open literal"));
-                        changed = true;
-                    }
-                }
-            }
-        }
-        if failed {
-            break false;
-        }
-        if !changed {
-            break true;
-        }
-    };
-    count_visits(visits);
-    result
-}
-
-impl crate::task::Task {
-    /// Returns `state` closed under the causal rules and the `:init` clauses, as every
-    /// successor is, or `None` when it contradicts them.
-    pub fn closure(&self, state: &KnowledgeState) -> Option<KnowledgeState> {
-        let mut s = state.clone();
-        self.close(&mut s, None).then_some(s)
-    }
-
-    /// Whether the compiled masks are those of `self.clauses` (a task whose clauses were
-    /// changed after `finalize` falls back to the literal-by-literal passes).
-    fn masks_current(&self) -> bool {
-        self.clause_masks.len() == self.clauses.len()
-    }
-
-    /// Returns whether `state` is closed under the clauses (no valid clause unit or violated).
-    pub(crate) fn clauses_closed(&self, state: &KnowledgeState) -> bool {
-        !self.clauses.is_empty()
-            && self.masks_current()
-            && self.clause_masks.is_closed(state, &self.clauses)
-    }
-
-    /// Unit-propagates the clauses on `state` to a fixpoint (false on a contradiction); with
-    /// `seed`, starting from those fluents (see [`ClauseMasks::propagate`]). Debug builds
-    /// check the result against [`propagate_reference`].
-    pub(crate) fn propagate_clauses(
-        &self,
-        state: &mut KnowledgeState,
-        seed: Option<Vec<u64>>,
-    ) -> bool {
-        if !self.masks_current() {
-            return propagate_reference(state, &self.clauses);
-        }
-        let before = cfg!(debug_assertions).then(|| state.clone());
-        let ok = self.clause_masks.propagate(state, &self.clauses, seed);
-        if let Some(mut expected) = before {
-            // Not counted: the check is no work of the closure's.
-            let visits = clause_visits();
-            let expected_ok = propagate_reference(&mut expected, &self.clauses);
-            VISITS.with(|v| v.set(visits));
-            assert_eq!(
-                ok, expected_ok,
-                "clause propagation disagrees with the full passes"
-            );
-            if ok {
-                assert_eq!(
-                    *state, expected,
-                    "clause propagation disagrees with the full passes"
-                );
-            }
-        }
-        ok
     }
 }

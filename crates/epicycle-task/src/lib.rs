@@ -30,6 +30,7 @@
 
 mod budget;
 mod clauses;
+mod closure;
 mod constraint;
 mod ids;
 mod signature;

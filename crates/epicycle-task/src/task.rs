@@ -347,7 +347,7 @@ impl Task {
         // initially) and the rules.
         let mut init = self.initial.clone();
         let all_clauses: Vec<Clause> = self.clauses.iter().cloned().chain(initial_only).collect();
-        if !crate::clauses::propagate_reference(&mut init, &all_clauses)
+        if !crate::closure::propagate_reference(&mut init, &all_clauses)
             || !self.close(&mut init, None)
         {
             return Err(TaskError::InconsistentInitialState);

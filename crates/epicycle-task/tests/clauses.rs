@@ -188,6 +188,58 @@ fn the_closure_is_the_fixpoint_of_full_passes_on_random_clause_sets() {
     );
 }
 
+#[test]
+fn conditional_effects_keep_the_closure_of_full_passes() {
+    // A step whose effect may fire makes its fluents unknown: the closure then starts from
+    // forgotten literals too. Debug builds check every propagation against full passes
+    // inside the successor function; this drives it through such steps.
+    if !cfg!(debug_assertions) {
+        return;
+    }
+    let mut rng = Rng(0xc0de_f1a9);
+    let mut steps = 0;
+    for _ in 0..600 {
+        let fluents = 3 + rng.below(8);
+        let mut task = random_task(&mut rng, fluents);
+        for k in 0..3 {
+            let effect = ConditionalEffect {
+                condition: vec![rng.literal(fluents)],
+                literals: (0..rng.below(3) + 1)
+                    .map(|_| rng.literal(fluents))
+                    .collect(),
+            };
+            task.actions.push(Action {
+                name: format!("(maybe {k})"),
+                precondition: Condition::always(),
+                outcomes: vec![Outcome {
+                    effects: vec![effect],
+                }],
+                observes: vec![rng.below(fluents) as u32]
+                    .into_iter()
+                    .map(FluentId)
+                    .collect(),
+                resources: vec![],
+            });
+        }
+        if task.finalize().is_err() {
+            continue;
+        }
+        let s = random_state(&mut rng, &task, fluents);
+        let Some(parent) = task.closure(&s) else {
+            continue;
+        };
+        for a in 0..task.actions.len() {
+            if let Ok(succ) = task.successors(&parent, &[ActionId(a as u32)]) {
+                for item in &succ.items {
+                    assert_eq!(task.closure(&item.state).as_ref(), Some(&item.state));
+                }
+                steps += 1;
+            }
+        }
+    }
+    assert!(steps > 1000, "{steps} steps");
+}
+
 /// Blocksworld-like clauses: `n` blocks, each on exactly one other block or the table, and
 /// no two blocks on one; plus one clause per pair against 2-cycles.
 fn blocks(n: u32) -> Task {
