@@ -91,9 +91,20 @@ fn add_saturating(count: u32, bits: u64) -> u32 {
 
 thread_local! {
     static VISITS: Cell<u64> = const { Cell::new(0) };
-    /// The last state found closed, with the id of the masks it was checked against: the
-    /// search asks for the successors of every step of one state in a row.
-    static LAST_CLOSED: RefCell<(u64, Vec<u64>)> = const { RefCell::new((0, Vec::new())) };
+    /// States found closed, with the id of the masks they were checked against, in slots by
+    /// hash: the search asks for the successors of every step of a state, and its look-ahead
+    /// returns to the same few states.
+    static CLOSED: RefCell<Vec<(u64, Vec<u64>)>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The number of slots of the cache of closed states.
+const CLOSED_SLOTS: usize = 256;
+
+/// The slot of a state's words in the cache of closed states.
+fn slot(bits: &[u64]) -> usize {
+    use std::hash::{BuildHasher, BuildHasherDefault};
+    let h = BuildHasherDefault::<rustc_hash::FxHasher>::default().hash_one(bits);
+    (h >> 32) as usize % CLOSED_SLOTS
 }
 
 static COMPILATIONS: AtomicU64 = AtomicU64::new(1);
@@ -262,9 +273,11 @@ impl ClauseMasks {
     /// them), visiting every valid clause once.
     pub(crate) fn is_closed(&self, state: &KnowledgeState, source: &[Clause]) -> bool {
         let bits = state.words();
-        let known = LAST_CLOSED.with(|c| {
-            let c = c.borrow();
-            c.0 == self.id && c.1 == bits
+        let slot = slot(bits);
+        let known = CLOSED.with(|c| {
+            c.borrow()
+                .get(slot)
+                .is_some_and(|(id, words)| *id == self.id && words == bits)
         });
         if known {
             return true;
@@ -292,11 +305,15 @@ impl ClauseMasks {
         }
         count_visits(visits);
         if closed {
-            LAST_CLOSED.with(|c| {
+            CLOSED.with(|c| {
                 let mut c = c.borrow_mut();
-                c.0 = self.id;
-                c.1.clear();
-                c.1.extend_from_slice(bits);
+                if c.is_empty() {
+                    c.resize(CLOSED_SLOTS, (0, Vec::new()));
+                }
+                let (id, words) = &mut c[slot];
+                *id = self.id;
+                words.clear();
+                words.extend_from_slice(bits);
             });
         }
         closed
