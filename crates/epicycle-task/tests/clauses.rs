@@ -129,7 +129,7 @@ fn random_state(rng: &mut Rng, task: &Task, fluents: u64) -> KnowledgeState {
 
 #[test]
 fn the_closure_is_the_fixpoint_of_full_passes_on_random_clause_sets() {
-    let mut rng = Rng(0x5eed_c1a5_e5);
+    let mut rng = Rng(0x005e_edc1_a5e5);
     let mut checked = (0, 0, 0);
     for round in 0..1500 {
         let fluents = 3 + rng.below(if round % 4 == 0 { 70 } else { 9 });
