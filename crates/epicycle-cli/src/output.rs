@@ -155,6 +155,28 @@ pub fn stage_split(runs: &[EngineRun]) -> String {
     out
 }
 
+/// The longest stretches between two budget checks (`solve --stats`), the five longest, each
+/// with the call sites that began and ended it: where a run that overstays its limit spends
+/// the time no check sees.
+pub fn check_gaps_text() -> String {
+    let mut out = String::new();
+    if !epicycle_task::recording_check_gaps() {
+        return out;
+    }
+    for gap in epicycle_task::check_gaps().iter().take(5) {
+        out += &format!(
+            "longest unchecked: {:.3} s, {}:{} to {}:{} ({} checks there)\n",
+            gap.length.as_secs_f64(),
+            gap.from.file(),
+            gap.from.line(),
+            gap.to.file(),
+            gap.to.line(),
+            gap.checks
+        );
+    }
+    out
+}
+
 /// [`stage_split`] so far, for the JSON summary: the stages as a list of objects, and the
 /// engines the portfolio ran as another.
 pub fn stage_split_json(runs: &[EngineRun]) -> (serde_json::Value, serde_json::Value) {

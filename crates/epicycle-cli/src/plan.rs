@@ -147,10 +147,14 @@ pub fn search_config(args: &SolveArgs, budget: &Budget) -> SearchConfig {
 
 pub fn solve(args: SolveArgs, budget: &Budget) -> Exit {
     let stats = args.stats;
+    if stats {
+        epicycle_task::record_check_gaps();
+    }
     let mut runs = Vec::new();
     let code = solve_and_write(args, budget, &mut runs);
     if stats {
         eprint!("{}", crate::output::stage_split(&runs));
+        eprint!("{}", crate::output::check_gaps_text());
     }
     code
 }

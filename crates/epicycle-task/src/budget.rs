@@ -27,8 +27,9 @@
 //! assert_eq!(budget.exhausted(), Some(Exhausted::Cancelled));
 //! ```
 
+use std::panic::Location;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 /// Why a budget ran out.
@@ -241,12 +242,14 @@ impl Budget {
 
     /// Whether the budget ran out: cancelled, past the deadline, or over the memory cap as the
     /// installed probe measures it (no probe: memory is not checked here).
+    #[track_caller]
     pub fn exhausted(&self) -> Option<Exhausted> {
         self.exhausted_with_estimate(0)
     }
 
     /// Like [`Budget::exhausted`], but without a probe the memory cap is checked against
     /// `estimate`, the caller's own count of the bytes its structures hold.
+    #[track_caller]
     pub fn exhausted_with_estimate(&self, estimate: usize) -> Option<Exhausted> {
         self.out_of_time()
             .or_else(|| self.over_memory(estimate).then_some(Exhausted::Memory))
@@ -254,7 +257,11 @@ impl Budget {
 
     /// Cancelled or past the deadline: the cheap part of [`Budget::exhausted`], for a check
     /// at every step.
+    #[track_caller]
     pub fn out_of_time(&self) -> Option<Exhausted> {
+        if GAPS_ON.load(Ordering::Relaxed) {
+            note_check(Location::caller());
+        }
         if self.is_cancelled() {
             Some(Exhausted::Cancelled)
         } else if self.deadline.is_some_and(|d| Instant::now() >= d)
@@ -271,6 +278,93 @@ impl Budget {
         self.memory_limit
             .is_some_and(|cap| memory_in_use().unwrap_or(estimate) > cap)
     }
+}
+
+// Where a run goes longest without looking at its budget (`solve --stats`): a stage that
+// overstays its limit does so in its longest stretch between two checks, and the call sites
+// at both ends say which code that stretch is.
+
+static GAPS_ON: AtomicBool = AtomicBool::new(false);
+
+/// The last check: when (nanoseconds on [`clock_origin`]) and where.
+static LAST_CHECK: Mutex<Option<(u64, &'static Location<'static>)>> = Mutex::new(None);
+
+/// The longest gap seen ending at each call site (few sites: a short list).
+static GAPS: Mutex<Vec<CheckGap>> = Mutex::new(Vec::new());
+
+/// A stretch between two budget checks of the process: the longest one that ended at `to`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CheckGap {
+    /// The wall-clock time between the two checks.
+    pub length: Duration,
+    /// The call site of the check that began it.
+    pub from: &'static Location<'static>,
+    /// The call site of the check that ended it.
+    pub to: &'static Location<'static>,
+    /// How many checks this site made.
+    pub checks: u64,
+}
+
+/// Starts recording the stretches between budget checks (process-wide, for a diagnosis: it
+/// costs a lock per check). Every check of every [`Budget`] counts, from the call on.
+#[track_caller]
+pub fn record_check_gaps() {
+    GAPS_ON.store(true, Ordering::Relaxed);
+    note_check(Location::caller());
+}
+
+/// Whether [`record_check_gaps`] was called.
+pub fn recording_check_gaps() -> bool {
+    GAPS_ON.load(Ordering::Relaxed)
+}
+
+/// Counts a check made outside [`Budget::out_of_time`] (a stage's end, where no budget is at
+/// hand), so that the stretch up to it is measured too. Does nothing unless recording.
+#[track_caller]
+pub fn note_check_here() {
+    if GAPS_ON.load(Ordering::Relaxed) {
+        note_check(Location::caller());
+    }
+}
+
+fn note_check(site: &'static Location<'static>) {
+    let now = nanos_since_origin();
+    let Ok(mut last) = LAST_CHECK.lock() else {
+        return;
+    };
+    let from = last.replace((now, site));
+    drop(last);
+    let Ok(mut gaps) = GAPS.lock() else {
+        return;
+    };
+    let length = from.map_or(Duration::ZERO, |(at, _)| {
+        Duration::from_nanos(now.saturating_sub(at))
+    });
+    let from = from.map_or(site, |(_, s)| s);
+    match gaps.iter_mut().find(|g| g.to == site) {
+        Some(g) => {
+            g.checks += 1;
+            if length > g.length {
+                (g.length, g.from) = (length, from);
+            }
+        }
+        None => gaps.push(CheckGap {
+            length,
+            from,
+            to: site,
+            checks: 1,
+        }),
+    }
+}
+
+/// The longest stretch ending at each call site since [`record_check_gaps`], longest first,
+/// with the stretch from the last check up to now (ending here) among them.
+#[track_caller]
+pub fn check_gaps() -> Vec<CheckGap> {
+    note_check_here();
+    let mut gaps = GAPS.lock().map(|g| g.clone()).unwrap_or_default();
+    gaps.sort_by_key(|g| std::cmp::Reverse(g.length));
+    gaps
 }
 
 #[cfg(test)]
@@ -332,6 +426,24 @@ mod tests {
         assert!(share.cpu_deadline().unwrap() <= b.cpu_deadline().unwrap());
         assert_eq!(share.deadline(), None, "a CPU share has no wall deadline");
         assert!(share.remaining().unwrap() <= Duration::from_secs(1));
+    }
+
+    #[test]
+    fn the_longest_stretch_between_checks_is_found_by_its_sites() {
+        record_check_gaps();
+        let b = Budget::unlimited();
+        for _ in 0..3 {
+            let _ = b.out_of_time();
+        }
+        std::thread::sleep(Duration::from_millis(30));
+        let slow = Location::caller().line() + 1;
+        let _ = b.out_of_time();
+        let gaps = check_gaps();
+        let gap = gaps.iter().find(|g| g.to.line() == slow).expect("the site");
+        assert!(gap.length >= Duration::from_millis(30), "{gap:?}");
+        assert_eq!(gap.checks, 1);
+        // Other tests may check budgets meanwhile; this site's stretch began at one of ours.
+        assert!(gap.from.file().ends_with("budget.rs"), "{gap:?}");
     }
 
     #[test]

@@ -36,7 +36,10 @@ mod state;
 mod successor;
 mod task;
 
-pub use budget::{memory_in_use, process_cpu_time, set_memory_probe, Budget, Exhausted};
+pub use budget::{
+    check_gaps, memory_in_use, note_check_here, process_cpu_time, record_check_gaps,
+    recording_check_gaps, set_memory_probe, Budget, CheckGap, Exhausted,
+};
 pub use constraint::{ConstraintRejection, StateConstraint};
 pub use ids::{ActionId, EventId, FluentId, Literal, ObjectId, PredicateId, SchemaId, Truth};
 pub use signature::{FluentOrigin, GroundAtom, GroundOperator, Signature};

@@ -12,7 +12,7 @@
 
 use super::mutex::MutexGroups;
 use super::relaxation::{self, fact, NO_ACTION};
-use epicycle_task::{ActionId, FluentId, KnowledgeState, Literal, Task};
+use epicycle_task::{ActionId, Budget, FluentId, KnowledgeState, Literal, Task}; // s8-limits: Budget
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -279,6 +279,17 @@ impl AdditiveHeuristic {
         state: &KnowledgeState,
         mutex: Option<&MutexGroups>,
     ) -> Option<KnowledgeState> {
+        self.generalize_dead_end_within(state, mutex, &Budget::unlimited())
+    }
+
+    /// [`AdditiveHeuristic::generalize_dead_end`], looking at `budget` before each exploration:
+    /// `None` once it ran out (nothing learned). // s8-limits
+    pub fn generalize_dead_end_within(
+        &mut self,
+        state: &KnowledgeState,
+        mutex: Option<&MutexGroups>,
+        budget: &Budget,
+    ) -> Option<KnowledgeState> {
         let fluents = self.fluents;
         let mut start: Vec<u32> = Vec::new();
         for v in 0..fluents {
@@ -331,6 +342,9 @@ impl AdditiveHeuristic {
             }
         }
         for (g, ls) in by_group {
+            if budget.out_of_time().is_some() {
+                return None; // s8-limits
+            }
             let before = start.len();
             start.extend(ls.iter().map(|l| fact(l.negated())));
             self.explore_facts(start.iter().copied());
@@ -340,6 +354,9 @@ impl AdditiveHeuristic {
             }
         }
         for l in rest {
+            if budget.out_of_time().is_some() {
+                return None; // s8-limits
+            }
             start.push(fact(l.negated()));
             self.explore_facts(start.iter().copied());
             if self.best_goal().is_some() {

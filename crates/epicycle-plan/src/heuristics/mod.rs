@@ -13,7 +13,7 @@ mod relaxation;
 pub use hadd::{add_costs, AdditiveHeuristic, Estimate, INFINITE, MAX_FINITE};
 pub use mutex::MutexGroups;
 
-use epicycle_task::{ActionId, KnowledgeState, Literal, Task};
+use epicycle_task::{ActionId, Budget, KnowledgeState, Literal, Task}; // s8-limits: Budget
 
 /// A forbidden state–action pair learned from dead ends, as a heuristic may respect it: the
 /// action needs one of the literals (with none, it is never taken).
@@ -53,6 +53,20 @@ pub trait Heuristic: Send {
         None
     }
 
+    // s8-limits: the generalisation runs one relaxed exploration per literal (seconds on wide
+    // states): it looks at the budget between them and learns nothing once it ran out.
+    /// [`Heuristic::generalize_dead_end`] within `budget`: `None` (nothing learned, which is
+    /// sound) once it runs out. The default does not look at it.
+    fn generalize_dead_end_within(
+        &mut self,
+        state: &KnowledgeState,
+        mutex: Option<&MutexGroups>,
+        budget: &Budget,
+    ) -> Option<KnowledgeState> {
+        let _ = budget;
+        self.generalize_dead_end(state, mutex)
+    }
+
     /// Takes the forbidden pairs learned so far (all of them, the newest last) into account,
     /// so that estimates route around them. Only called where every reachable state is fully
     /// known (not knowing a literal's complement then means knowing the literal). The default
@@ -81,6 +95,16 @@ impl Heuristic for AdditiveHeuristic {
         mutex: Option<&MutexGroups>,
     ) -> Option<KnowledgeState> {
         AdditiveHeuristic::generalize_dead_end(self, state, mutex)
+    }
+
+    // s8-limits: within the budget.
+    fn generalize_dead_end_within(
+        &mut self,
+        state: &KnowledgeState,
+        mutex: Option<&MutexGroups>,
+        budget: &Budget,
+    ) -> Option<KnowledgeState> {
+        AdditiveHeuristic::generalize_dead_end_within(self, state, mutex, budget)
     }
 
     /// Rebuilds the relaxation with the pairs as extra preconditions

@@ -38,9 +38,11 @@ impl Search<'_> {
             return;
         }
         let o = tr.outcomes[k].choices.first().map_or(0, |&o| o as usize);
-        let Some(dead) = self
-            .heuristic
-            .generalize_dead_end(&self.graph.state(c).to_state(), self.mutex.as_ref())
+        let state = self.graph.state(c).to_state();
+        let budget = self.meter.budget();
+        let Some(dead) =
+            self.heuristic
+                .generalize_dead_end_within(&state, self.mutex.as_ref(), budget)
         else {
             return;
         };

@@ -56,6 +56,7 @@ impl Meter {
     }
 
     /// Whether the budget is cancelled or past its deadline (or a limit was hit before).
+    #[track_caller]
     pub fn out_of_time(&mut self) -> bool {
         if self.stopped.is_some() {
             return true;

@@ -322,14 +322,15 @@ impl Search<'_> {
                     plan.guarantee = Guarantee::Strong;
                 } else if self.config.request == Request::Auto {
                     // A strong plan is preferred: look for one in the whole reachable graph, if
-                    // it can be built in a share of the time the policy took (see
+                    // it can be built with a share of the work the policy took (see
                     // `Tuning::strong_retry_divisor`), so that small problems get a proof and
                     // large ones stay fast.
                     let t = self.tuning;
-                    let spend = (self.meter.elapsed() / t.strong_retry_divisor)
-                        .clamp(t.strong_retry_min, t.strong_retry_max);
-                    let share = self.meter.budget().share(spend);
-                    let complete = self.expand_reachable(init, t.strong_retry_expansions, &share);
+                    let work = (self.work() / u64::from(t.strong_retry_divisor.max(1)))
+                        .clamp(t.strong_retry_min_work, t.strong_retry_max_work);
+                    let share = self.meter.budget().share(t.strong_retry_max);
+                    let limits = (t.strong_retry_expansions, work);
+                    let complete = self.expand_reachable(init, limits, &share);
                     self.stats.labellings += 1;
                     let strong = label::strong(&self.graph);
                     if strong.solved[init as usize] {
@@ -352,10 +353,16 @@ impl Search<'_> {
     }
 
     /// Expands every state reachable from `init` (dead ends excepted), at most `expansions`
-    /// more, within `share` (a share of the run's budget). Returns whether the reachable graph
-    /// is now complete.
-    fn expand_reachable(&mut self, init: StateIndex, expansions: usize, share: &Budget) -> bool {
+    /// more and `work` more units of [`Search::work`], within `share` (a share of the run's
+    /// budget). Returns whether the reachable graph is now complete.
+    fn expand_reachable(
+        &mut self,
+        init: StateIndex,
+        (expansions, work): (usize, u64),
+        share: &Budget,
+    ) -> bool {
         let limit = self.stats.expanded + expansions;
+        let work_limit = self.work().saturating_add(work);
         let mut seen = vec![false; self.graph.len()];
         let mut stack = vec![init];
         while let Some(s) = stack.pop() {
@@ -370,6 +377,7 @@ impl Search<'_> {
             }
             if !self.graph.info[s as usize].expanded {
                 if self.stats.expanded >= limit
+                    || self.work() >= work_limit
                     || share.out_of_time().is_some()
                     || self.out_of_budget()
                 {

@@ -141,6 +141,7 @@ impl<'a> Search<'a> {
     }
 
     /// Returns true when a time or memory limit is reached; reports progress.
+    #[track_caller]
     pub(super) fn out_of_budget(&mut self) -> bool {
         if self.meter.out_of_time() {
             return true;
@@ -160,6 +161,14 @@ impl<'a> Search<'a> {
             });
         }
         false
+    }
+
+    /// The work done so far, in units that do not depend on the machine: successors computed
+    /// plus [`super::tuning::WORK_PER_EVALUATION`] per heuristic evaluation. Decisions on how
+    /// much more to spend count it rather than time, so that identical runs stay identical.
+    pub(super) fn work(&self) -> u64 {
+        self.stats.successors as u64
+            + self.stats.evaluations as u64 * super::tuning::WORK_PER_EVALUATION
     }
 
     /// Records the graph's accounting if it is the largest yet; returns its total.

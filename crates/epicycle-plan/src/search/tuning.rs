@@ -37,14 +37,24 @@ pub struct Tuning {
     /// small problems get a strong plan or a proof there is none, large ones stay fast.
     pub strong_extra_expansions: usize,
     /// Under `auto`, a policy engine that found a cyclic policy looks for a strong plan in the
-    /// whole reachable graph for the time it took divided by this (clamped to
-    /// `strong_retry_min..=strong_retry_max`, at most `strong_retry_expansions` expansions).
-    /// Default a quarter, 50 ms to 2 s, 20 000: small problems get a proof; with the whole time
-    /// the policy took, the wide first-responders states doubled the run and filled 4 GiB.
+    /// whole reachable graph for the work the policy took divided by this (clamped to
+    /// `strong_retry_min_work..=strong_retry_max_work`, at most `strong_retry_expansions`
+    /// expansions). Work is counted, not timed ([`Search::work`](super::space::Search::work):
+    /// successors computed plus [`WORK_PER_EVALUATION`] per heuristic evaluation), so that
+    /// identical runs make identical retries and give identical plans and counts; it was a
+    /// quarter of the policy's wall-clock time, which the machine's load changed. Default a
+    /// quarter, 10 000 to 400 000 units (about 50 ms to 2 s of CPU time on first-responders),
+    /// 20 000 expansions: small problems get a proof; with the whole time the policy took, the
+    /// wide first-responders states doubled the run and filled 4 GiB.
     pub strong_retry_divisor: u32,
     /// See `strong_retry_divisor`.
-    pub strong_retry_min: Duration,
+    pub strong_retry_min_work: u64,
     /// See `strong_retry_divisor`.
+    pub strong_retry_max_work: u64,
+    /// A backstop in time for the retry (a share of the budget, CPU time under `--clock cpu`):
+    /// the one decision of the policy engines that depends on time, reached only where the
+    /// retry's work takes longer than this. Default 4 s, twice what the work bound takes on
+    /// first-responders.
     pub strong_retry_max: Duration,
     /// See `strong_retry_divisor`.
     pub strong_retry_expansions: usize,
@@ -71,6 +81,11 @@ pub struct Tuning {
     pub depth_first_max_depth: u32,
 }
 
+/// The work units one heuristic evaluation counts for, against one successor computed (see
+/// [`Tuning::strong_retry_divisor`]): an h-add evaluation explores the whole relaxation, a
+/// successor copies one state and applies one outcome.
+pub const WORK_PER_EVALUATION: u64 = 16;
+
 fn additive(task: &Task) -> Box<dyn Heuristic> {
     Box::new(crate::heuristics::AdditiveHeuristic::new(task))
 }
@@ -86,8 +101,9 @@ impl Default for Tuning {
             label_every: 64,
             strong_extra_expansions: 256,
             strong_retry_divisor: 4,
-            strong_retry_min: Duration::from_millis(50),
-            strong_retry_max: Duration::from_secs(2),
+            strong_retry_min_work: 10_000,
+            strong_retry_max_work: 400_000,
+            strong_retry_max: Duration::from_secs(4),
             strong_retry_expansions: 20_000,
             preferred_boost: 1000,
             max_worlds: super::cases::MAX_WORLDS,
