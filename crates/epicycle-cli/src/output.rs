@@ -156,23 +156,34 @@ pub fn stage_split(runs: &[EngineRun]) -> String {
 }
 
 /// The longest stretches between two budget checks (`solve --stats`), the five longest, each
-/// with the call sites that began and ended it: where a run that overstays its limit spends
-/// the time no check sees.
+/// with the call sites that began and ended it, then the stretch in which the budget ran out
+/// and the one from the last check to here: where a run that overstays its limit spends the
+/// time no check sees.
 pub fn check_gaps_text() -> String {
-    let mut out = String::new();
     if !epicycle_task::recording_check_gaps() {
-        return out;
+        return String::new();
     }
-    for gap in epicycle_task::check_gaps().iter().take(5) {
-        out += &format!(
-            "longest unchecked: {:.3} s, {}:{} to {}:{} ({} checks there)\n",
+    let last = epicycle_task::last_gap();
+    let line = |what: &str, gap: &epicycle_task::CheckGap| {
+        format!(
+            "{what}: {:.3} s, {}:{} to {}:{} ({} checks there)\n",
             gap.length.as_secs_f64(),
             gap.from.file(),
             gap.from.line(),
             gap.to.file(),
             gap.to.line(),
             gap.checks
-        );
+        )
+    };
+    let mut out = String::new();
+    for gap in epicycle_task::check_gaps().iter().take(5) {
+        out += &line("longest unchecked", gap);
+    }
+    if let Some(gap) = epicycle_task::first_stop_gap() {
+        out += &line("unchecked until the budget ran out", &gap);
+    }
+    if let Some(gap) = last {
+        out += &line("unchecked since the last check", &gap);
     }
     out
 }

@@ -259,10 +259,10 @@ impl Budget {
     /// at every step.
     #[track_caller]
     pub fn out_of_time(&self) -> Option<Exhausted> {
-        if GAPS_ON.load(Ordering::Relaxed) {
-            note_check(Location::caller());
-        }
-        if self.is_cancelled() {
+        // The caller's site, read here: a closure would name itself.
+        let site = Location::caller();
+        let gap = GAPS_ON.load(Ordering::Relaxed).then(|| note_check(site));
+        let out = if self.is_cancelled() {
             Some(Exhausted::Cancelled)
         } else if self.deadline.is_some_and(|d| Instant::now() >= d)
             || self.cpu.as_ref().is_some_and(|c| c.passed())
@@ -270,7 +270,13 @@ impl Budget {
             Some(Exhausted::Time)
         } else {
             None
+        };
+        if let (Some(Some(gap)), Some(_)) = (gap, out) {
+            if let Ok(mut first) = FIRST_STOP.lock() {
+                first.get_or_insert(gap);
+            }
         }
+        out
     }
 
     /// Whether the process (by the probe) or, without a probe, `estimate` is over the cap.
@@ -288,6 +294,10 @@ static GAPS_ON: AtomicBool = AtomicBool::new(false);
 
 /// The last check: when (nanoseconds on [`clock_origin`]) and where.
 static LAST_CHECK: Mutex<Option<(u64, &'static Location<'static>)>> = Mutex::new(None);
+
+/// The stretch that ended at the first check to find the budget out: the run overstayed by
+/// at most its length.
+static FIRST_STOP: Mutex<Option<CheckGap>> = Mutex::new(None);
 
 /// The longest gap seen ending at each call site (few sites: a short list).
 static GAPS: Mutex<Vec<CheckGap>> = Mutex::new(Vec::new());
@@ -327,41 +337,54 @@ pub fn note_check_here() {
     }
 }
 
-fn note_check(site: &'static Location<'static>) {
+/// Counts a check at `site`; returns the stretch it ended (`None` for the first check).
+fn note_check(site: &'static Location<'static>) -> Option<CheckGap> {
     let now = nanos_since_origin();
-    let Ok(mut last) = LAST_CHECK.lock() else {
-        return;
-    };
-    let from = last.replace((now, site));
-    drop(last);
-    let Ok(mut gaps) = GAPS.lock() else {
-        return;
-    };
-    let length = from.map_or(Duration::ZERO, |(at, _)| {
-        Duration::from_nanos(now.saturating_sub(at))
-    });
-    let from = from.map_or(site, |(_, s)| s);
-    match gaps.iter_mut().find(|g| g.to == site) {
-        Some(g) => {
-            g.checks += 1;
-            if length > g.length {
-                (g.length, g.from) = (length, from);
-            }
+    let from = LAST_CHECK.lock().ok()?.replace((now, site));
+    let mut gaps = GAPS.lock().ok()?;
+    let (at, from) = from?;
+    let length = Duration::from_nanos(now.saturating_sub(at));
+    let entry = match gaps.iter_mut().position(|g| g.to == site) {
+        Some(i) => &mut gaps[i],
+        None => {
+            gaps.push(CheckGap {
+                length: Duration::ZERO,
+                from,
+                to: site,
+                checks: 0,
+            });
+            gaps.last_mut().expect("pushed")
         }
-        None => gaps.push(CheckGap {
-            length,
-            from,
-            to: site,
-            checks: 1,
-        }),
+    };
+    entry.checks += 1;
+    if length >= entry.length {
+        (entry.length, entry.from) = (length, from);
     }
+    Some(CheckGap {
+        length,
+        from,
+        to: site,
+        checks: entry.checks,
+    })
 }
 
-/// The longest stretch ending at each call site since [`record_check_gaps`], longest first,
-/// with the stretch from the last check up to now (ending here) among them.
+/// The stretch that ended at the first check to find the budget out of time (or cancelled),
+/// since [`record_check_gaps`]: the run overstayed its limit by at most its length.
+pub fn first_stop_gap() -> Option<CheckGap> {
+    FIRST_STOP.lock().ok().and_then(|g| *g)
+}
+
+/// The stretch from the last check up to here (a stage's end, the process's), ending it.
 #[track_caller]
+pub fn last_gap() -> Option<CheckGap> {
+    if !GAPS_ON.load(Ordering::Relaxed) {
+        return None;
+    }
+    note_check(Location::caller())
+}
+
+/// The longest stretch ending at each call site since [`record_check_gaps`], longest first.
 pub fn check_gaps() -> Vec<CheckGap> {
-    note_check_here();
     let mut gaps = GAPS.lock().map(|g| g.clone()).unwrap_or_default();
     gaps.sort_by_key(|g| std::cmp::Reverse(g.length));
     gaps

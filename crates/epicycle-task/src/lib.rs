@@ -37,8 +37,8 @@ mod successor;
 mod task;
 
 pub use budget::{
-    check_gaps, memory_in_use, note_check_here, process_cpu_time, record_check_gaps,
-    recording_check_gaps, set_memory_probe, Budget, CheckGap, Exhausted,
+    check_gaps, first_stop_gap, last_gap, memory_in_use, note_check_here, process_cpu_time,
+    record_check_gaps, recording_check_gaps, set_memory_probe, Budget, CheckGap, Exhausted,
 };
 pub use constraint::{ConstraintRejection, StateConstraint};
 pub use ids::{ActionId, EventId, FluentId, Literal, ObjectId, PredicateId, SchemaId, Truth};

@@ -316,6 +316,8 @@ impl Search<'_> {
         if let Some(nodes) = &ps.nodes {
             self.stats.policy_nodes = nodes.len();
         }
+        let heuristic_forbids = ps.heuristic_forbids;
+        super::space::free_later(ps, self.graph.len());
         match found {
             Ok(mut plan) => {
                 if plan.is_acyclic() {
@@ -343,7 +345,7 @@ impl Search<'_> {
             }
             Err(PolicyEnd::Limit) => self.meter.outcome(),
             Err(PolicyEnd::Dead) => {
-                if ps.heuristic_forbids || self.incomplete {
+                if heuristic_forbids || self.incomplete {
                     SolveOutcome::Incomplete
                 } else {
                     SolveOutcome::Unsolvable

@@ -56,18 +56,24 @@ pub(super) struct Search<'a> {
     idle_useless: Option<StateIndex>,
 }
 
-/// Frees a large graph on a thread of its own: millions of small allocations take seconds to
-/// free, and the answer (or the re-proof's deadline) should not wait for them.
-fn free_later(graph: SearchGraph) {
-    if graph.len() < 100_000 {
+/// Frees what a search built on a thread of its own when it is large: millions of small
+/// allocations take seconds to free, and the answer (or the re-proof's deadline, or the
+/// process's exit past a time limit) should not wait for them. `nodes` is the number of states
+/// it covers; below [`FREE_LATER_NODES`] a thread is not worth starting.
+pub(super) fn free_later<T: Send + 'static>(parts: T, nodes: usize) {
+    if nodes < FREE_LATER_NODES {
         return;
     }
     let spawned = std::thread::Builder::new()
-        .name("free-graph".into())
-        .spawn(move || drop(graph));
-    // Without a thread the graph was moved into the failed closure and is freed here.
+        .name("free-search".into())
+        .spawn(move || drop(parts));
+    // Without a thread the parts were moved into the failed closure and are freed here.
     drop(spawned);
 }
+
+/// See [`free_later`]: measured on first-responders p_16_20 stopped at its limit, freeing a
+/// graph of 90 000 states and its helpful actions inline took 0.07 s of CPU time past it.
+const FREE_LATER_NODES: usize = 10_000;
 
 /// The heuristic value of a state not evaluated yet.
 const NOT_EVALUATED: u32 = u32::MAX - 1;
@@ -132,12 +138,19 @@ impl<'a> Search<'a> {
         self.stats.states = self.graph.len();
         self.stats.elapsed = self.meter.elapsed();
         self.note_memory();
-        let result = SolveResult {
+        let nodes = self.graph.len();
+        let parts = (
+            self.graph,
+            self.helpful,
+            self.heuristic,
+            self.open,
+            self.compatible,
+        );
+        free_later(parts, nodes);
+        SolveResult {
             outcome,
             stats: self.stats,
-        };
-        free_later(self.graph);
-        result
+        }
     }
 
     /// Returns true when a time or memory limit is reached; reports progress.
