@@ -292,8 +292,12 @@ impl Budget {
 
 static GAPS_ON: AtomicBool = AtomicBool::new(false);
 
-/// The last check: when (nanoseconds on [`clock_origin`]) and where.
-static LAST_CHECK: Mutex<Option<(u64, &'static Location<'static>)>> = Mutex::new(None);
+thread_local! {
+    /// This thread's last check: when (nanoseconds on [`clock_origin`]) and where. Per
+    /// thread, because a stretch is one thread not looking (the by-cases search has its own).
+    static LAST_CHECK: std::cell::Cell<Option<(u64, &'static Location<'static>)>> =
+        const { std::cell::Cell::new(None) };
+}
 
 /// The stretch that ended at the first check to find the budget out: the run overstayed by
 /// at most its length.
@@ -302,7 +306,7 @@ static FIRST_STOP: Mutex<Option<CheckGap>> = Mutex::new(None);
 /// The longest gap seen ending at each call site (few sites: a short list).
 static GAPS: Mutex<Vec<CheckGap>> = Mutex::new(Vec::new());
 
-/// A stretch between two budget checks of the process: the longest one that ended at `to`.
+/// A stretch between two budget checks of one thread: the longest one that ended at `to`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct CheckGap {
     /// The wall-clock time between the two checks.
@@ -340,7 +344,7 @@ pub fn note_check_here() {
 /// Counts a check at `site`; returns the stretch it ended (`None` for the first check).
 fn note_check(site: &'static Location<'static>) -> Option<CheckGap> {
     let now = nanos_since_origin();
-    let from = LAST_CHECK.lock().ok()?.replace((now, site));
+    let from = LAST_CHECK.replace(Some((now, site)));
     let mut gaps = GAPS.lock().ok()?;
     let (at, from) = from?;
     let length = Duration::from_nanos(now.saturating_sub(at));
@@ -465,8 +469,8 @@ mod tests {
         let gap = gaps.iter().find(|g| g.to.line() == slow).expect("the site");
         assert!(gap.length >= Duration::from_millis(30), "{gap:?}");
         assert_eq!(gap.checks, 1);
-        // Other tests may check budgets meanwhile; this site's stretch began at one of ours.
-        assert!(gap.from.file().ends_with("budget.rs"), "{gap:?}");
+        // Stretches are per thread: other tests' checks meanwhile do not cut this one.
+        assert_eq!(gap.from.line(), slow - 4, "{gap:?}");
     }
 
     #[test]
