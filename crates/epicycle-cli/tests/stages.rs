@@ -80,8 +80,11 @@ fn the_search_is_split_by_engine_in_run_order() {
     let engine_names: Vec<&str> = engines.iter().map(|e| e.0.as_str()).collect();
     assert_eq!(engine_names, ["partial-policy"], "{err}");
     // Solved or not within the limit depends on the machine: the engine's end must agree
-    // with the run's outcome either way.
-    let outcome = if o.status.code() == Some(0) {
+    // with the search's outcome either way. A plan found at the edge of the limit is still
+    // the engine's answer, though the run then writes none and exits 20 (stage `output`).
+    let summary = err.lines().find(|l| l.starts_with('{')).expect("a summary");
+    let found = summary.contains(r#""outcome":"solved""#);
+    let outcome = if o.status.code() == Some(0) || found {
         "answered"
     } else {
         "out-of-budget"
