@@ -273,17 +273,7 @@ impl AdditiveHeuristic {
     /// at-most-one group known false while another member is known true is never dropped on its
     /// own: the true member is kept instead, which implies it. Without this, forgetting where the
     /// vehicle is *not* would let the relaxation place it everywhere at once, and the dead end
-    /// would keep every such literal.
-    pub fn generalize_dead_end(
-        &mut self,
-        state: &KnowledgeState,
-        mutex: Option<&MutexGroups>,
-    ) -> Option<KnowledgeState> {
-        self.generalize_dead_end_within(state, mutex, &Budget::unlimited())
-    }
-
-    /// [`AdditiveHeuristic::generalize_dead_end`], looking at `budget` before each exploration:
-    /// `None` once it ran out (nothing learned). // s8-limits
+    /// would keep every such literal. Out of `budget`, it stops and learns nothing (`None`).
     pub fn generalize_dead_end_within(
         &mut self,
         state: &KnowledgeState,
@@ -342,9 +332,7 @@ impl AdditiveHeuristic {
             }
         }
         for (g, ls) in by_group {
-            if budget.out_of_time().is_some() {
-                return None; // s8-limits
-            }
+            budget.out_of_time().map_or(Some(()), |_| None)?; // s8-limits: learn nothing
             let before = start.len();
             start.extend(ls.iter().map(|l| fact(l.negated())));
             self.explore_facts(start.iter().copied());
@@ -354,9 +342,7 @@ impl AdditiveHeuristic {
             }
         }
         for l in rest {
-            if budget.out_of_time().is_some() {
-                return None; // s8-limits
-            }
+            budget.out_of_time().map_or(Some(()), |_| None)?; // s8-limits: learn nothing
             start.push(fact(l.negated()));
             self.explore_facts(start.iter().copied());
             if self.best_goal().is_some() {

@@ -76,6 +76,18 @@ pub trait Heuristic: Send {
     }
 }
 
+// s8-limits: here, for hadd.rs's length.
+impl AdditiveHeuristic {
+    /// [`AdditiveHeuristic::generalize_dead_end_within`] with no budget.
+    pub fn generalize_dead_end(
+        &mut self,
+        state: &KnowledgeState,
+        mutex: Option<&MutexGroups>,
+    ) -> Option<KnowledgeState> {
+        self.generalize_dead_end_within(state, mutex, &Budget::unlimited())
+    }
+}
+
 impl Heuristic for AdditiveHeuristic {
     fn evaluate(&mut self, state: &KnowledgeState) -> u32 {
         AdditiveHeuristic::evaluate(self, state)
