@@ -43,7 +43,7 @@ pub struct Tuning {
     /// successors computed plus [`WORK_PER_EVALUATION`] per heuristic evaluation), so that
     /// identical runs make identical retries and give identical plans and counts; it was a
     /// quarter of the policy's wall-clock time, which the machine's load changed. Default a
-    /// quarter, 150 000 to 400 000 units (0.1 s on faults, 0.8 s on first-responders, to 2 s),
+    /// quarter, 10 000 to 400 000 units (a cost per unit that varies by domain, up to 5 times),
     /// 20 000 expansions: small problems get a proof; with the whole time the policy took, the
     /// wide first-responders states doubled the run and filled 4 GiB.
     pub strong_retry_divisor: u32,
@@ -101,7 +101,7 @@ impl Default for Tuning {
             label_every: 64,
             strong_extra_expansions: 256,
             strong_retry_divisor: 4,
-            strong_retry_min_work: 150_000,
+            strong_retry_min_work: 10_000,
             strong_retry_max_work: 400_000,
             strong_retry_max: Duration::from_secs(4),
             strong_retry_expansions: 20_000,
