@@ -27,8 +27,9 @@
 //! assert_eq!(budget.exhausted(), Some(Exhausted::Cancelled));
 //! ```
 
+use std::panic::Location;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 /// Why a budget ran out.
@@ -241,12 +242,14 @@ impl Budget {
 
     /// Whether the budget ran out: cancelled, past the deadline, or over the memory cap as the
     /// installed probe measures it (no probe: memory is not checked here).
+    #[track_caller]
     pub fn exhausted(&self) -> Option<Exhausted> {
         self.exhausted_with_estimate(0)
     }
 
     /// Like [`Budget::exhausted`], but without a probe the memory cap is checked against
     /// `estimate`, the caller's own count of the bytes its structures hold.
+    #[track_caller]
     pub fn exhausted_with_estimate(&self, estimate: usize) -> Option<Exhausted> {
         self.out_of_time()
             .or_else(|| self.over_memory(estimate).then_some(Exhausted::Memory))
@@ -254,8 +257,12 @@ impl Budget {
 
     /// Cancelled or past the deadline: the cheap part of [`Budget::exhausted`], for a check
     /// at every step.
+    #[track_caller]
     pub fn out_of_time(&self) -> Option<Exhausted> {
-        if self.is_cancelled() {
+        // The caller's site, read here: a closure would name itself.
+        let site = Location::caller();
+        let gap = GAPS_ON.load(Ordering::Relaxed).then(|| note_check(site));
+        let out = if self.is_cancelled() {
             Some(Exhausted::Cancelled)
         } else if self.deadline.is_some_and(|d| Instant::now() >= d)
             || self.cpu.as_ref().is_some_and(|c| c.passed())
@@ -263,7 +270,13 @@ impl Budget {
             Some(Exhausted::Time)
         } else {
             None
+        };
+        if let (Some(Some(gap)), Some(_)) = (gap, out) {
+            if let Ok(mut first) = FIRST_STOP.lock() {
+                first.get_or_insert(gap);
+            }
         }
+        out
     }
 
     /// Whether the process (by the probe) or, without a probe, `estimate` is over the cap.
@@ -271,6 +284,114 @@ impl Budget {
         self.memory_limit
             .is_some_and(|cap| memory_in_use().unwrap_or(estimate) > cap)
     }
+}
+
+// Where a run goes longest without looking at its budget (`solve --stats`): a stage that
+// overstays its limit does so in its longest stretch between two checks, and the call sites
+// at both ends say which code that stretch is.
+
+static GAPS_ON: AtomicBool = AtomicBool::new(false);
+
+thread_local! {
+    /// This thread's last check: when (nanoseconds on [`clock_origin`]) and where. Per
+    /// thread, because a stretch is one thread not looking (the by-cases search has its own).
+    static LAST_CHECK: std::cell::Cell<Option<(u64, &'static Location<'static>)>> =
+        const { std::cell::Cell::new(None) };
+}
+
+/// The stretch that ended at the first check to find the budget out: the run overstayed by
+/// at most its length.
+static FIRST_STOP: Mutex<Option<CheckGap>> = Mutex::new(None);
+
+/// The longest gap seen ending at each call site (few sites: a short list).
+static GAPS: Mutex<Vec<CheckGap>> = Mutex::new(Vec::new());
+
+/// A stretch between two budget checks of one thread: the longest one that ended at `to`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CheckGap {
+    /// The wall-clock time between the two checks.
+    pub length: Duration,
+    /// The call site of the check that began it.
+    pub from: &'static Location<'static>,
+    /// The call site of the check that ended it.
+    pub to: &'static Location<'static>,
+    /// How many checks this site made.
+    pub checks: u64,
+}
+
+/// Starts recording the stretches between budget checks (process-wide, for a diagnosis: it
+/// costs a lock per check). Every check of every [`Budget`] counts, from the call on.
+#[track_caller]
+pub fn record_check_gaps() {
+    GAPS_ON.store(true, Ordering::Relaxed);
+    note_check(Location::caller());
+}
+
+/// Whether [`record_check_gaps`] was called.
+pub fn recording_check_gaps() -> bool {
+    GAPS_ON.load(Ordering::Relaxed)
+}
+
+/// Counts a check made outside [`Budget::out_of_time`] (a stage's end, where no budget is at
+/// hand), so that the stretch up to it is measured too. Does nothing unless recording.
+#[track_caller]
+pub fn note_check_here() {
+    if GAPS_ON.load(Ordering::Relaxed) {
+        note_check(Location::caller());
+    }
+}
+
+/// Counts a check at `site`; returns the stretch it ended (`None` for the first check).
+fn note_check(site: &'static Location<'static>) -> Option<CheckGap> {
+    let now = nanos_since_origin();
+    let from = LAST_CHECK.replace(Some((now, site)));
+    let mut gaps = GAPS.lock().ok()?;
+    let (at, from) = from?;
+    let length = Duration::from_nanos(now.saturating_sub(at));
+    let entry = match gaps.iter_mut().position(|g| g.to == site) {
+        Some(i) => &mut gaps[i],
+        None => {
+            gaps.push(CheckGap {
+                length: Duration::ZERO,
+                from,
+                to: site,
+                checks: 0,
+            });
+            gaps.last_mut().expect("pushed")
+        }
+    };
+    entry.checks += 1;
+    if length >= entry.length {
+        (entry.length, entry.from) = (length, from);
+    }
+    Some(CheckGap {
+        length,
+        from,
+        to: site,
+        checks: entry.checks,
+    })
+}
+
+/// The stretch that ended at the first check to find the budget out of time (or cancelled),
+/// since [`record_check_gaps`]: the run overstayed its limit by at most its length.
+pub fn first_stop_gap() -> Option<CheckGap> {
+    FIRST_STOP.lock().ok().and_then(|g| *g)
+}
+
+/// The stretch from the last check up to here (a stage's end, the process's), ending it.
+#[track_caller]
+pub fn last_gap() -> Option<CheckGap> {
+    if !GAPS_ON.load(Ordering::Relaxed) {
+        return None;
+    }
+    note_check(Location::caller())
+}
+
+/// The longest stretch ending at each call site since [`record_check_gaps`], longest first.
+pub fn check_gaps() -> Vec<CheckGap> {
+    let mut gaps = GAPS.lock().map(|g| g.clone()).unwrap_or_default();
+    gaps.sort_by_key(|g| std::cmp::Reverse(g.length));
+    gaps
 }
 
 #[cfg(test)]
@@ -332,6 +453,24 @@ mod tests {
         assert!(share.cpu_deadline().unwrap() <= b.cpu_deadline().unwrap());
         assert_eq!(share.deadline(), None, "a CPU share has no wall deadline");
         assert!(share.remaining().unwrap() <= Duration::from_secs(1));
+    }
+
+    #[test]
+    fn the_longest_stretch_between_checks_is_found_by_its_sites() {
+        record_check_gaps();
+        let b = Budget::unlimited();
+        for _ in 0..3 {
+            let _ = b.out_of_time();
+        }
+        std::thread::sleep(Duration::from_millis(30));
+        let slow = Location::caller().line() + 1;
+        let _ = b.out_of_time();
+        let gaps = check_gaps();
+        let gap = gaps.iter().find(|g| g.to.line() == slow).expect("the site");
+        assert!(gap.length >= Duration::from_millis(30), "{gap:?}");
+        assert_eq!(gap.checks, 1);
+        // Stretches are per thread: other tests' checks meanwhile do not cut this one.
+        assert_eq!(gap.from.line(), slow - 4, "{gap:?}");
     }
 
     #[test]

@@ -38,7 +38,10 @@ mod state;
 mod successor;
 mod task;
 
-pub use budget::{memory_in_use, process_cpu_time, set_memory_probe, Budget, Exhausted};
+pub use budget::{
+    check_gaps, first_stop_gap, last_gap, memory_in_use, note_check_here, process_cpu_time,
+    record_check_gaps, recording_check_gaps, set_memory_probe, Budget, CheckGap, Exhausted,
+};
 pub use clauses::clause_visits;
 pub use constraint::{ConstraintRejection, StateConstraint};
 pub use ids::{ActionId, EventId, FluentId, Literal, ObjectId, PredicateId, SchemaId, Truth};

@@ -12,7 +12,7 @@
 
 use super::mutex::MutexGroups;
 use super::relaxation::{self, fact, NO_ACTION};
-use epicycle_task::{ActionId, FluentId, KnowledgeState, Literal, Task};
+use epicycle_task::{ActionId, Budget, FluentId, KnowledgeState, Literal, Task}; // s8-limits: Budget
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -273,11 +273,12 @@ impl AdditiveHeuristic {
     /// at-most-one group known false while another member is known true is never dropped on its
     /// own: the true member is kept instead, which implies it. Without this, forgetting where the
     /// vehicle is *not* would let the relaxation place it everywhere at once, and the dead end
-    /// would keep every such literal.
-    pub fn generalize_dead_end(
+    /// would keep every such literal. Out of `budget`, it stops and learns nothing (`None`).
+    pub fn generalize_dead_end_within(
         &mut self,
         state: &KnowledgeState,
         mutex: Option<&MutexGroups>,
+        budget: &Budget,
     ) -> Option<KnowledgeState> {
         let fluents = self.fluents;
         let mut start: Vec<u32> = Vec::new();
@@ -331,6 +332,7 @@ impl AdditiveHeuristic {
             }
         }
         for (g, ls) in by_group {
+            budget.out_of_time().map_or(Some(()), |_| None)?; // s8-limits: learn nothing
             let before = start.len();
             start.extend(ls.iter().map(|l| fact(l.negated())));
             self.explore_facts(start.iter().copied());
@@ -349,6 +351,7 @@ impl AdditiveHeuristic {
             self.pre_of_start[c + 1] - self.pre_of_start[c]
         });
         for l in rest {
+            budget.out_of_time().map_or(Some(()), |_| None)?; // s8-limits: learn nothing
             start.push(fact(l.negated()));
             self.explore_facts(start.iter().copied());
             if self.best_goal().is_some() {
