@@ -341,11 +341,9 @@ impl AdditiveHeuristic {
                 kept.set(Literal::pos(true_member[&g]));
             }
         }
-        // Greedy forgetting keeps what it meets last, so meet last the literals whose complement
-        // many operators need: they explain the dead end for many states at once. (A drowned
-        // robot is a dead end because it is not alive, not because it is at no place; in the
-        // other order the kept set is "at no place", whose regression forbids nothing the
-        // relaxation cannot route around, and the search stalls on that plateau.)
+        // Greedy forgetting keeps what it meets last: meet last the literals whose complement
+        // many operators need (a drowned robot is dead for not being alive, not for being at no
+        // place: benchmarks/results/islands.md).
         rest.sort_by_key(|l| {
             let c = fact(l.negated()) as usize;
             self.pre_of_start[c + 1] - self.pre_of_start[c]

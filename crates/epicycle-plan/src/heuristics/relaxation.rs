@@ -28,7 +28,30 @@ pub(super) fn operators(task: &Task, required: &[Requirement]) -> (Vec<Operator>
     let (mut ops, facts, extra) = requirements(task, required);
     action_operators(task, &extra, fully_known, &mut ops);
     rule_and_clause_operators(task, &mut ops);
+    drop_unread_effects(task, facts, &mut ops);
     (ops, facts)
+}
+
+/// Drops the effects on facts that no precondition and no goal reads, and the operators left
+/// with none: the exploration's values are the same without them. On unknown-blocksworld a
+/// move carries one `(not (clause-holds N))` per clause it touches (~140 on p6) that nothing
+/// reads, and the exploration walked them all.
+fn drop_unread_effects(task: &Task, facts: usize, ops: &mut Vec<Operator>) {
+    let mut read = vec![false; facts];
+    for op in ops.iter() {
+        for &p in &op.pre {
+            read[p as usize] = true;
+        }
+    }
+    for conj in &task.goal.disjuncts {
+        for &l in &conj.literals {
+            read[fact(l) as usize] = true;
+        }
+    }
+    for op in ops.iter_mut() {
+        op.eff.retain(|&f| read[f as usize]);
+    }
+    ops.retain(|op| !op.eff.is_empty());
 }
 
 /// The extra preconditions of each action (`None`: left out), with the operators and facts of
