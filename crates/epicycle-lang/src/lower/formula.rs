@@ -97,6 +97,41 @@ impl Lowerer<'_> {
         None
     }
 
+    /// Whether the known fact `a` of `:init` names an object that is not declared; if so,
+    /// warns that it is dropped. Published FOND benchmarks have such facts (miner's roads to a
+    /// column the problem never declares), and the planners they were published with accept
+    /// them: an undeclared object is of no type, so no parameter takes it, and naming it
+    /// anywhere else (a goal, a precondition) is an error (E0202). Dropping the fact is
+    /// therefore the same task. `unknown`, `oneof` and `or` keep the error: there the fact
+    /// would change which worlds are possible.
+    pub(crate) fn names_undeclared_object(&mut self, a: &ast::Atom) -> bool {
+        if !self.predicate_ids.contains_key(&a.predicate.text) {
+            return false; // the unknown predicate is the error to report
+        }
+        let Some(n) = a.args.iter().find_map(|t| match t {
+            ast::Term::Const(n) if !self.object_ids.contains_key(&n.text) => Some(n),
+            _ => None,
+        }) else {
+            return false;
+        };
+        self.dropped_init_facts += 1;
+        if self.dropped_init_facts > 1 {
+            return true;
+        }
+        self.error(
+            Code::UndeclaredInitObject,
+            n.span,
+            format!(
+                "`{}` is not declared: this fact of `:init` is dropped, and so is any other that \
+                 names an undeclared object",
+                n.text
+            ),
+        )
+        .label("not declared in :constants or :objects")
+        .help("declare it in `:objects` if an action should use it");
+        true
+    }
+
     fn term(&mut self, t: &ast::Term, scope: &Scope, bound: &[u32]) -> Option<MTerm> {
         match t {
             ast::Term::Const(n) => self.object(n).map(MTerm::Obj),

@@ -91,7 +91,7 @@ pub(crate) struct Lowerer<'d> {
     /// For each type, the objects of it or of a subtype.
     objects_of_type: Vec<Vec<u32>>,
     /// Facts of `:init` dropped for naming an undeclared object (W0008 is said once).
-    dropped_init_facts: usize,
+    pub(crate) dropped_init_facts: usize,
 }
 
 impl Lowerer<'_> {
@@ -429,41 +429,6 @@ impl Lowerer<'_> {
             }
         }
         Some((pred, args))
-    }
-
-    /// Whether the known fact `a` of `:init` names an object that is not declared; if so,
-    /// warns that it is dropped. Published FOND benchmarks have such facts (miner's roads to a
-    /// column the problem never declares), and the planners they were published with accept
-    /// them: an undeclared object is of no type, so no parameter takes it, and naming it
-    /// anywhere else (a goal, a precondition) is an error (E0202). Dropping the fact is
-    /// therefore the same task. `unknown`, `oneof` and `or` keep the error: there the fact
-    /// would change which worlds are possible.
-    fn names_undeclared_object(&mut self, a: &ast::Atom) -> bool {
-        if !self.predicate_ids.contains_key(&a.predicate.text) {
-            return false; // the unknown predicate is the error to report
-        }
-        let Some(n) = a.args.iter().find_map(|t| match t {
-            ast::Term::Const(n) if !self.object_ids.contains_key(&n.text) => Some(n),
-            _ => None,
-        }) else {
-            return false;
-        };
-        self.dropped_init_facts += 1;
-        if self.dropped_init_facts > 1 {
-            return true;
-        }
-        self.error(
-            Code::UndeclaredInitObject,
-            n.span,
-            format!(
-                "`{}` is not declared: this fact of `:init` is dropped, and so is any other that \
-                 names an undeclared object",
-                n.text
-            ),
-        )
-        .label("not declared in :constants or :objects")
-        .help("declare it in `:objects` if an action should use it");
-        true
     }
 
     fn init_item(&mut self, item: &InitItem, out: &mut Vec<MInit>) {
