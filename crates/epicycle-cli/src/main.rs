@@ -180,7 +180,7 @@ fn with_watchdog(
                 "ended by the watchdog (the stage had not stopped yet)",
                 json,
             );
-            // s8-limits: `--stats` records where the checks were far apart; say it here too.
+            // `--stats` records where the checks were far apart; say it here too.
             eprint!("{}", output::check_gaps_text());
             std::process::exit(code.0.into());
         }

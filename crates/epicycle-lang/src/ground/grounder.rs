@@ -59,7 +59,7 @@ impl Grounder {
 
     /// Counts a step; every [`CHECK_EVERY`] steps looks at the budget. Once it ran out, stays
     /// out: every loop that asks unwinds.
-    #[track_caller] // s8-limits: `solve --stats` names the loop that checked
+    #[track_caller] // `solve --stats` names the loop that checked
     pub(crate) fn out_of_budget(&self) -> bool {
         if self.stopped.get().is_some() {
             return true;

@@ -12,7 +12,7 @@
 
 use super::mutex::MutexGroups;
 use super::relaxation::{self, fact, NO_ACTION};
-use epicycle_task::{ActionId, Budget, FluentId, KnowledgeState, Literal, Task}; // s8-limits: Budget
+use epicycle_task::{ActionId, Budget, FluentId, KnowledgeState, Literal, Task};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -332,7 +332,7 @@ impl AdditiveHeuristic {
             }
         }
         for (g, ls) in by_group {
-            budget.out_of_time().map_or(Some(()), |_| None)?; // s8-limits: learn nothing
+            budget.out_of_time().map_or(Some(()), |_| None)?; // out of time: learn nothing (sound)
             let before = start.len();
             start.extend(ls.iter().map(|l| fact(l.negated())));
             self.explore_facts(start.iter().copied());
@@ -349,7 +349,7 @@ impl AdditiveHeuristic {
             self.pre_of_start[c + 1] - self.pre_of_start[c]
         });
         for l in rest {
-            budget.out_of_time().map_or(Some(()), |_| None)?; // s8-limits: learn nothing
+            budget.out_of_time().map_or(Some(()), |_| None)?; // out of time: learn nothing (sound)
             start.push(fact(l.negated()));
             self.explore_facts(start.iter().copied());
             if self.best_goal().is_some() {

@@ -13,7 +13,7 @@ mod relaxation;
 pub use hadd::{add_costs, AdditiveHeuristic, Estimate, INFINITE, MAX_FINITE};
 pub use mutex::MutexGroups;
 
-use epicycle_task::{ActionId, Budget, KnowledgeState, Literal, Task}; // s8-limits: Budget
+use epicycle_task::{ActionId, Budget, KnowledgeState, Literal, Task};
 
 /// A forbidden state–action pair learned from dead ends, as a heuristic may respect it: the
 /// action needs one of the literals (with none, it is never taken).
@@ -53,7 +53,7 @@ pub trait Heuristic: Send {
         None
     }
 
-    // s8-limits: the generalisation runs one relaxed exploration per literal (seconds on wide
+    // The generalisation runs one relaxed exploration per literal (seconds on wide
     // states): it looks at the budget between them and learns nothing once it ran out.
     /// [`Heuristic::generalize_dead_end`] within `budget`: `None` (nothing learned, which is
     /// sound) once it runs out. The default does not look at it.
@@ -76,7 +76,7 @@ pub trait Heuristic: Send {
     }
 }
 
-// s8-limits: here, for hadd.rs's length.
+// The budget-free form lives here: hadd.rs is at its 600-line limit.
 impl AdditiveHeuristic {
     /// [`AdditiveHeuristic::generalize_dead_end_within`] with no budget.
     pub fn generalize_dead_end(
@@ -109,7 +109,6 @@ impl Heuristic for AdditiveHeuristic {
         AdditiveHeuristic::generalize_dead_end(self, state, mutex)
     }
 
-    // s8-limits: within the budget.
     fn generalize_dead_end_within(
         &mut self,
         state: &KnowledgeState,
