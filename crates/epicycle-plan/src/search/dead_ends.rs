@@ -88,7 +88,6 @@ impl Search<'_> {
         dead: &KnowledgeState,
         ps: &mut PolicySearch,
     ) -> Vec<(ActionId, usize)> {
-        let lits: Vec<_> = dead.literals().collect();
         let task = self.task;
         let adders = ps.adders.get_or_insert_with(|| {
             let mut index: FxHashMap<Literal, Vec<(ActionId, usize)>> = FxHashMap::default();
@@ -103,19 +102,12 @@ impl Search<'_> {
             }
             index
         });
-        let adds = |b: ActionId, o: usize, l: &Literal| {
-            task.action(b).outcomes[o]
-                .effects
-                .iter()
-                .any(|e| e.condition.is_empty() && e.literals.contains(l))
-        };
-        let mut found: Vec<_> = lits
-            .iter()
-            .flat_map(|l| adders.get(l).into_iter().flatten().copied())
+        let mut found: Vec<_> = dead
+            .literals()
+            .flat_map(|l| adders.get(&l).into_iter().flatten().copied())
             .collect();
         found.sort_unstable();
         found.dedup();
-        found.retain(|&(b, o)| lits.iter().any(|l| adds(b, o, l)));
         found
     }
 
