@@ -3,9 +3,7 @@
 use crate::args::LimitArgs;
 use crate::exit::{self, Exit};
 use crate::lang::{load_within, TextOrJson};
-use crate::output::{
-    emit, enter, mib, peak_memory_bytes, report_stop, since_start, write_failed, Stage,
-};
+use crate::output::{emit, enter, mib, peak_memory_bytes, since_start, write_failed, Stage};
 use clap::{Args, ValueEnum};
 use epicycle_plan::{Certificate, Guarantee, Plan, Request, SearchConfig, SolveOutcome};
 use epicycle_task::Budget;
@@ -215,29 +213,39 @@ fn solve_and_write(
         }
         return exit::INTERNAL_ERROR;
     }
-    let code = summarize(&args, &result, certificate.as_ref());
     let SolveOutcome::Solved(plan) = &result.outcome else {
-        return code;
+        return summarize(&args, &result, certificate.as_ref());
     };
-    match render_plan(plan, task, args.format) {
-        Ok(text) => {
-            // Past the limit, no plan is written: the harness counts the run as a timeout.
-            if let Some(reason) = budget.exhausted() {
-                return report_stop(reason, "output", "a plan was found but not written", json);
-            }
-            if let Err(e) = emit(&text, args.out.as_deref()) {
-                return write_failed(&e, "the plan", args.out.as_deref());
-            }
-            if !args.json_summary {
-                eprint!("{}", crate::hints::after_solve(&args, plan));
-            }
-            code
-        }
+    // The plan is rendered and written before the summary, so that the summary (and its JSON
+    // `stages`) covers the output stage, and a plan found but not written gets one summary, the
+    // timeout's, rather than `solved` followed by `timeout`.
+    let text = match render_plan(plan, task, args.format) {
+        Ok(text) => text,
         Err(message) => {
+            summarize(&args, &result, certificate.as_ref());
             eprintln!("{message}");
-            exit::UNSUPPORTED
+            return exit::UNSUPPORTED;
         }
+    };
+    // Past the limit, no plan is written: the harness counts the run as a timeout.
+    let over = budget.exhausted();
+    // Test-only hook (builds with debug assertions): pretend the limit passed just after the
+    // search, so that tests see a plan found but not written.
+    #[cfg(debug_assertions)]
+    let over = over.or_else(|| {
+        std::env::var_os("EPICYCLE_TEST_LIMIT_AFTER_SEARCH").map(|_| epicycle_task::Exhausted::Time)
+    });
+    if let Some(reason) = over {
+        return summarize_stopped(&args, &result, Some(reason));
     }
+    if let Err(e) = emit(&text, args.out.as_deref()) {
+        return write_failed(&e, "the plan", args.out.as_deref());
+    }
+    let code = summarize(&args, &result, certificate.as_ref());
+    if !args.json_summary {
+        eprint!("{}", crate::hints::after_solve(&args, plan));
+    }
+    code
 }
 
 /// Prints the summary line (or its JSON) and, with `--stats`, the counters; returns the exit
@@ -247,22 +255,46 @@ fn summarize(
     result: &epicycle_plan::SolveResult,
     certificate: Option<&Certificate>,
 ) -> Exit {
+    summarize_as(args, result, certificate, None)
+}
+
+/// The summary of a plan found but not written because the budget ran out (`reason`) after the
+/// search: the budget's outcome, in stage `output`, with the search's counters.
+fn summarize_stopped(
+    args: &SolveArgs,
+    result: &epicycle_plan::SolveResult,
+    reason: Option<epicycle_task::Exhausted>,
+) -> Exit {
+    summarize_as(args, result, None, reason)
+}
+
+fn summarize_as(
+    args: &SolveArgs,
+    result: &epicycle_plan::SolveResult,
+    certificate: Option<&Certificate>,
+    stopped: Option<epicycle_task::Exhausted>,
+) -> Exit {
     let stats = &result.stats;
     let peak = peak_memory_bytes().unwrap_or(0);
     // The search's own limits end the search; the stage is named for them.
-    let stage = match &result.outcome {
-        SolveOutcome::Timeout | SolveOutcome::OutOfMemory | SolveOutcome::Cancelled => {
+    let stage = match (&result.outcome, stopped) {
+        (_, Some(_)) => " during output",
+        (SolveOutcome::Timeout | SolveOutcome::OutOfMemory | SolveOutcome::Cancelled, _) => {
             " during search"
         }
         _ => "",
     };
-    let (kind, solved) = (result.outcome.kind(), result.outcome.plan());
+    let (kind, solved) = match stopped {
+        Some(reason) => (epicycle_plan::vocab::OutcomeKind::exhausted(reason), None),
+        None => (result.outcome.kind(), result.outcome.plan()),
+    };
     let (outcome, code) = (kind.name(), Exit::from(kind.exit_code()));
     let (guarantee, nodes) = (
         solved.map(|p| p.guarantee),
         solved.map_or(0, |p| p.nodes.len()),
     );
     let note = match (guarantee, stats.strong_impossible) {
+        _ if stopped.is_some() => " (a plan was found but not written)",
         (Some(Guarantee::StrongCyclic), true) => " (no strong plan exists)",
         (Some(Guarantee::StrongCyclic), false) if args.guarantee == GuaranteeArg::Auto => {
             " (no strong plan found)"
@@ -291,7 +323,8 @@ fn summarize(
             "beliefs": stats.cases.as_ref().map(|c| c.beliefs),
             "seconds": stats.elapsed.as_secs_f64(),
             "total_seconds": since_start().as_secs_f64(),
-            "stage": (!stage.is_empty()).then_some("search"),
+            "stage": stage.strip_prefix(" during "),
+            "progress": stopped.map(|_| "a plan was found but not written"),
             "heap_bytes": epicycle_task::memory_in_use(),
             "peak_memory_bytes": peak,
             "certificate": certificate.map(certificate_json),

@@ -321,3 +321,57 @@ fn a_closed_stderr_ends_quietly() {
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(141));
 }
+
+/// A plan found as the limit passes is not written, and the run says so once: one summary, the
+/// timeout's, in stage `output`, with the search's counters and every stage in its split (it
+/// used to print `solved`, then a second JSON line `timeout`, and a split cut before the output).
+#[test]
+fn a_plan_found_at_the_limit_gets_one_summary_the_timeouts() {
+    let dir = tempdir("found-at-limit");
+    let out = dir.join("plan.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_epicycle"))
+        .current_dir(root())
+        .env("EPICYCLE_TEST_LIMIT_AFTER_SEARCH", "1")
+        .args([
+            "solve",
+            GOALKEEPER[0],
+            GOALKEEPER[1],
+            "--json-summary",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(20), "{o:?}");
+    assert!(!out.exists(), "no plan is written past the limit");
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with('{')).collect();
+    assert_eq!(lines.len(), 1, "one summary line:\n{err}");
+    let v: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
+    assert_eq!(v["outcome"], "timeout", "{v}");
+    assert_eq!(v["stage"], "output", "{v}");
+    assert_eq!(v["progress"], "a plan was found but not written", "{v}");
+    assert!(v["expanded"].as_u64().unwrap() > 0, "{v}");
+    let stages: Vec<&str> = v["stages"]
+        .as_array()
+        .expect("a list")
+        .iter()
+        .map(|s| s["stage"].as_str().unwrap())
+        .collect();
+    assert_eq!(stages.last(), Some(&"output"), "{v}");
+
+    let o = Command::new(env!("CARGO_BIN_EXE_epicycle"))
+        .current_dir(root())
+        .env("EPICYCLE_TEST_LIMIT_AFTER_SEARCH", "1")
+        .args(["solve", GOALKEEPER[0], GOALKEEPER[1]])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(20), "{o:?}");
+    assert!(o.stdout.is_empty(), "no plan on stdout past the limit");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.starts_with("timeout during output (a plan was found but not written): "),
+        "{err}"
+    );
+    assert!(!err.contains("solved"), "{err}");
+}

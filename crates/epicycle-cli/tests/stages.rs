@@ -83,7 +83,8 @@ fn the_search_is_split_by_engine_in_run_order() {
     // with the search's outcome either way. A plan found at the edge of the limit is still
     // the engine's answer, though the run then writes none and exits 20 (stage `output`).
     let summary = err.lines().find(|l| l.starts_with('{')).expect("a summary");
-    let found = summary.contains(r#""outcome":"solved""#);
+    let found =
+        summary.contains(r#""outcome":"solved""#) || summary.contains(r#""stage":"output""#);
     let outcome = if o.status.code() == Some(0) || found {
         "answered"
     } else {
