@@ -105,8 +105,9 @@ def read_line(child: subprocess.Popen[str], timeout: float) -> str:
     return child.stdout.readline().strip()
 
 
-def interrupt_after_search_started(script: str) -> float:
-    """Returns the seconds from SIGINT to the child's `KeyboardInterrupt` line."""
+def interrupt_after_search_started(script: str, started: str = "searching") -> float:
+    """Returns the seconds from SIGINT to the child's `KeyboardInterrupt` line; the child
+    prints `started` when the long work begins."""
     child = subprocess.Popen(
         [sys.executable, "-c", script],
         stdout=subprocess.PIPE,
@@ -114,9 +115,9 @@ def interrupt_after_search_started(script: str) -> float:
         text=True,
     )
     try:
-        assert read_line(child, 120) == "searching"
-        time.sleep(1.5)  # well into the search (grounding is long done)
-        assert child.poll() is None, "the search ended before it was interrupted"
+        assert read_line(child, 120) == started
+        time.sleep(1.5)  # well into the work
+        assert child.poll() is None, "the work ended before it was interrupted"
         sent = time.monotonic()
         os.kill(child.pid, signal.SIGINT)
         line = read_line(child, 10)

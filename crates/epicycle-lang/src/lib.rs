@@ -288,18 +288,29 @@ pub fn load_bytes(
     problem_src: &[u8],
     problem_name: &str,
 ) -> Result<Loaded, LoadError> {
+    load_bytes_with_budget(
+        domain_src,
+        domain_name,
+        problem_src,
+        problem_name,
+        &Budget::unlimited(),
+    )
+}
+
+/// Like [`load_bytes`], stopping when `budget` runs out or is cancelled (checked between the
+/// stages and inside grounding's loops); the error's `stopped` then says where.
+pub fn load_bytes_with_budget(
+    domain_src: &[u8],
+    domain_name: &str,
+    problem_src: &[u8],
+    problem_name: &str,
+    budget: &Budget,
+) -> Result<Loaded, LoadError> {
     let mut sources = SourceMap::new();
     let (d, mut diagnostics) = parse_definitions(&mut sources, domain_name, domain_src);
     let (p, more) = parse_definitions(&mut sources, problem_name, problem_src);
     diagnostics.extend(more);
-    finish(
-        d,
-        p,
-        sources,
-        diagnostics,
-        &Budget::unlimited(),
-        &mut |_| {},
-    )
+    finish(d, p, sources, diagnostics, budget, &mut |_| {})
 }
 
 /// Picks the definition of the wanted kind (a file may hold a domain and a problem).

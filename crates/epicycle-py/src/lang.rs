@@ -2,7 +2,7 @@
 
 use crate::error;
 use epicycle_lang::{Diagnostic as RustDiagnostic, LoadError, Loaded, SourceMap};
-use epicycle_task::{FluentId, Task as RustTask, Truth};
+use epicycle_task::{Budget, FluentId, Task as RustTask, Truth};
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 use std::path::PathBuf;
@@ -273,7 +273,14 @@ fn loaded(py: Python<'_>, result: Result<Loaded, LoadError>) -> PyResult<Task> {
 /// Parses, lowers and grounds a domain file and a problem file.
 #[pyfunction]
 pub(crate) fn ground(py: Python<'_>, domain: PathBuf, problem: PathBuf) -> PyResult<Task> {
-    let result = py.detach(|| epicycle_lang::load(&domain, &problem));
+    let budget = Budget::unlimited();
+    let cancel = budget.clone();
+    let result = crate::interrupt::run_until_signal(
+        py,
+        "epicycle-ground",
+        move || epicycle_lang::load_with_budget(&domain, &problem, &budget),
+        move || cancel.cancel(),
+    )?;
     loaded(py, result)
 }
 
@@ -287,7 +294,24 @@ fn ground_str(
     domain_name: &str,
     problem_name: &str,
 ) -> PyResult<Task> {
-    let result = py.detach(|| epicycle_lang::load_str(domain, domain_name, problem, problem_name));
+    let budget = Budget::unlimited();
+    let cancel = budget.clone();
+    let (domain, problem) = (domain.to_owned(), problem.to_owned());
+    let (domain_name, problem_name) = (domain_name.to_owned(), problem_name.to_owned());
+    let result = crate::interrupt::run_until_signal(
+        py,
+        "epicycle-ground",
+        move || {
+            epicycle_lang::load_bytes_with_budget(
+                domain.as_bytes(),
+                &domain_name,
+                problem.as_bytes(),
+                &problem_name,
+                &budget,
+            )
+        },
+        move || cancel.cancel(),
+    )?;
     loaded(py, result)
 }
 

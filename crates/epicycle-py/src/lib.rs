@@ -16,6 +16,7 @@ use pyo3::prelude::*;
 
 mod coord;
 mod exec;
+mod interrupt;
 mod lang;
 mod plan;
 mod sim;

@@ -157,69 +157,20 @@ fn solve(
     Ok(SolveResult { kind, plan, stats })
 }
 
-/// How often the waiting thread runs Python's signal handlers during a search.
-const SIGNAL_POLL: Duration = Duration::from_millis(50);
-/// How long a cancelled search may take to notice its flag before `solve` stops waiting.
-const CANCEL_GRACE: Duration = Duration::from_millis(200);
-/// The search thread's stack, as large as a main thread's could be (only used pages count).
-const SEARCH_STACK_BYTES: usize = 64 << 20;
-
-/// Runs the search on a thread of its own while this thread, without the GIL, wakes every
-/// [`SIGNAL_POLL`] to run Python's signal handlers (`PyErr_CheckSignals`). When a handler
-/// raises (Ctrl-C's `KeyboardInterrupt`), the search's budget is cancelled and the exception
-/// is returned at once: the search stops at its next budget check, and if it has not within
-/// [`CANCEL_GRACE`] its thread is left to finish on its own, so Ctrl-C never waits on it.
+/// Runs the search on a thread of its own, interrupted by Ctrl-C: the budget is cancelled and
+/// the search stops at its next check ([`crate::interrupt::run_until_signal`]).
 fn search_until_signal(
     py: Python<'_>,
     task: Arc<RustTask>,
     config: SearchConfig,
 ) -> PyResult<epicycle_plan::SolveResult> {
-    use std::sync::mpsc::{channel, RecvTimeoutError};
     let budget = config.budget.clone();
-    let (sender, receiver) = channel();
-    let spawned = std::thread::Builder::new()
-        .name("epicycle-solve".into())
-        .stack_size(SEARCH_STACK_BYTES)
-        .spawn(move || {
-            // Sent as a `Result` so that a panic reaches the caller as a panic.
-            let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                epicycle_plan::solve(&task, &config)
-            }));
-            let _ = sender.send(outcome);
-        });
-    if spawned.is_err() {
-        return Err(pyo3::exceptions::PyRuntimeError::new_err(
-            "cannot start the search thread",
-        ));
-    }
-    // `Receiver` is `Send` but not `Sync`: each wait takes it along and hands it back.
-    let mut receiver = receiver;
-    let wait = |receiver: std::sync::mpsc::Receiver<_>, timeout: Duration| {
-        py.detach(move || {
-            let received = receiver.recv_timeout(timeout);
-            (received, receiver)
-        })
-    };
-    loop {
-        let (received, back) = wait(receiver, SIGNAL_POLL);
-        receiver = back;
-        match received {
-            Ok(Ok(result)) => return Ok(result),
-            Ok(Err(panic)) => std::panic::resume_unwind(panic),
-            Err(RecvTimeoutError::Disconnected) => {
-                return Err(pyo3::exceptions::PyRuntimeError::new_err(
-                    "the search thread ended without a result",
-                ))
-            }
-            Err(RecvTimeoutError::Timeout) => {
-                if let Err(interrupt) = py.check_signals() {
-                    budget.cancel();
-                    let _ = wait(receiver, CANCEL_GRACE);
-                    return Err(interrupt);
-                }
-            }
-        }
-    }
+    crate::interrupt::run_until_signal(
+        py,
+        "epicycle-solve",
+        move || epicycle_plan::solve(&task, &config),
+        move || budget.cancel(),
+    )
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

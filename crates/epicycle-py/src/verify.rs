@@ -92,7 +92,7 @@ fn verify(
     if worlds {
         return verify_worlds(py, task, plan, max_worlds);
     }
-    Ok(verify_knowledge(py, task, plan))
+    verify_knowledge(py, task, plan)
 }
 
 fn verify_worlds(
@@ -107,7 +107,13 @@ fn verify_worlds(
         max_worlds: max_worlds.max(1),
         ..Default::default()
     };
-    let report = py.detach(|| epicycle_check::check(&model, &json, &options));
+    // Verification has no budget checks: Ctrl-C returns at once and leaves it to finish.
+    let report = crate::interrupt::run_until_signal(
+        py,
+        "epicycle-verify",
+        move || epicycle_check::check(&model, &json, &options),
+        || {},
+    )?;
     match report {
         Ok(r) => Ok(Verification {
             ok: r.valid(),
@@ -130,7 +136,7 @@ fn verify_worlds(
     }
 }
 
-fn verify_knowledge(py: Python<'_>, task: &Task, plan: &Plan) -> Verification {
+fn verify_knowledge(py: Python<'_>, task: &Task, plan: &Plan) -> PyResult<Verification> {
     let t = task.task.clone();
     // A plan of another task object is read back by name, so ids always match the task.
     let p = if Arc::ptr_eq(&t, &plan.task) {
@@ -140,7 +146,7 @@ fn verify_knowledge(py: Python<'_>, task: &Task, plan: &Plan) -> Verification {
         match RustPlan::from_json(&t, &json) {
             Ok(p) => Arc::new(p),
             Err(e) => {
-                return Verification {
+                return Ok(Verification {
                     ok: false,
                     guarantee: plan.plan.guarantee,
                     strongest: None,
@@ -149,12 +155,18 @@ fn verify_knowledge(py: Python<'_>, task: &Task, plan: &Plan) -> Verification {
                     worlds_checked: None,
                     worlds_failing: None,
                     exhaustive: None,
-                }
+                })
             }
         }
     };
-    let verdict = py.detach(|| epicycle_plan::verify(&t, &p));
-    match verdict {
+    let (task, plan_arc) = (t.clone(), p.clone());
+    let verdict = crate::interrupt::run_until_signal(
+        py,
+        "epicycle-verify",
+        move || epicycle_plan::verify(&task, &plan_arc),
+        || {},
+    )?;
+    Ok(match verdict {
         Ok(v) => Verification {
             ok: true,
             guarantee: v.guarantee,
@@ -175,7 +187,7 @@ fn verify_knowledge(py: Python<'_>, task: &Task, plan: &Plan) -> Verification {
             worlds_failing: None,
             exhaustive: None,
         },
-    }
+    })
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
