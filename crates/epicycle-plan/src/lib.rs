@@ -18,6 +18,7 @@ pub mod heuristics;
 mod plan;
 mod render;
 pub mod search;
+mod shortcut;
 mod verify;
 pub mod vocab;
 

@@ -74,6 +74,13 @@ fn a_robot_that_vanishes_is_a_dead_end_because_it_is_not_alive() {
     assert_eq!(swims, 105);
     assert_eq!(result.stats.dead_ends, 1, "one learning forbids every swim");
     assert!(result.stats.forbidden_pairs >= swims);
-    // The walk: 15 steps and the goal, with no gull flying and no swim.
-    assert_eq!(plan.nodes.len(), 17, "a plan of the walk alone");
+    // The walk: 15 steps and the goal, with no gull flying and no swim. (The search's plan
+    // starts with a needless flight, which `Plan::skip_needless_steps` takes out: 17 nodes
+    // before it.)
+    assert_eq!(plan.nodes.len(), 16, "a plan of the walk alone");
+    for node in &plan.nodes {
+        for &a in &node.step {
+            assert!(!task.action(a).name.starts_with("(fly "), "a gull flies");
+        }
+    }
 }

@@ -219,8 +219,14 @@ pub struct SolveResult {
 /// goes to the by-cases search ([`cases`]) for the time left; for any other, `Unsolvable`
 /// becomes `Incomplete` unless the knowledge level is exact for it
 /// ([`cases::knowledge_is_exact`]).
+///
+/// A plan found has its needless steps taken out ([`Plan::skip_needless_steps`]).
 pub fn solve(task: &Task, config: &SearchConfig) -> SolveResult {
-    portfolio::solve_with(task, config, &Tuning::default())
+    let mut result = portfolio::solve_with(task, config, &Tuning::default());
+    if let SolveOutcome::Solved(plan) = &mut result.outcome {
+        plan.skip_needless_steps();
+    }
+    result
 }
 
 /// Orders a node's edges with positive observations first: `if (p) … else …` reads naturally.
