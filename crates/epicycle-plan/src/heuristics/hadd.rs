@@ -11,10 +11,9 @@
 //! preferred operators).
 
 use super::mutex::MutexGroups;
+use super::queue::BucketQueue;
 use super::relaxation::{self, fact, NO_ACTION};
 use epicycle_task::{ActionId, Budget, FluentId, KnowledgeState, Literal, Task};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 /// The supporter of a fact true in the evaluated state.
 const IN_STATE: u32 = u32::MAX;
@@ -58,6 +57,8 @@ pub struct AdditiveHeuristic {
     op_mark: Vec<u32>,
     mark_round: u32,
     stack: Vec<u32>,
+    /// Operator records (re)initialised by the explorations so far.
+    initialised: u64,
 }
 
 /// The values of one evaluation with [`AdditiveHeuristic::evaluate_helpful`].
@@ -180,6 +181,7 @@ impl AdditiveHeuristic {
             op_mark: vec![0; n_ops],
             mark_round: 0,
             stack: Vec::new(),
+            initialised: 0,
         }
     }
 
@@ -193,6 +195,17 @@ impl AdditiveHeuristic {
                 self.queue.push(c, e as u32);
             }
         }
+    }
+
+    /// The number of relaxed operators.
+    pub fn operator_count(&self) -> usize {
+        self.pre_count.len()
+    }
+
+    /// How many operator records the explorations so far (re)initialised: a measure of their
+    /// work that does not depend on the machine.
+    pub fn operators_initialised(&self) -> u64 {
+        self.initialised
     }
 
     /// Returns the h-add estimate of `state`, or [`INFINITE`] for a dead end.
@@ -387,6 +400,7 @@ impl AdditiveHeuristic {
         self.cost.fill(INFINITE);
         self.queue.clear();
         self.unsat.copy_from_slice(&self.pre_count);
+        self.initialised += self.pre_count.len() as u64;
         self.op_cost.copy_from_slice(&self.base_cost);
         for f in facts {
             let f = f as usize;
@@ -442,56 +456,6 @@ impl AdditiveHeuristic {
                 self.goal_left[g as usize] = false;
             }
         }
-    }
-}
-
-/// Costs below this go to buckets; the rare larger ones to a heap.
-const BUCKETS: u32 = 1 << 14;
-
-/// A monotone priority queue for the exploration (Dial's buckets): costs are small integers
-/// and never pushed below the last popped one, so pushing and popping take constant time.
-#[derive(Default)]
-struct BucketQueue {
-    buckets: Vec<Vec<u32>>,
-    /// The bucket being emptied; lower ones are empty.
-    current: usize,
-    /// One past the highest bucket used since the last clear.
-    used: usize,
-    overflow: BinaryHeap<Reverse<(u32, u32)>>,
-}
-
-impl BucketQueue {
-    fn clear(&mut self) {
-        for b in &mut self.buckets[..self.used] {
-            b.clear();
-        }
-        self.current = 0;
-        self.used = 0;
-        self.overflow.clear();
-    }
-
-    fn push(&mut self, cost: u32, item: u32) {
-        if cost >= BUCKETS {
-            self.overflow.push(Reverse((cost, item)));
-            return;
-        }
-        let c = cost as usize;
-        debug_assert!(c >= self.current, "pushed below the last popped cost");
-        if c >= self.buckets.len() {
-            self.buckets.resize_with(c + 1, Vec::new);
-        }
-        self.buckets[c].push(item);
-        self.used = self.used.max(c + 1);
-    }
-
-    fn pop(&mut self) -> Option<(u32, u32)> {
-        while self.current < self.used {
-            if let Some(item) = self.buckets[self.current].pop() {
-                return Some((self.current as u32, item));
-            }
-            self.current += 1;
-        }
-        self.overflow.pop().map(|Reverse(x)| x)
     }
 }
 

@@ -8,6 +8,7 @@
 
 mod hadd;
 mod mutex;
+mod queue;
 mod relaxation;
 
 pub use hadd::{add_costs, AdditiveHeuristic, Estimate, INFINITE, MAX_FINITE};
