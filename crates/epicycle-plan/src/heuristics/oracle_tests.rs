@@ -219,3 +219,39 @@ fn records_explore_as_the_arrays_did_on_small_tasks_and_with_forbidden_pairs() {
     let task = goalkeeper();
     same_exploration("goalkeeper", &task, &[], &walk(&task, 20, 3));
 }
+
+// Same-process timing of both layouts on the states of a random walk, alternating, medians:
+// `cargo test -p epicycle-plan --profile ci --lib -- --ignored --nocapture layouts_timed`.
+#[test]
+#[ignore = "a measurement: seconds, prints its figures"]
+fn layouts_timed_on_blocksworld_new() {
+    use std::time::Instant;
+    let problem = std::env::var("HF_PROBLEM").unwrap_or_else(|_| "p38.pddl".into());
+    let task = reference("blocksworld-new", "domain-fixed.pddl", &problem);
+    let states = walk(&task, 60, 5);
+    let mut h = AdditiveHeuristic::new(&task);
+    let mut oracle = Oracle::new(&task, &[]);
+    let (mut old, mut new) = (Vec::new(), Vec::new());
+    for _ in 0..7 {
+        let t = Instant::now();
+        for s in &states {
+            oracle.explore(s);
+        }
+        old.push(t.elapsed().as_secs_f64() / states.len() as f64);
+        let t = Instant::now();
+        for s in &states {
+            h.evaluate(s);
+        }
+        new.push(t.elapsed().as_secs_f64() / states.len() as f64);
+    }
+    old.sort_by(f64::total_cmp);
+    new.sort_by(f64::total_cmp);
+    println!(
+        "{problem}: {} operators, {} states; per exploration: arrays {:.3} ms, records {:.3} ms (medians of 7), ratio {:.2}",
+        h.operator_count(),
+        states.len(),
+        old[3] * 1e3,
+        new[3] * 1e3,
+        new[3] / old[3]
+    );
+}
