@@ -10,27 +10,48 @@
 //! in the state, which the weak searches try first (FF's helpful actions, Fast Downward's
 //! preferred operators).
 
-use super::explore::{Exploration, IN_STATE};
 use super::mutex::MutexGroups;
+use super::queue::BucketQueue;
 use super::relaxation::{self, fact, NO_ACTION};
 use epicycle_task::{ActionId, Budget, FluentId, KnowledgeState, Literal, Task};
 
-/// h-add bound to one task. The exploration's operators are records ([`Exploration`]); the
-/// preconditions, costs and actions here serve the relaxed-plan extraction.
+/// The supporter of a fact true in the evaluated state.
+const IN_STATE: u32 = u32::MAX;
+
+/// h-add bound to one task. Operators are stored flat (compressed rows) for cache locality.
 pub struct AdditiveHeuristic {
-    ex: Exploration,
+    /// Number of preconditions of each operator.
+    pre_count: Vec<u32>,
     /// Cost of each operator.
     base_cost: Vec<u32>,
+    /// Effects of operator `i`: `eff[eff_start[i]..eff_start[i + 1]]`.
+    eff_start: Vec<u32>,
+    eff: Vec<u32>,
+    /// Operators with fact `f` as a precondition: `pre_of[pre_of_start[f]..pre_of_start[f + 1]]`.
+    pre_of_start: Vec<u32>,
+    pre_of: Vec<u32>,
     /// Preconditions of operator `i`: `pre[pre_start[i]..pre_start[i + 1]]`.
     pre_start: Vec<u32>,
     pre: Vec<u32>,
     /// The action of each operator ([`NO_ACTION`] for rules and clauses).
     op_action: Vec<u32>,
+    /// Operators without preconditions.
+    free_ops: Vec<u32>,
     goal: Vec<Vec<u32>>,
     /// Whether each fact is a precondition of some operator or part of the goal: a fact that is
     /// neither enables nothing in the relaxation.
     relevant: Vec<bool>,
+    /// Number of facts: two per fluent, then the auxiliary ones.
+    facts: usize,
     fluents: usize,
+    // Scratch space, reused between calls.
+    cost: Vec<u32>,
+    unsat: Vec<u32>,
+    op_cost: Vec<u32>,
+    goal_left: Vec<bool>,
+    queue: BucketQueue,
+    /// The operator that gave each fact its cost ([`IN_STATE`] for the state's facts).
+    supporter: Vec<u32>,
     /// Relaxed-plan extraction marks (equal to `mark_round` when marked).
     fact_mark: Vec<u32>,
     op_mark: Vec<u32>,
@@ -82,16 +103,41 @@ impl AdditiveHeuristic {
             op.pre.sort_unstable();
             op.pre.dedup();
         }
-        let ex = Exploration::new(&ops, facts);
+        let mut pre_count = Vec::with_capacity(ops.len());
         let mut base_cost = Vec::with_capacity(ops.len());
+        let mut eff_start = vec![0u32];
+        let mut eff = Vec::new();
         let mut pre_start = vec![0u32];
         let mut pre = Vec::new();
         let mut op_action = Vec::with_capacity(ops.len());
-        for op in &ops {
+        let mut counts = vec![0u32; facts + 1];
+        let mut free_ops = Vec::new();
+        for (i, op) in ops.iter().enumerate() {
+            pre_count.push(op.pre.len() as u32);
             base_cost.push(op.cost);
+            eff.extend(&op.eff);
+            eff_start.push(eff.len() as u32);
             pre.extend(&op.pre);
             pre_start.push(pre.len() as u32);
             op_action.push(op.action);
+            if op.pre.is_empty() {
+                free_ops.push(i as u32);
+            }
+            for &p in &op.pre {
+                counts[p as usize + 1] += 1;
+            }
+        }
+        for f in 0..facts {
+            counts[f + 1] += counts[f];
+        }
+        let pre_of_start = counts.clone();
+        let mut pre_of = vec![0u32; counts[facts] as usize];
+        let mut fill = counts;
+        for (i, op) in ops.iter().enumerate() {
+            for &p in &op.pre {
+                pre_of[fill[p as usize] as usize] = i as u32;
+                fill[p as usize] += 1;
+            }
         }
         let goal = task
             .goal
@@ -100,7 +146,7 @@ impl AdditiveHeuristic {
             .map(|c| c.literals.iter().map(|&l| fact(l)).collect())
             .collect();
         let mut relevant: Vec<bool> = (0..facts)
-            .map(|f| ex.pre_of_start[f] != ex.pre_of_start[f + 1])
+            .map(|f| pre_of_start[f] != pre_of_start[f + 1])
             .collect();
         for conj in &goal {
             for &g in conj {
@@ -109,14 +155,26 @@ impl AdditiveHeuristic {
         }
         let n_ops = ops.len();
         AdditiveHeuristic {
-            ex,
+            pre_count,
             base_cost,
+            eff_start,
+            eff,
+            pre_of_start,
+            pre_of,
             pre_start,
             pre,
             op_action,
+            free_ops,
             goal,
             relevant,
+            facts,
             fluents: task.fluent_count(),
+            cost: vec![INFINITE; facts],
+            unsat: vec![0; n_ops],
+            op_cost: vec![0; n_ops],
+            goal_left: vec![false; facts],
+            queue: BucketQueue::default(),
+            supporter: vec![IN_STATE; facts],
             fact_mark: vec![0; facts],
             op_mark: vec![0; n_ops],
             mark_round: 0,
@@ -124,21 +182,16 @@ impl AdditiveHeuristic {
         }
     }
 
-    /// The exploration's state after the last evaluation (the oracle tests compare it).
-    #[cfg(test)]
-    pub(super) fn exploration(&self) -> &Exploration {
-        &self.ex
-    }
-
-    /// The number of relaxed operators.
-    pub fn operator_count(&self) -> usize {
-        self.base_cost.len()
-    }
-
-    /// How many operator records the explorations so far (re)initialised: a measure of their
-    /// work that does not depend on the machine.
-    pub fn operators_initialised(&self) -> u64 {
-        self.ex.initialised
+    fn fire(&mut self, op: usize, c: u32) {
+        let (a, b) = (self.eff_start[op] as usize, self.eff_start[op + 1] as usize);
+        for k in a..b {
+            let e = self.eff[k] as usize;
+            if c < self.cost[e] {
+                self.cost[e] = c;
+                self.supporter[e] = op as u32;
+                self.queue.push(c, e as u32);
+            }
+        }
     }
 
     /// Returns the h-add estimate of `state`, or [`INFINITE`] for a dead end.
@@ -178,8 +231,8 @@ impl AdditiveHeuristic {
                 continue;
             }
             self.fact_mark[f] = round;
-            let op = self.ex.supporter[f];
-            if self.ex.cost[f] == 0 && op == IN_STATE {
+            let op = self.supporter[f];
+            if self.cost[f] == 0 && op == IN_STATE {
                 continue;
             }
             let op = op as usize;
@@ -192,7 +245,7 @@ impl AdditiveHeuristic {
             let mut applicable = true;
             for k in a..b {
                 let p = self.pre[k];
-                applicable &= self.ex.cost[p as usize] == 0;
+                applicable &= self.cost[p as usize] == 0;
                 self.stack.push(p);
             }
             if applicable && self.op_action[op] != NO_ACTION {
@@ -247,7 +300,7 @@ impl AdditiveHeuristic {
             .literals()
             .filter(|&l| {
                 let c = fact(l.negated()) as usize;
-                self.relevant[c] && self.ex.cost[c] == INFINITE
+                self.relevant[c] && self.cost[c] == INFINITE
             })
             .collect();
         let mut kept = KnowledgeState::unknown(fluents);
@@ -292,7 +345,7 @@ impl AdditiveHeuristic {
         // place: benchmarks/results/islands.md).
         rest.sort_by_key(|l| {
             let c = fact(l.negated()) as usize;
-            self.ex.pre_of_start[c + 1] - self.ex.pre_of_start[c]
+            self.pre_of_start[c + 1] - self.pre_of_start[c]
         });
         for l in rest {
             budget.out_of_time().map_or(Some(()), |_| None)?; // out of time: learn nothing (sound)
@@ -314,7 +367,7 @@ impl AdditiveHeuristic {
             .filter_map(|(i, conj)| {
                 conj.iter()
                     .try_fold(0u32, |acc, &g| {
-                        let c = self.ex.cost[g as usize];
+                        let c = self.cost[g as usize];
                         (c != INFINITE).then(|| add_costs(acc, c))
                     })
                     .map(|c| (i, c))
@@ -330,7 +383,64 @@ impl AdditiveHeuristic {
 
     /// Relaxed exploration from a set of facts.
     fn explore_facts(&mut self, facts: impl Iterator<Item = u32>) {
-        self.ex.run(facts, &self.goal);
+        self.cost.fill(INFINITE);
+        self.queue.clear();
+        self.unsat.copy_from_slice(&self.pre_count);
+        self.op_cost.copy_from_slice(&self.base_cost);
+        for f in facts {
+            let f = f as usize;
+            if f < self.facts {
+                self.cost[f] = 0;
+                self.supporter[f] = IN_STATE;
+                self.queue.push(0, f as u32);
+            }
+        }
+        for k in 0..self.free_ops.len() {
+            let op = self.free_ops[k] as usize;
+            self.fire(op, self.base_cost[op]);
+        }
+        // With one goal conjunction, stop once all its facts are settled.
+        let mut left = 0usize;
+        if self.goal.len() == 1 {
+            for &g in &self.goal[0] {
+                if !self.goal_left[g as usize] {
+                    self.goal_left[g as usize] = true;
+                    left += 1;
+                }
+            }
+        } else {
+            left = usize::MAX;
+        }
+        while let Some((c, f)) = self.queue.pop() {
+            let f = f as usize;
+            if c > self.cost[f] {
+                continue;
+            }
+            if left != usize::MAX && self.goal_left[f] {
+                self.goal_left[f] = false;
+                left -= 1;
+                if left == 0 {
+                    break;
+                }
+            }
+            let (a, b) = (
+                self.pre_of_start[f] as usize,
+                self.pre_of_start[f + 1] as usize,
+            );
+            for k in a..b {
+                let op = self.pre_of[k] as usize;
+                self.op_cost[op] = add_costs(self.op_cost[op], c);
+                self.unsat[op] -= 1;
+                if self.unsat[op] == 0 {
+                    self.fire(op, self.op_cost[op]);
+                }
+            }
+        }
+        if left != usize::MAX {
+            for &g in &self.goal[0] {
+                self.goal_left[g as usize] = false;
+            }
+        }
     }
 }
 

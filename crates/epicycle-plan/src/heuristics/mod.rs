@@ -6,11 +6,8 @@
 //! changes. Its dead ends ([`INFINITE`]) must be real: the engines prune them and their
 //! `unsolvable` answers rely on it.
 
-mod explore;
 mod hadd;
 mod mutex;
-#[cfg(test)]
-mod oracle_tests;
 mod queue;
 mod relaxation;
 
