@@ -367,6 +367,8 @@ impl Search<'_> {
             .max()
             .unwrap_or(0);
         let (g, h) = (self.graph.info[x as usize].g, self.graph.info[x as usize].h);
+        let mut reached: FxHashSet<FluentId> = FxHashSet::default();
+        let mut depth = 1;
         loop {
             let r = self.add_state(p.clone(), g, h);
             if solved.plan.contains_key(&r) {
@@ -405,23 +407,15 @@ impl Search<'_> {
                 return Target::Node(r);
             }
             // Learn what `x` knew of what the missing knowledge derives from.
-            let before = p.clone();
-            for f in missing {
-                keep(&mut p, f);
-                for &g in &support[f.index()] {
-                    keep(&mut p, g);
-                }
-                for &a in step.iter() {
-                    for eff in &self.task.action(a).outcomes[0].effects {
-                        if eff.literals.iter().any(|l| l.fluent == f) {
-                            for c in &eff.condition {
-                                keep(&mut p, c.fluent);
-                            }
-                        }
-                    }
-                }
-            }
-            if p == before {
+            if !self.learn_support(
+                &mut p,
+                &xs,
+                &missing,
+                &step,
+                support,
+                &mut reached,
+                &mut depth,
+            ) {
                 break;
             }
         }
@@ -431,6 +425,69 @@ impl Search<'_> {
         let graph = &self.graph;
         solved.lookup().add(graph, r, dist);
         Target::Node(r)
+    }
+
+    /// Adds to `p` what `xs` knew of the fluents the `missing` knowledge derives from: each
+    /// missing fluent, the fluents of the clauses and rules that mention it ([`support_index`])
+    /// and the conditions of the step's effects on it. When that adds nothing, the search goes on
+    /// along the supports of what was learned, one clause further at a time, until something is
+    /// learned: a literal the successor function derives through a chain of clauses (a stench
+    /// observed next to two cells, one of which an earlier observation cleared) needs the
+    /// knowledge at the chain's far end. Returns whether `p` changed; `reached` holds the fluents
+    /// already taken in.
+    fn learn_support(
+        &self,
+        p: &mut KnowledgeState,
+        xs: &KnowledgeState,
+        missing: &[FluentId],
+        step: &[epicycle_task::ActionId],
+        support: &[Vec<FluentId>],
+        reached: &mut FxHashSet<FluentId>,
+        depth: &mut usize,
+    ) -> bool {
+        let before = p.clone();
+        let keep = |p: &mut KnowledgeState, f: FluentId| {
+            for l in [Literal::pos(f), Literal::neg(f)] {
+                if xs.knows(l) {
+                    p.set(l);
+                }
+            }
+        };
+        // Breadth first from the missing fluents along the supports, `depth` clauses far
+        // (at least one), further while nothing is learned; `depth` carries to the next call.
+        reached.clear();
+        let mut layer: Vec<FluentId> = Vec::new();
+        for &f in missing {
+            keep(p, f);
+            if reached.insert(f) {
+                layer.push(f);
+            }
+            for &a in step {
+                for eff in &self.task.action(a).outcomes[0].effects {
+                    if eff.literals.iter().any(|l| l.fluent == f) {
+                        for c in &eff.condition {
+                            keep(p, c.fluent);
+                        }
+                    }
+                }
+            }
+        }
+        let mut level = 0;
+        while (level < *depth || *p == before) && !layer.is_empty() {
+            let mut next = Vec::new();
+            for f in layer {
+                for &g in &support[f.index()] {
+                    if reached.insert(g) {
+                        keep(p, g);
+                        next.push(g);
+                    }
+                }
+            }
+            layer = next;
+            level += 1;
+        }
+        *depth = (*depth).max(level);
+        *p != before
     }
 
     /// Builds the plan of the solved nodes reachable from `root`.
