@@ -367,7 +367,6 @@ impl Search<'_> {
             .max()
             .unwrap_or(0);
         let (g, h) = (self.graph.info[x as usize].g, self.graph.info[x as usize].h);
-        let mut reached: FxHashSet<FluentId> = FxHashSet::default();
         let mut depth = 1;
         loop {
             let r = self.add_state(p.clone(), g, h);
@@ -407,15 +406,7 @@ impl Search<'_> {
                 return Target::Node(r);
             }
             // Learn what `x` knew of what the missing knowledge derives from.
-            if !self.learn_support(
-                &mut p,
-                &xs,
-                &missing,
-                &step,
-                support,
-                &mut reached,
-                &mut depth,
-            ) {
+            if !self.learn_support(&mut p, &xs, &missing, &step, support, &mut depth) {
                 break;
             }
         }
@@ -433,8 +424,8 @@ impl Search<'_> {
     /// along the supports of what was learned, one clause further at a time, until something is
     /// learned: a literal the successor function derives through a chain of clauses (a stench
     /// observed next to two cells, one of which an earlier observation cleared) needs the
-    /// knowledge at the chain's far end. Returns whether `p` changed; `reached` holds the fluents
-    /// already taken in.
+    /// knowledge at the chain's far end. `depth` is how many clauses far the last call went:
+    /// the next one goes at least as far. Returns whether `p` changed.
     fn learn_support(
         &self,
         p: &mut KnowledgeState,
@@ -442,7 +433,6 @@ impl Search<'_> {
         missing: &[FluentId],
         step: &[epicycle_task::ActionId],
         support: &[Vec<FluentId>],
-        reached: &mut FxHashSet<FluentId>,
         depth: &mut usize,
     ) -> bool {
         let before = p.clone();
@@ -453,9 +443,9 @@ impl Search<'_> {
                 }
             }
         };
-        // Breadth first from the missing fluents along the supports, `depth` clauses far
-        // (at least one), further while nothing is learned; `depth` carries to the next call.
-        reached.clear();
+        // Breadth first from the missing fluents along the supports, `depth` clauses far,
+        // further while nothing is learned.
+        let mut reached: FxHashSet<FluentId> = FxHashSet::default();
         let mut layer: Vec<FluentId> = Vec::new();
         for &f in missing {
             keep(p, f);
