@@ -33,6 +33,13 @@ use epicycle_task::{Budget, FluentId, KnowledgeState, Literal, StepOutcome, Task
 /// sensing.
 pub struct AndOr;
 
+/// How many clauses far a solved state learns what its original state knew before it gives up
+/// and keeps the whole original state ([`Search::learn_support`]). CLG's Wumpus world needs 3
+/// (8×8: 4 493 plan nodes at 1, 1 815 at 2, 1 472 at 3 and beyond); the cap keeps the search for
+/// support from walking the whole clause graph of tasks with thousands of clauses
+/// (unknown-blocksworld) when nothing near helps.
+const SUPPORT_DEPTH: usize = 4;
+
 impl Engine for AndOr {
     fn name(&self) -> &'static str {
         "and-or"
@@ -463,7 +470,7 @@ impl Search<'_> {
             }
         }
         let mut level = 0;
-        while (level < *depth || *p == before) && !layer.is_empty() {
+        while (level < *depth || *p == before) && !layer.is_empty() && level < SUPPORT_DEPTH {
             let mut next = Vec::new();
             for f in layer {
                 for &g in &support[f.index()] {
