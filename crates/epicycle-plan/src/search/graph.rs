@@ -6,7 +6,9 @@
 //! holds ([`SearchGraph::memory`]), updated as it grows rather than recomputed, because the
 //! search asks for it every few hundred expansions.
 
-use epicycle_task::{ActionId, Knowledge, KnowledgeState, Literal, StepOutcome};
+use super::compact::{outcome_heap_bytes, Interner};
+pub use super::compact::{Outcomes, Step, StepList, Succ};
+use epicycle_task::{ActionId, Knowledge, KnowledgeState, StepOutcome};
 use hashbrown::hash_table::{Entry, HashTable};
 use std::hash::BuildHasher;
 use std::mem::size_of;
@@ -15,18 +17,20 @@ use std::sync::Arc;
 /// Index of a state in the [`SearchGraph`].
 pub type StateIndex = u32;
 
-/// One applicable step of an expanded state.
+/// One applicable step of an expanded state. Fifty-six bytes and, for a step of one action
+/// with at most [`compact::INLINE_SUCC`](super::compact::INLINE_SUCC) outcomes, no allocation
+/// of its own.
 #[derive(Clone, Debug)]
 pub struct Transition {
     /// The actions, or empty for the free *forget* transition that drops stale knowledge of
     /// non-inertial fluents.
-    pub step: Box<[ActionId]>,
+    pub step: Step,
     /// One successor per outcome.
-    pub succ: Box<[StateIndex]>,
+    pub succ: Succ,
     /// The outcome labels, parallel to `succ`: one shared list for all the transitions with
     /// the same labels (see [`SearchGraph::share_outcomes`]; few lists are distinct, and a
     /// list of its own cost a transition more than everything else in it).
-    pub outcomes: Arc<[StepOutcome]>,
+    pub outcomes: Outcomes,
     /// Whether the step's branching is fair (see `epicycle_task::Successors::fair`).
     pub fair: bool,
 }
@@ -37,14 +41,14 @@ impl Transition {
         self.step.is_empty()
     }
 
-    /// The bytes its boxed slices hold on the heap (the struct itself is counted by the
-    /// vector it is in, the shared outcome list by the graph).
+    /// The bytes its steps and successors hold on the heap beyond the struct (the struct
+    /// itself is counted by the slice it is in, the shared outcome list by the graph).
     fn heap_bytes(&self) -> usize {
-        self.step.len() * size_of::<ActionId>() + self.succ.len() * size_of::<StateIndex>()
+        self.step.heap_bytes() + self.succ.heap_bytes()
     }
 }
 
-/// What the search knows about a state.
+/// What the search knows about a state (forty bytes).
 #[derive(Clone, Debug, Default)]
 pub struct StateInfo {
     /// Whether the goal is known to hold.
@@ -58,8 +62,10 @@ pub struct StateInfo {
     /// Depth at which it was first generated.
     pub g: u32,
     /// Its transitions, once expanded (add them with [`SearchGraph::push_transition`], which
-    /// keeps the accounting).
-    pub transitions: Vec<Transition>,
+    /// keeps the accounting). A boxed slice of exactly their number: a state gets its
+    /// transitions one at a time, and a vector's spare capacity (four at its first push) was
+    /// the largest part of their memory on lazily expanded states.
+    pub transitions: Box<[Transition]>,
     /// The steps found applicable and not all turned into transitions yet (lazy expansion; set
     /// and dropped with [`SearchGraph::set_lazy`] and [`SearchGraph::drop_lazy`]).
     pub lazy: Option<Box<LazySteps>>,
@@ -67,17 +73,16 @@ pub struct StateInfo {
 
 /// The applicable steps of a lazily expanded state. A step becomes a transition when a search
 /// first follows it; the state counts as expanded once all have.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct LazySteps {
-    /// The actions of step `k`: `actions[starts[k]..starts[k + 1]]`.
-    pub actions: Vec<ActionId>,
-    /// Where each step's actions start, with a final end marker.
-    pub starts: Vec<u32>,
+    /// The steps, shared with the other states that have the same (see
+    /// [`SearchGraph::share_steps`]).
+    pub steps: Arc<StepList>,
     /// The transition of each step: [`PENDING`] until materialised, [`USELESS`] when the step
     /// changes nothing or cannot be applied.
-    pub transition: Vec<u32>,
+    pub transition: Box<[u32]>,
     /// Steps not materialised yet.
-    pub pending: usize,
+    pub pending: u32,
 }
 
 /// A lazy step not yet turned into a transition.
@@ -86,6 +91,16 @@ pub const PENDING: u32 = u32::MAX;
 pub const USELESS: u32 = u32::MAX - 1;
 
 impl LazySteps {
+    /// All of `steps`, pending.
+    pub fn new(steps: Arc<StepList>) -> Self {
+        let n = steps.len();
+        LazySteps {
+            steps,
+            transition: vec![PENDING; n].into_boxed_slice(),
+            pending: n as u32,
+        }
+    }
+
     /// Returns the number of steps.
     pub fn len(&self) -> usize {
         self.transition.len()
@@ -97,16 +112,21 @@ impl LazySteps {
     }
 
     /// Returns the actions of step `k`.
+    #[inline]
     pub fn step(&self, k: usize) -> &[ActionId] {
-        &self.actions[self.starts[k] as usize..self.starts[k + 1] as usize]
+        self.steps.step(k)
     }
 
-    /// The bytes it holds: the box and its vectors' capacities.
+    /// The bytes it holds of its own: the box, the transition slots, and the step list when
+    /// it is not shared (an interned list, counted once by the graph, is also held by its
+    /// table, so its count never falls to one).
     fn bytes(&self) -> usize {
-        size_of::<LazySteps>()
-            + self.actions.capacity() * size_of::<ActionId>()
-            + self.starts.capacity() * size_of::<u32>()
-            + self.transition.capacity() * size_of::<u32>()
+        let own = if Arc::strong_count(&self.steps) == 1 {
+            2 * size_of::<usize>() + size_of::<StepList>() + self.steps.heap_bytes()
+        } else {
+            0
+        };
+        size_of::<LazySteps>() + self.transition.len() * size_of::<u32>() + own
     }
 }
 
@@ -168,11 +188,12 @@ pub struct GraphMemory {
     pub states: usize,
     /// The interning table.
     pub index: usize,
-    /// The transitions: the per-state vectors and what their boxed slices hold.
+    /// The transitions: the per-state slices, what their long steps and successor lists
+    /// hold, and the shared outcome lists.
     pub transitions: usize,
     /// The per-state [`StateInfo`] records.
     pub info: usize,
-    /// Lazy steps not dropped yet.
+    /// Lazy steps not dropped yet, and the shared step lists.
     pub lazy: usize,
 }
 
@@ -181,18 +202,6 @@ impl GraphMemory {
     pub fn total(&self) -> usize {
         self.states + self.index + self.transitions + self.info + self.lazy
     }
-}
-
-/// The bytes one shared outcome list holds: the `Arc`'s two counters and the labels with
-/// what their vectors hold.
-fn outcome_list_bytes(list: &[StepOutcome]) -> usize {
-    let heap: usize = list
-        .iter()
-        .map(|o| {
-            o.choices.capacity() * size_of::<u16>() + o.observed.capacity() * size_of::<Literal>()
-        })
-        .sum();
-    2 * size_of::<usize>() + std::mem::size_of_val(list) + heap
 }
 
 /// Interned states and their transitions.
@@ -208,8 +217,9 @@ pub struct SearchGraph {
     transition_bytes: usize,
     lazy_bytes: usize,
     /// The distinct outcome lists of the transitions.
-    outcome_lists: HashTable<Arc<[StepOutcome]>>,
-    outcome_list_bytes: usize,
+    outcome_lists: Interner<Vec<StepOutcome>>,
+    /// The distinct step lists of the lazy steps.
+    step_lists: Interner<StepList>,
 }
 
 fn hash(state: Knowledge<'_>) -> u64 {
@@ -267,42 +277,28 @@ impl SearchGraph {
     }
 
     /// Returns the shared copy of the outcome list `outcomes`, adding it if new.
-    pub fn share_outcomes(&mut self, outcomes: Vec<StepOutcome>) -> Arc<[StepOutcome]> {
-        let hash_of = |list: &[StepOutcome]| rustc_hash::FxBuildHasher.hash_one(list);
-        let entry = self.outcome_lists.entry(
-            hash_of(&outcomes),
-            |list| **list == *outcomes,
-            |list| hash_of(list),
-        );
-        match entry {
-            Entry::Occupied(e) => e.get().clone(),
-            Entry::Vacant(e) => {
-                let list: Arc<[StepOutcome]> = outcomes.into();
-                self.outcome_list_bytes += outcome_list_bytes(&list);
-                e.insert(list.clone());
-                list
-            }
-        }
+    pub fn share_outcomes(&mut self, outcomes: Vec<StepOutcome>) -> Outcomes {
+        self.outcome_lists
+            .share(&outcomes, |o| Arc::new(o.clone()), outcome_heap_bytes)
+    }
+
+    /// Returns the shared copy of the step list `steps`, adding it if new.
+    pub fn share_steps(&mut self, steps: StepList) -> Arc<StepList> {
+        self.step_lists
+            .share(&steps, |s| Arc::new(s.clone()), StepList::heap_bytes)
     }
 
     /// Appends a transition to state `s`; returns its index among `s`'s transitions.
     pub fn push_transition(&mut self, s: StateIndex, transition: Transition) -> u32 {
         let list = &mut self.info[s as usize].transitions;
-        let before = list.capacity();
-        self.transition_bytes += transition.heap_bytes();
-        list.push(transition);
-        self.transition_bytes += (list.capacity() - before) * size_of::<Transition>();
+        // One allocation of the new size and a move: states have few transitions.
+        let mut grown = Vec::with_capacity(list.len() + 1);
+        grown.extend(std::mem::take(list).into_vec());
+        self.transition_bytes += transition.heap_bytes() + size_of::<Transition>();
+        grown.push(transition);
+        *list = grown.into_boxed_slice();
         self.transition_count += 1;
         (list.len() - 1) as u32
-    }
-
-    /// Gives the transitions of a fully expanded state `s` back their spare capacity (a
-    /// vector grows to four transitions at its first push; most states have fewer).
-    pub fn shrink_transitions(&mut self, s: StateIndex) {
-        let list = &mut self.info[s as usize].transitions;
-        let before = list.capacity();
-        list.shrink_to_fit();
-        self.transition_bytes -= (before - list.capacity()) * size_of::<Transition>();
     }
 
     /// Sets the lazy steps of `s` (replacing any).
@@ -324,11 +320,9 @@ impl SearchGraph {
         GraphMemory {
             states: self.states.bytes(),
             index: self.index.allocation_size(),
-            transitions: self.transition_bytes
-                + self.outcome_list_bytes
-                + self.outcome_lists.allocation_size(),
+            transitions: self.transition_bytes + self.outcome_lists.bytes(),
             info: self.info.capacity() * size_of::<StateInfo>(),
-            lazy: self.lazy_bytes,
+            lazy: self.lazy_bytes + self.step_lists.bytes(),
         }
     }
 
@@ -343,7 +337,7 @@ impl SearchGraph {
         let mut transitions = 0;
         let mut lazy = 0;
         for info in &self.info {
-            transitions += info.transitions.capacity() * size_of::<Transition>();
+            transitions += info.transitions.len() * size_of::<Transition>();
             transitions += info
                 .transitions
                 .iter()
@@ -351,12 +345,8 @@ impl SearchGraph {
                 .sum::<usize>();
             lazy += info.lazy.as_ref().map_or(0, |l| l.bytes());
         }
-        transitions += self.outcome_lists.allocation_size();
-        transitions += self
-            .outcome_lists
-            .iter()
-            .map(|l| outcome_list_bytes(l))
-            .sum::<usize>();
+        transitions += self.outcome_lists.recount(outcome_heap_bytes);
+        lazy += self.step_lists.recount(StepList::heap_bytes);
         GraphMemory {
             states: self.states.words.capacity() * size_of::<u64>(),
             index: self.index.allocation_size(),

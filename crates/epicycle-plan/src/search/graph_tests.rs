@@ -1,7 +1,7 @@
 //! Interning and the graph's memory accounting.
 
 use super::*;
-use epicycle_task::FluentId;
+use epicycle_task::{FluentId, Literal};
 use proptest::prelude::*;
 
 /// A state of `fluents` fluents from a list of (fluent, value) pairs; a later pair overrides.
@@ -66,11 +66,12 @@ fn accounting_matches_the_real_capacities() {
         graph.intern(state_of(fluents, &[(i, true), (i / 7, false)]));
     }
     // Transitions of every shape: the forget transition, single and parallel steps, several
-    // outcomes with choices and observations; some lists shrunk, some lazy steps dropped.
+    // outcomes with choices and observations, more successors than fit inline; shared and
+    // unshared step lists, some lazy steps dropped.
     for s in 0..400u32 {
         let k = s as usize % 6;
         for t in 0..k {
-            let succ: Vec<StateIndex> = (0..=t as u32).map(|j| (s + j) % 500).collect();
+            let succ: Vec<StateIndex> = (0..=2 * t as u32).map(|j| (s + j) % 500).collect();
             let outcomes: Vec<StepOutcome> =
                 (0..succ.len()).map(|j| outcome(j % 3, t % 2)).collect();
             let step: Vec<ActionId> = (0..t as u32 % 3).map(ActionId).collect();
@@ -78,22 +79,24 @@ fn accounting_matches_the_real_capacities() {
             graph.push_transition(
                 s,
                 Transition {
-                    step: step.into_boxed_slice(),
-                    succ: succ.into_boxed_slice(),
+                    step: step.into(),
+                    succ: succ.into(),
                     outcomes,
                     fair: true,
                 },
             );
         }
-        if s % 3 == 0 {
-            graph.shrink_transitions(s);
-        }
-        let mut lazy = LazySteps::default();
-        lazy.actions.extend((0..k as u32).map(ActionId));
-        lazy.starts.extend(0..=k as u32);
-        lazy.transition = vec![PENDING; k];
-        lazy.pending = k;
-        graph.set_lazy(s, lazy);
+        // Steps of one action (shared in some states, not in others) and parallel steps.
+        let steps: Vec<Vec<ActionId>> = (0..k as u32)
+            .map(|a| (0..=(a * (s % 2)) % 3).map(|b| ActionId(a + b)).collect())
+            .collect();
+        let list = StepList::new(&steps);
+        let list = if s % 5 == 0 {
+            Arc::new(list)
+        } else {
+            graph.share_steps(list)
+        };
+        graph.set_lazy(s, LazySteps::new(list));
         if s % 4 == 0 {
             graph.drop_lazy(s);
         }
@@ -132,6 +135,115 @@ fn equal_outcome_lists_are_shared() {
     let c = graph.share_outcomes(vec![outcome(1, 0)]);
     assert!(Arc::ptr_eq(&a, &b));
     assert!(!Arc::ptr_eq(&a, &c));
-    assert_eq!(&*c, &[outcome(1, 0)]);
+    assert_eq!(**c, [outcome(1, 0)]);
+    assert_eq!(graph.memory(), graph.recount_memory());
+}
+
+#[test]
+fn the_records_stay_small() {
+    // The sizes the layout was chosen for (see `compact.rs`): a regression here costs
+    // bytes on every state or transition of every search.
+    assert_eq!(size_of::<Step>(), 16);
+    assert_eq!(size_of::<Succ>(), 24);
+    assert_eq!(size_of::<Outcomes>(), 8);
+    assert_eq!(size_of::<Transition>(), 56);
+    assert_eq!(size_of::<StateInfo>(), 40);
+    assert_eq!(size_of::<LazySteps>(), 32);
+}
+
+proptest! {
+    /// A step and a successor list read back as the vector they were made from, whatever
+    /// their length (inline or not).
+    #[test]
+    fn compact_lists_read_back(ids in prop::collection::vec(any::<u32>(), 0..12)) {
+        let step = Step::from(ids.iter().map(|&a| ActionId(a)).collect::<Vec<_>>());
+        prop_assert_eq!(&*step, &ids.iter().map(|&a| ActionId(a)).collect::<Vec<_>>()[..]);
+        prop_assert_eq!(step.heap_bytes() == 0, ids.len() <= 1); // an empty box allocates nothing
+        let succ = Succ::from(ids.clone());
+        prop_assert_eq!(&*succ, &ids[..]);
+        prop_assert_eq!(&*Succ::from(&ids[..]), &ids[..]);
+        prop_assert_eq!(succ.heap_bytes() == 0, ids.len() <= super::super::compact::INLINE_SUCC);
+    }
+
+    /// A step list gives back every step, in order, in both of its forms.
+    #[test]
+    fn step_lists_read_back(
+        steps in prop::collection::vec(prop::collection::vec(any::<u32>(), 1..4), 0..20),
+    ) {
+        let steps: Vec<Vec<ActionId>> =
+            steps.into_iter().map(|s| s.into_iter().map(ActionId).collect()).collect();
+        let list = StepList::new(&steps);
+        prop_assert_eq!(list.len(), steps.len());
+        for (k, step) in steps.iter().enumerate() {
+            prop_assert_eq!(list.step(k), &step[..]);
+        }
+        let lazy = LazySteps::new(Arc::new(list));
+        prop_assert_eq!(lazy.len(), steps.len());
+        prop_assert_eq!(lazy.pending as usize, steps.len());
+        prop_assert!(lazy.transition.iter().all(|&t| t == PENDING));
+    }
+
+    /// Transitions pushed to one state in any interleaving with other states' keep their
+    /// steps, successors and outcomes, and come back in the order they were pushed.
+    #[test]
+    fn transitions_are_unchanged_by_later_pushes(
+        pushes in prop::collection::vec((0u32..6, prop::collection::vec(0u32..50, 1..8), 0u32..4), 1..80),
+    ) {
+        let mut graph = SearchGraph::default();
+        for i in 0..50u16 {
+            graph.intern(state_of(64, &[(i, true)]));
+        }
+        let mut expected: Vec<Vec<(Vec<ActionId>, Vec<StateIndex>, usize)>> = vec![Vec::new(); 6];
+        for (s, succ, a) in &pushes {
+            let step: Vec<ActionId> = (0..*a).map(ActionId).collect();
+            let outcomes = graph.share_outcomes(succ.iter().map(|&c| outcome(c as usize % 2, 0)).collect());
+            let t = graph.push_transition(*s, Transition {
+                step: step.clone().into(),
+                succ: succ.clone().into(),
+                outcomes,
+                fair: true,
+            });
+            let list = &mut expected[*s as usize];
+            prop_assert_eq!(t as usize, list.len());
+            list.push((step, succ.clone(), succ.len()));
+            for (x, want) in expected.iter().enumerate() {
+                let got = &graph.info[x].transitions;
+                prop_assert_eq!(got.len(), want.len());
+                for (tr, (step, succ, n)) in got.iter().zip(want) {
+                    prop_assert_eq!(&*tr.step, &step[..]);
+                    prop_assert_eq!(&*tr.succ, &succ[..]);
+                    prop_assert_eq!(tr.outcomes.len(), *n);
+                }
+            }
+        }
+        prop_assert_eq!(graph.transition_count, pushes.len());
+        prop_assert_eq!(graph.memory(), graph.recount_memory());
+    }
+}
+
+#[test]
+fn equal_step_lists_are_shared_and_counted_once() {
+    let mut graph = SearchGraph::default();
+    for i in 0..3u16 {
+        graph.intern(state_of(64, &[(i, true)]));
+    }
+    let steps = vec![vec![ActionId(1)], vec![ActionId(2)], vec![ActionId(3)]];
+    let a = graph.share_steps(StepList::new(&steps));
+    let before = graph.memory().lazy;
+    let b = graph.share_steps(StepList::new(&steps));
+    assert!(Arc::ptr_eq(&a, &b));
+    assert_eq!(
+        graph.memory().lazy,
+        before,
+        "a shared list is not counted again"
+    );
+    graph.set_lazy(0, LazySteps::new(a));
+    graph.set_lazy(1, LazySteps::new(b));
+    // An unshared list is counted with the state that holds it, and goes with it.
+    graph.set_lazy(2, LazySteps::new(Arc::new(StepList::new(&steps))));
+    assert_eq!(graph.memory(), graph.recount_memory());
+    let with = graph.memory().lazy;
+    graph.drop_lazy(2);
+    assert!(graph.memory().lazy < with);
     assert_eq!(graph.memory(), graph.recount_memory());
 }

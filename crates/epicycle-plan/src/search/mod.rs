@@ -11,6 +11,7 @@
 mod by_cases;
 pub mod cases;
 mod certify;
+pub mod compact;
 mod contingent;
 mod dead_ends;
 mod depth_first;

@@ -29,7 +29,7 @@ use super::nodes::{NodeInfo, Nodes};
 use super::policy::{PolicyEnd, PolicySearch};
 use super::{Search, SearchConfig, SolveResult, Tuning};
 use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode};
-use epicycle_task::{ActionId, Budget, KnowledgeState, Task};
+use epicycle_task::{Budget, KnowledgeState, Task};
 use rustc_hash::{FxHashMap, FxHashSet};
 
 /// The partial-state policy search: PRP's regression of weak plans, at the knowledge level.
@@ -247,7 +247,7 @@ impl Search<'_> {
         if r != w && !self.graph.state(r).is_entailed_by(self.graph.state(w)) {
             r = w;
         }
-        let step: Box<[ActionId]> = self.graph.info[w as usize].transitions[wt as usize]
+        let step: super::graph::Step = self.graph.info[w as usize].transitions[wt as usize]
             .step
             .clone();
         if let Some(&t) = ps.policy.get(&r) {

@@ -6,6 +6,7 @@
 //! list of the explicit search) and runs its body with [`Search::run`], which interns and
 //! evaluates the initial state first and fills in the final counters.
 
+use super::compact::Interner;
 use super::graph::{self, SearchGraph, StateIndex, Transition};
 use super::meter::Meter;
 use super::{label, symmetry, SearchConfig, SearchStats, SolveOutcome, SolveResult, Tuning};
@@ -15,6 +16,7 @@ use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode};
 use epicycle_task::{ActionId, Budget, KnowledgeState, Task};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
+use std::sync::Arc;
 
 pub(super) struct Search<'a> {
     pub(super) task: &'a Task,
@@ -31,8 +33,10 @@ pub(super) struct Search<'a> {
     pub(super) meter: Meter,
     /// Whether the explicit best-first search runs (it keeps the global open list).
     pub(super) explicit: bool,
-    /// Helpful actions of the states evaluated by the policy search, sorted.
-    pub(super) helpful: rustc_hash::FxHashMap<StateIndex, Box<[ActionId]>>,
+    /// Helpful actions of the states evaluated by the policy search, sorted; each distinct
+    /// list is stored once (`helpful_lists`): states with the same relaxed plan share it.
+    pub(super) helpful: rustc_hash::FxHashMap<StateIndex, Arc<[ActionId]>>,
+    helpful_lists: Interner<[ActionId]>,
     helpful_scratch: Vec<ActionId>,
     /// Learned forbidden pairs the relaxation respects: the action needs one of the literals
     /// (with none, it is never taken). Only where every reachable state is fully known, so that not
@@ -106,6 +110,7 @@ impl<'a> Search<'a> {
             ),
             explicit,
             helpful: Default::default(),
+            helpful_lists: Interner::default(),
             helpful_scratch: Vec::new(),
             required: Vec::new(),
             compile_forbidden: fully_known,
@@ -142,6 +147,7 @@ impl<'a> Search<'a> {
         let parts = (
             self.graph,
             self.helpful,
+            self.helpful_lists,
             self.heuristic,
             self.open,
             self.compatible,
@@ -246,7 +252,8 @@ impl<'a> Search<'a> {
             let mut helpful = std::mem::take(&mut self.helpful_scratch);
             let e = self.heuristic.evaluate_helpful(&self.scratch, &mut helpful);
             if !helpful.is_empty() {
-                self.helpful.insert(s, helpful.as_slice().into());
+                let shared = self.helpful_lists.share(&helpful, |h| Arc::from(h), |_| 0);
+                self.helpful.insert(s, shared);
             }
             self.helpful_scratch = helpful;
             e.ff
@@ -275,7 +282,6 @@ impl<'a> Search<'a> {
             self.materialize(s, k);
         }
         self.graph.info[s as usize].expanded = true;
-        self.graph.shrink_transitions(s);
         if self.explicit {
             self.graph.drop_lazy(s); // only the policy search refers to steps by number
         }
@@ -301,8 +307,8 @@ impl<'a> Search<'a> {
             self.graph.push_transition(
                 s,
                 Transition {
-                    step: Box::new([]),
-                    succ: Box::new([f]),
+                    step: graph::Step::Many(Box::new([])),
+                    succ: graph::Succ::from(&[f][..]),
                     outcomes,
                     fair: true,
                 },
@@ -311,19 +317,19 @@ impl<'a> Search<'a> {
         }
         let mut applicable: Vec<ActionId> = Vec::new();
         self.task.applicable_actions(&state, &mut applicable);
-        let mut lazy = graph::LazySteps::default();
-        lazy.starts.push(0);
-        for step in self.steps(&applicable) {
-            lazy.actions.extend(&step);
-            lazy.starts.push(lazy.actions.len() as u32);
-        }
-        lazy.transition = vec![graph::PENDING; lazy.starts.len() - 1];
-        lazy.pending = lazy.transition.len();
+        let steps = graph::StepList::new(&self.steps(&applicable));
+        // The policy search keeps lazy steps for good, and states share few distinct lists;
+        // the explicit search drops them at once, so a table of them would only grow.
+        let steps = if self.explicit {
+            std::sync::Arc::new(steps)
+        } else {
+            self.graph.share_steps(steps)
+        };
+        let lazy = graph::LazySteps::new(steps);
         let none = lazy.pending == 0;
         self.graph.set_lazy(s, lazy);
         if none {
             self.graph.info[s as usize].expanded = true;
-            self.graph.shrink_transitions(s);
         }
     }
 
@@ -367,8 +373,8 @@ impl<'a> Search<'a> {
                 let t = self.graph.push_transition(
                     s,
                     Transition {
-                        step: step.into_boxed_slice(),
-                        succ: ids.into_boxed_slice(),
+                        step: step.into(),
+                        succ: ids.into(),
                         outcomes,
                         fair: succ.fair,
                     },
@@ -386,7 +392,6 @@ impl<'a> Search<'a> {
         lazy.pending -= 1;
         if lazy.pending == 0 {
             info.expanded = true;
-            self.graph.shrink_transitions(s);
         }
         made
     }
