@@ -4,7 +4,8 @@
 //! boxed slices, each of those was an allocation of its own (32 bytes of the allocator's for 4
 //! or 8 bytes of data), so inline storage for the common sizes, with a boxed slice beyond them,
 //! keeps most transitions free of allocations. Lists that many states share (the outcome
-//! labels, the applicable steps, the helpful actions) are interned once in a [`Interner`].
+//! labels, the applicable steps) are interned once in an [`Interner`]; the helpful actions are
+//! a slot per state naming a distinct list ([`HelpfulActions`]).
 
 use epicycle_task::{ActionId, StepOutcome};
 use hashbrown::hash_table::{Entry, HashTable};
@@ -264,4 +265,59 @@ pub fn outcome_heap_bytes(list: &Vec<StepOutcome>) -> usize {
                     + o.observed.capacity() * size_of::<epicycle_task::Literal>()
             })
             .sum::<usize>()
+}
+
+/// The helpful actions of the evaluated states, by state: a slot per state (four bytes) naming
+/// one of the distinct lists, each stored once. Replaces a hash map from state to boxed list,
+/// which cost some 50 bytes per evaluated state in table and allocation; states with the same
+/// relaxed plan share the list.
+#[derive(Default)]
+pub struct HelpfulActions {
+    slot: Vec<u32>,
+    lists: Vec<Arc<[ActionId]>>,
+    index: HashTable<u32>,
+}
+
+/// The slot of a state with no helpful actions recorded.
+const NO_LIST: u32 = u32::MAX;
+
+impl HelpfulActions {
+    /// The helpful actions recorded for `s`.
+    #[inline]
+    pub fn get(&self, s: &StateIndex) -> Option<&Arc<[ActionId]>> {
+        match self.slot.get(*s as usize) {
+            Some(&k) if k != NO_LIST => Some(&self.lists[k as usize]),
+            _ => None,
+        }
+    }
+
+    /// Records `actions` as the helpful actions of `s` (replacing any).
+    pub fn insert(&mut self, s: StateIndex, actions: &[ActionId]) {
+        let hash_of = |v: &[ActionId]| rustc_hash::FxBuildHasher.hash_one(v);
+        let lists = &self.lists;
+        let entry = self.index.entry(
+            hash_of(actions),
+            |&k| *lists[k as usize] == *actions,
+            |&k| hash_of(&lists[k as usize]),
+        );
+        let k = match entry {
+            Entry::Occupied(e) => *e.get(),
+            Entry::Vacant(e) => {
+                let k = self.lists.len() as u32;
+                e.insert(k);
+                self.lists.push(actions.into());
+                k
+            }
+        };
+        let s = s as usize;
+        if self.slot.len() <= s {
+            self.slot.resize(s + 1, NO_LIST);
+        }
+        self.slot[s] = k;
+    }
+
+    /// Returns the number of distinct lists.
+    pub fn distinct(&self) -> usize {
+        self.lists.len()
+    }
 }

@@ -247,3 +247,28 @@ fn equal_step_lists_are_shared_and_counted_once() {
     assert!(graph.memory().lazy < with);
     assert_eq!(graph.memory(), graph.recount_memory());
 }
+
+#[test]
+fn helpful_actions_are_kept_per_state_and_shared() {
+    use super::super::compact::HelpfulActions;
+    let mut helpful = HelpfulActions::default();
+    let (a, b) = ([ActionId(1), ActionId(4)], [ActionId(2)]);
+    assert!(helpful.get(&0).is_none());
+    helpful.insert(7, &a);
+    helpful.insert(3, &b);
+    helpful.insert(9, &a);
+    // States never given a list, below and beyond the largest slot, have none.
+    assert!(helpful.get(&0).is_none() && helpful.get(&8).is_none() && helpful.get(&100).is_none());
+    assert_eq!(**helpful.get(&7).unwrap(), a);
+    assert_eq!(**helpful.get(&3).unwrap(), b);
+    assert!(Arc::ptr_eq(
+        helpful.get(&7).unwrap(),
+        helpful.get(&9).unwrap()
+    ));
+    assert_eq!(helpful.distinct(), 2);
+    // Replacing one state's list leaves the others'.
+    helpful.insert(7, &b);
+    assert_eq!(**helpful.get(&7).unwrap(), b);
+    assert_eq!(**helpful.get(&9).unwrap(), a);
+    assert_eq!(helpful.distinct(), 2);
+}

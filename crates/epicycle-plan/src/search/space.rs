@@ -6,7 +6,7 @@
 //! list of the explicit search) and runs its body with [`Search::run`], which interns and
 //! evaluates the initial state first and fills in the final counters.
 
-use super::compact::Interner;
+use super::compact::HelpfulActions;
 use super::graph::{self, SearchGraph, StateIndex, Transition};
 use super::meter::Meter;
 use super::{label, symmetry, SearchConfig, SearchStats, SolveOutcome, SolveResult, Tuning};
@@ -16,7 +16,6 @@ use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode};
 use epicycle_task::{ActionId, Budget, KnowledgeState, Task};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
-use std::sync::Arc;
 
 pub(super) struct Search<'a> {
     pub(super) task: &'a Task,
@@ -33,10 +32,8 @@ pub(super) struct Search<'a> {
     pub(super) meter: Meter,
     /// Whether the explicit best-first search runs (it keeps the global open list).
     pub(super) explicit: bool,
-    /// Helpful actions of the states evaluated by the policy search, sorted; each distinct
-    /// list is stored once (`helpful_lists`): states with the same relaxed plan share it.
-    pub(super) helpful: rustc_hash::FxHashMap<StateIndex, Arc<[ActionId]>>,
-    helpful_lists: Interner<[ActionId]>,
+    /// Helpful actions of the states evaluated by the policy search, sorted.
+    pub(super) helpful: HelpfulActions,
     helpful_scratch: Vec<ActionId>,
     /// Learned forbidden pairs the relaxation respects: the action needs one of the literals
     /// (with none, it is never taken). Only where every reachable state is fully known, so that not
@@ -110,7 +107,6 @@ impl<'a> Search<'a> {
             ),
             explicit,
             helpful: Default::default(),
-            helpful_lists: Interner::default(),
             helpful_scratch: Vec::new(),
             required: Vec::new(),
             compile_forbidden: fully_known,
@@ -147,7 +143,6 @@ impl<'a> Search<'a> {
         let parts = (
             self.graph,
             self.helpful,
-            self.helpful_lists,
             self.heuristic,
             self.open,
             self.compatible,
@@ -252,8 +247,7 @@ impl<'a> Search<'a> {
             let mut helpful = std::mem::take(&mut self.helpful_scratch);
             let e = self.heuristic.evaluate_helpful(&self.scratch, &mut helpful);
             if !helpful.is_empty() {
-                let shared = self.helpful_lists.share(&helpful, |h| Arc::from(h), |_| 0);
-                self.helpful.insert(s, shared);
+                self.helpful.insert(s, &helpful);
             }
             self.helpful_scratch = helpful;
             e.ff
