@@ -151,6 +151,9 @@ fn the_records_stay_small() {
     assert_eq!(size_of::<LazySteps>(), 32);
 }
 
+/// A transition as pushed: its step, its successors and its number of outcomes.
+type Pushed = (Vec<ActionId>, Vec<StateIndex>, usize);
+
 proptest! {
     /// A step and a successor list read back as the vector they were made from, whatever
     /// their length (inline or not).
@@ -193,7 +196,7 @@ proptest! {
         for i in 0..50u16 {
             graph.intern(state_of(64, &[(i, true)]));
         }
-        let mut expected: Vec<Vec<(Vec<ActionId>, Vec<StateIndex>, usize)>> = vec![Vec::new(); 6];
+        let mut expected: Vec<Vec<Pushed>> = vec![Vec::new(); 6];
         for (s, succ, a) in &pushes {
             let step: Vec<ActionId> = (0..*a).map(ActionId).collect();
             let outcomes = graph.share_outcomes(succ.iter().map(|&c| outcome(c as usize % 2, 0)).collect());
