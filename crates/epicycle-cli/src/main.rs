@@ -16,6 +16,7 @@ mod plan;
 mod robot;
 mod run;
 mod sim;
+mod summary;
 mod team;
 mod team_zenoh;
 
