@@ -175,3 +175,24 @@ fn certificate_json(c: &Certificate) -> serde_json::Value {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use epicycle_plan::SearchConfig;
+
+    #[test]
+    fn stats_name_the_engine_first() {
+        let task = epicycle_plan::examples::two_doors();
+        let result = epicycle_plan::solve(&task, &SearchConfig::default());
+        let text = stats_text(&result.stats);
+        let first = text.lines().next().unwrap();
+        assert_eq!(first, format!("engine: {}", result.stats.engine));
+        assert!(!result.stats.engine.is_empty());
+        assert!(text.contains(&format!("expanded: {}\n", result.stats.expanded)));
+        assert!(
+            !text.contains("worlds:"),
+            "no by-cases counters without the by-cases search"
+        );
+    }
+}
