@@ -24,6 +24,7 @@ use super::graph::StateIndex;
 use super::nodes::Nodes;
 use super::partial::Target;
 use super::policy::{PolicyEnd, PolicySearch};
+use super::weak::WeakEnd;
 use super::{Search, SearchConfig, SolveResult, Tuning};
 use crate::heuristics::INFINITE;
 use crate::plan::{Guarantee, NodeId, Plan, PlanEdge, PlanNode, Reasoning};
@@ -241,7 +242,7 @@ impl Search<'_> {
         if let Some(r) = nodes.find(&self.graph, self.graph.state(c), None) {
             return Status::Handled(Target::Node(r));
         }
-        if failed.contains(&c) {
+        if failed.contains(&c) || self.graph.info[c as usize].dead {
             return Status::Failed { exact: true };
         }
         if on_stack.contains(&c) {
@@ -263,10 +264,26 @@ impl Search<'_> {
     /// evaluations were most of the search.
     fn frame(&mut self, s: StateIndex, solved: &mut Solved) -> Frame {
         if !solved.suggest.contains_key(&s) {
-            if let Some(path) = self.weak_plan(s, &mut solved.ps) {
-                for (x, t) in path {
-                    solved.suggest.entry(x).or_insert(t);
+            match self.weak_search(s, &mut solved.ps) {
+                WeakEnd::Path(path) => {
+                    for (x, t) in path {
+                        solved.suggest.entry(x).or_insert(t);
+                    }
                 }
+                // Every state the search saw is a dead end: without this the depth-first
+                // search went round such a region along every path into it (ubw_p6-4: 208 000
+                // frames over 340 states, each with its own failing weak search), as their
+                // failures come from cut loops and are not remembered.
+                WeakEnd::Dead(region) => {
+                    for x in region {
+                        let info = &mut self.graph.info[x as usize];
+                        if !info.dead {
+                            info.dead = true;
+                            self.stats.dead_ends += 1;
+                        }
+                    }
+                }
+                WeakEnd::Limit => {}
             }
         }
         let first = solved.suggest.get(&s).copied();

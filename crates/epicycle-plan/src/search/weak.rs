@@ -79,6 +79,16 @@ pub(super) fn idle_sensing(task: &Task, state: &KnowledgeState, step: &[ActionId
     })
 }
 
+/// How a weak search ended ([`Search::weak_search`]).
+pub(super) enum WeakEnd {
+    /// The (state, transition) pairs from the start to the goal or a handled state.
+    Path(Vec<(StateIndex, u32)>),
+    /// No such path: the states visited, none of which has a strong plan.
+    Dead(Vec<StateIndex>),
+    /// The budget ran out.
+    Limit,
+}
+
 /// The (state, transition) pairs from `s` to `target` along `parent`.
 fn path_to(
     parent: &FxHashMap<StateIndex, (StateIndex, u32)>,
@@ -108,6 +118,17 @@ impl Search<'_> {
         s: StateIndex,
         ps: &mut PolicySearch,
     ) -> Option<Vec<(StateIndex, u32)>> {
+        match self.weak_search(s, ps) {
+            WeakEnd::Path(path) => Some(path),
+            WeakEnd::Dead(_) | WeakEnd::Limit => None,
+        }
+    }
+
+    /// [`Search::weak_plan`], telling a proof from a budget stop. A search that runs out of
+    /// steps has visited every state reachable from `s` by steps with no proved dead outcome
+    /// (a permutation of a state standing for it, see `symmetry.rs`) and met neither the goal
+    /// nor a handled state: none of them has a strong plan, and they are returned.
+    pub(super) fn weak_search(&mut self, s: StateIndex, ps: &mut PolicySearch) -> WeakEnd {
         ps.round = ps.round.wrapping_add(1);
         if ps.round == 0 {
             ps.stamp.fill(0);
@@ -129,15 +150,15 @@ impl Search<'_> {
         }
         let hs = self.evaluate(s);
         if hs == INFINITE {
-            return None;
+            return WeakEnd::Dead(vec![s]);
         }
         if let Some((t, target)) = self.push_steps(s, hs, ps, &mut open) {
             parent.insert(target, (s, t));
-            return Some(path_to(&parent, s, target));
+            return WeakEnd::Path(path_to(&parent, s, target));
         }
         while let Some((x, step)) = open.pop() {
             if self.out_of_budget() {
-                return None;
+                return WeakEnd::Limit;
             }
             let ti = if step & LAZY != 0 {
                 match self.materialize(x, (step & !LAZY) as usize) {
@@ -179,7 +200,7 @@ impl Search<'_> {
                 parent.insert(c, (x, ti));
                 let ci = &self.graph.info[c as usize];
                 if ci.goal || ps.handles(&self.graph, c) {
-                    return Some(path_to(&parent, s, c));
+                    return WeakEnd::Path(path_to(&parent, s, c));
                 }
                 if let Some(sym) = &self.symmetry {
                     if !canonical.insert(sym.canonical(&self.graph.state(c).to_state())) {
@@ -193,11 +214,13 @@ impl Search<'_> {
                 }
                 if let Some((t, target)) = self.push_steps(c, hc, ps, &mut open) {
                     parent.insert(target, (c, t));
-                    return Some(path_to(&parent, s, target));
+                    return WeakEnd::Path(path_to(&parent, s, target));
                 }
             }
         }
-        None
+        let mut region: Vec<StateIndex> = parent.into_keys().collect();
+        region.push(s);
+        WeakEnd::Dead(region)
     }
 
     /// Expands `x` lazily and puts its steps on the open lists with priority `h`, except those
