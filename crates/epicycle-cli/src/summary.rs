@@ -60,7 +60,7 @@ fn summarize_as(
     };
     if args.json_summary {
         let (stages, engines) = crate::output::stage_split_json(&stats.runs);
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "outcome": outcome,
             "guarantee": guarantee.map(|g| g.name()),
             "engine": stats.engine,
@@ -81,13 +81,15 @@ fn summarize_as(
             "seconds": stats.elapsed.as_secs_f64(),
             "total_seconds": since_start().as_secs_f64(),
             "stage": stage.strip_prefix(" during "),
-            "progress": stopped.map(|_| "a plan was found but not written"),
             "heap_bytes": epicycle_task::memory_in_use(),
             "peak_memory_bytes": peak,
             "certificate": certificate.map(certificate_json),
             "stages": stages,
             "engines": engines,
         });
+        if stopped.is_some() {
+            v["progress"] = "a plan was found but not written".into();
+        }
         eprintln!("{v}");
     } else {
         // The by-cases search's states are beliefs: say so, with how many worlds it began from.
