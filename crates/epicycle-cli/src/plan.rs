@@ -237,7 +237,7 @@ fn solve_and_write(
         std::env::var_os("EPICYCLE_TEST_LIMIT_AFTER_SEARCH").map(|_| epicycle_task::Exhausted::Time)
     });
     if let Some(reason) = over {
-        return summarize_stopped(&args, &result, Some(reason));
+        return summarize_stopped(&args, &result, reason);
     }
     if let Err(e) = emit(&text, args.out.as_deref()) {
         return write_failed(&e, "the plan", args.out.as_deref());

@@ -20,9 +20,9 @@ pub(crate) fn summarize(
 pub(crate) fn summarize_stopped(
     args: &SolveArgs,
     result: &epicycle_plan::SolveResult,
-    reason: Option<epicycle_task::Exhausted>,
+    reason: epicycle_task::Exhausted,
 ) -> Exit {
-    summarize_as(args, result, None, reason)
+    summarize_as(args, result, None, Some(reason))
 }
 
 fn summarize_as(

@@ -273,12 +273,23 @@ fn loaded(py: Python<'_>, result: Result<Loaded, LoadError>) -> PyResult<Task> {
 /// Parses, lowers and grounds a domain file and a problem file.
 #[pyfunction]
 pub(crate) fn ground(py: Python<'_>, domain: PathBuf, problem: PathBuf) -> PyResult<Task> {
+    load_until_signal(py, move |budget| {
+        epicycle_lang::load_with_budget(&domain, &problem, budget)
+    })
+}
+
+/// Runs `load` on a thread of its own with a budget that Ctrl-C cancels
+/// ([`crate::interrupt::run_until_signal`]), and makes its result a `Task` or the exception.
+fn load_until_signal(
+    py: Python<'_>,
+    load: impl FnOnce(&Budget) -> Result<Loaded, LoadError> + Send + 'static,
+) -> PyResult<Task> {
     let budget = Budget::unlimited();
     let cancel = budget.clone();
     let result = crate::interrupt::run_until_signal(
         py,
         "epicycle-ground",
-        move || epicycle_lang::load_with_budget(&domain, &problem, &budget),
+        move || load(&budget),
         move || cancel.cancel(),
     )?;
     loaded(py, result)
@@ -294,25 +305,17 @@ fn ground_str(
     domain_name: &str,
     problem_name: &str,
 ) -> PyResult<Task> {
-    let budget = Budget::unlimited();
-    let cancel = budget.clone();
     let (domain, problem) = (domain.to_owned(), problem.to_owned());
     let (domain_name, problem_name) = (domain_name.to_owned(), problem_name.to_owned());
-    let result = crate::interrupt::run_until_signal(
-        py,
-        "epicycle-ground",
-        move || {
-            epicycle_lang::load_bytes_with_budget(
-                domain.as_bytes(),
-                &domain_name,
-                problem.as_bytes(),
-                &problem_name,
-                &budget,
-            )
-        },
-        move || cancel.cancel(),
-    )?;
-    loaded(py, result)
+    load_until_signal(py, move |budget| {
+        epicycle_lang::load_bytes_with_budget(
+            domain.as_bytes(),
+            &domain_name,
+            problem.as_bytes(),
+            &problem_name,
+            budget,
+        )
+    })
 }
 
 /// Parses one PDDL file (a path) or PDDL text; returns the warnings, raises `ParseError` with

@@ -138,6 +138,15 @@ fn support_index(task: &Task) -> Vec<Vec<FluentId>> {
         .collect()
 }
 
+/// Sets in `p` what `xs` knows of `f`, if anything.
+fn keep_known(p: &mut KnowledgeState, xs: &KnowledgeState, f: FluentId) {
+    for l in [Literal::pos(f), Literal::neg(f)] {
+        if xs.knows(l) {
+            p.set(l);
+        }
+    }
+}
+
 /// Whether two outcomes are the same: same choices, same observed literals in any order.
 fn same_outcome(a: &StepOutcome, b: &StepOutcome) -> bool {
     a.choices == b.choices
@@ -362,13 +371,7 @@ impl Search<'_> {
             .step
             .clone();
         let xs = self.graph.state(x).to_state();
-        let keep = |p: &mut KnowledgeState, f: FluentId| {
-            for l in [Literal::pos(f), Literal::neg(f)] {
-                if xs.knows(l) {
-                    p.set(l);
-                }
-            }
-        };
+        let keep = |p: &mut KnowledgeState, f: FluentId| keep_known(p, &xs, f);
         let targets: Vec<KnowledgeState> = children.iter().map(|&c| self.target_state(c)).collect();
         let mut p = KnowledgeState::unknown(self.task.fluent_count());
         for &a in step.iter() {
@@ -460,13 +463,7 @@ impl Search<'_> {
         depth: &mut usize,
     ) -> bool {
         let before = p.clone();
-        let keep = |p: &mut KnowledgeState, f: FluentId| {
-            for l in [Literal::pos(f), Literal::neg(f)] {
-                if xs.knows(l) {
-                    p.set(l);
-                }
-            }
-        };
+        let keep = |p: &mut KnowledgeState, f: FluentId| keep_known(p, xs, f);
         // Breadth first from the missing fluents along the supports, `depth` clauses far,
         // further while nothing is learned.
         let mut reached: FxHashSet<FluentId> = FxHashSet::default();
