@@ -297,7 +297,7 @@ pub fn render_plan(
     Ok(match format {
         PlanFormat::Text => plan.to_text(task),
         PlanFormat::Json => {
-            let mut s = serde_json::to_string_pretty(&plan.to_json(task)).expect("json");
+            let mut s = plan.to_json_string(task);
             s.push('\n');
             s
         }

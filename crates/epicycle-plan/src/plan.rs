@@ -216,57 +216,57 @@ impl Plan {
 
     /// Returns the plan in the JSON format of `docs/plan-format.md`.
     pub fn to_json(&self, task: &Task) -> serde_json::Value {
-        let nodes: Vec<PlanNodeJson> = self
-            .nodes
-            .iter()
-            .enumerate()
-            .map(|(i, n)| PlanNodeJson {
-                id: i as u32,
-                known: n
-                    .state
-                    .literals()
-                    .filter(|l| !task.fluents[l.fluent.index()].hidden)
-                    .map(|l| task.literal_name(l))
-                    .collect(),
-                // Bookkeeping apart, so that `known` speaks only the input's vocabulary and a
-                // plan read back is the same.
-                internal: n
-                    .state
-                    .literals()
-                    .filter(|l| task.fluents[l.fluent.index()].hidden)
-                    .map(|l| task.literal_name(l))
-                    .collect(),
-                actions: n
-                    .step
-                    .iter()
-                    .map(|&a| task.action(a).name.clone())
-                    .collect(),
-                goal: n.goal,
-                edges: n
-                    .edges
-                    .iter()
-                    .map(|e| EdgeJson {
-                        to: e.to.0,
-                        observed: e
-                            .outcome
-                            .observed
-                            .iter()
-                            .map(|&l| task.literal_name(l))
-                            .collect(),
-                        outcomes: e.outcome.choices.clone(),
-                    })
-                    .collect(),
-            })
-            .collect();
-        serde_json::to_value(PlanJson {
-            format: "epicycle-plan/1".into(),
-            task: task.name.clone(),
-            guarantee: self.guarantee,
-            reasoning: self.reasoning,
-            initial: self.initial.0,
-            nodes,
-        })
-        .expect("plans serialise")
+        serde_json::to_value(PlanJsonView { plan: self, task }).expect("plans serialise")
+    }
+
+    /// Returns the plan in the JSON format of `docs/plan-format.md`, as indented text.
+    ///
+    /// Same document as [`Plan::to_json`], written node by node: no `serde_json::Value` tree
+    /// and no vector of every node's names is built first (a 46 000-node plan is 60 MB of JSON).
+    pub fn to_json_string(&self, task: &Task) -> String {
+        serde_json::to_string_pretty(&PlanJsonView { plan: self, task }).expect("plans serialise")
+    }
+
+    /// The JSON form of node `i`: names resolved against `task`.
+    fn node_json(&self, task: &Task, i: usize) -> PlanNodeJson {
+        let n = &self.nodes[i];
+        PlanNodeJson {
+            id: i as u32,
+            known: n
+                .state
+                .literals()
+                .filter(|l| !task.fluents[l.fluent.index()].hidden)
+                .map(|l| task.literal_name(l))
+                .collect(),
+            // Bookkeeping apart, so that `known` speaks only the input's vocabulary and a
+            // plan read back is the same.
+            internal: n
+                .state
+                .literals()
+                .filter(|l| task.fluents[l.fluent.index()].hidden)
+                .map(|l| task.literal_name(l))
+                .collect(),
+            actions: n
+                .step
+                .iter()
+                .map(|&a| task.action(a).name.clone())
+                .collect(),
+            goal: n.goal,
+            edges: n
+                .edges
+                .iter()
+                .map(|e| EdgeJson {
+                    to: e.to.0,
+                    observed: e
+                        .outcome
+                        .observed
+                        .iter()
+                        .map(|&l| task.literal_name(l))
+                        .collect(),
+                    outcomes: e.outcome.choices.clone(),
+                })
+                .collect(),
+        }
     }
 
     /// Reads a plan written by [`Plan::to_json`], resolving names against `task`.
@@ -387,6 +387,46 @@ struct EdgeJson {
     outcomes: Vec<u16>,
 }
 
+/// Serialises a plan as [`PlanJson`] does, one node at a time (the reader side stays the derived
+/// [`PlanJson`]; `plan_json_view_writes_what_plan_json_reads` keeps the two in step).
+struct PlanJsonView<'a> {
+    plan: &'a Plan,
+    task: &'a Task,
+}
+
+impl Serialize for PlanJsonView<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut m = s.serialize_struct("PlanJson", 6)?;
+        m.serialize_field("format", "epicycle-plan/1")?;
+        m.serialize_field("task", &self.task.name)?;
+        m.serialize_field("guarantee", &self.plan.guarantee)?;
+        if self.plan.reasoning.is_knowledge() {
+            m.skip_field("reasoning")?;
+        } else {
+            m.serialize_field("reasoning", &self.plan.reasoning)?;
+        }
+        m.serialize_field("initial", &self.plan.initial.0)?;
+        m.serialize_field("nodes", &NodesView(self))?;
+        m.end()
+    }
+}
+
+/// The `nodes` array of a [`PlanJsonView`].
+struct NodesView<'v, 'a>(&'v PlanJsonView<'a>);
+
+impl Serialize for NodesView<'_, '_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeSeq;
+        let PlanJsonView { plan, task } = self.0;
+        let mut seq = s.serialize_seq(Some(plan.nodes.len()))?;
+        for i in 0..plan.nodes.len() {
+            seq.serialize_element(&plan.node_json(task, i))?;
+        }
+        seq.end()
+    }
+}
+
 /// Why [`dot_to_svg`] drew nothing.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum SvgError {
@@ -418,4 +458,48 @@ pub fn dot_to_svg(dot: &str) -> Result<String, SvgError> {
         ));
     }
     Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::examples::{goalkeeper, slippery, two_doors};
+    use crate::{solve, SearchConfig, SolveOutcome};
+
+    fn plan_of(task: &Task) -> Plan {
+        match solve(task, &SearchConfig::default()).outcome {
+            SolveOutcome::Solved(plan) => plan,
+            other => panic!("no plan: {other:?}"),
+        }
+    }
+
+    /// The hand-written writer and the derived reader describe one format: what the view
+    /// writes is what the derived `PlanJson` would write, and it reads back as the same plan.
+    #[test]
+    fn plan_json_view_writes_what_plan_json_reads() {
+        for task in [goalkeeper(), two_doors(), slippery()] {
+            let mut plan = plan_of(&task);
+            for reasoning in [Reasoning::Knowledge, Reasoning::Cases] {
+                plan.reasoning = reasoning;
+                let derived = serde_json::to_value(PlanJson {
+                    format: "epicycle-plan/1".into(),
+                    task: task.name.clone(),
+                    guarantee: plan.guarantee,
+                    reasoning: plan.reasoning,
+                    initial: plan.initial.0,
+                    nodes: (0..plan.nodes.len())
+                        .map(|i| plan.node_json(&task, i))
+                        .collect(),
+                })
+                .unwrap();
+                assert_eq!(plan.to_json(&task), derived);
+                let text = plan.to_json_string(&task);
+                assert_eq!(
+                    serde_json::from_str::<serde_json::Value>(&text).unwrap(),
+                    derived
+                );
+                assert_eq!(Plan::from_json(&task, &text).unwrap(), plan);
+            }
+        }
+    }
 }

@@ -245,7 +245,7 @@ impl Plan {
     /// The plan in the JSON format of `docs/plan-format.md` (what `epicycle solve --format json`
     /// writes).
     fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(&self.plan.to_json(&self.task)).expect("json");
+        let mut s = self.plan.to_json_string(&self.task);
         s.push('\n');
         s
     }
