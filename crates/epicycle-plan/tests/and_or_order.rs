@@ -4,7 +4,10 @@
 //! `benchmarks/families/hazards.py`) the weak plan's step nearly always works, and evaluating
 //! every other step's outcomes was most of the search.
 
-use epicycle_plan::{solve, verify, Guarantee, SearchConfig, SolveOutcome};
+mod common;
+
+use common::solve_verified;
+use epicycle_plan::{Guarantee, SearchConfig};
 use epicycle_task::Task;
 
 const DOMAIN: &str = "
@@ -61,23 +64,15 @@ fn hazards(n: usize) -> Task {
            (:init (and {init})) (:goal (at {})))",
         cell(n, n)
     );
-    epicycle_lang::load_str(DOMAIN, "d.pddl", &problem, "p.pddl")
-        .expect("hazards loads")
-        .task
+    common::task(DOMAIN, &problem)
 }
 
 #[test]
 fn other_steps_are_evaluated_only_when_the_weak_plans_step_fails() {
     let task = hazards(9);
-    let result = solve(&task, &SearchConfig::default());
-    let SolveOutcome::Solved(plan) = &result.outcome else {
-        panic!("no plan: {:?}", result.outcome);
-    };
-    assert_eq!(
-        verify(&task, plan).expect("verifies").strongest,
-        Guarantee::Strong
-    );
-    let stats = &result.stats;
+    let solved = solve_verified(&task, &SearchConfig::default());
+    assert_eq!(solved.strongest, Guarantee::Strong);
+    let stats = &solved.stats;
     // Measured on this task: 424 states expanded either way; 673 evaluations when every
     // frame evaluated all its steps' outcomes, 255 now.
     assert_eq!(stats.engine, "and-or");

@@ -2,25 +2,21 @@
 //! (`benchmarks/families/shortcut.py`), where every swim may drown the robot (a dead end) and the
 //! safe route walks a corridor and pushes crates aside.
 
-use epicycle_plan::{solve, verify, Guarantee, SearchConfig, SolveOutcome};
+mod common;
+
+use common::{solve_verified, task};
+use epicycle_plan::{Guarantee, SearchConfig};
 
 const DOMAIN: &str = include_str!("data/shortcut/domain.pddl");
 const PROBLEM: &str = include_str!("data/shortcut/p24.pddl");
 
 #[test]
 fn one_drowning_forbids_every_swim() {
-    let loaded = epicycle_lang::load_str(DOMAIN, "domain.pddl", PROBLEM, "p24.pddl")
-        .unwrap_or_else(|e| panic!("{}", e.render()));
-    let task = &loaded.task;
-    let result = solve(task, &SearchConfig::default());
-    let SolveOutcome::Solved(plan) = &result.outcome else {
-        panic!("expected a plan, got {:?}", result.outcome);
-    };
+    let task = &task(DOMAIN, PROBLEM);
+    let solved = solve_verified(task, &SearchConfig::default());
+    let (plan, stats) = (&solved.plan, &solved.stats);
     assert_eq!(plan.guarantee, Guarantee::StrongCyclic);
-    assert_eq!(
-        verify(task, plan).expect("verifies").strongest,
-        Guarantee::StrongCyclic
-    );
+    assert_eq!(solved.strongest, Guarantee::StrongCyclic);
     // The dead end (the robot is not alive) regresses to the empty partial state through the
     // drowning outcome of *every* swim, so learning it once forbids all of them. Before the
     // generalisation, each swim was forbidden only after the search had tried it: 184 of the
@@ -32,9 +28,9 @@ fn one_drowning_forbids_every_swim() {
         .count();
     assert_eq!(swims, 253);
     assert!(
-        result.stats.forbidden_pairs >= swims,
+        stats.forbidden_pairs >= swims,
         "{} forbidden pairs for {swims} swims",
-        result.stats.forbidden_pairs
+        stats.forbidden_pairs
     );
     for node in &plan.nodes {
         for &a in &node.step {
@@ -55,25 +51,18 @@ fn one_drowning_forbids_every_swim() {
 fn a_robot_that_vanishes_is_a_dead_end_because_it_is_not_alive() {
     let domain = include_str!("data/shortcut-vanish/domain.pddl");
     let problem = include_str!("data/shortcut-vanish/p16.pddl");
-    let loaded = epicycle_lang::load_str(domain, "domain.pddl", problem, "p16.pddl")
-        .unwrap_or_else(|e| panic!("{}", e.render()));
-    let task = &loaded.task;
-    let result = solve(task, &SearchConfig::default());
-    let SolveOutcome::Solved(plan) = &result.outcome else {
-        panic!("expected a plan, got {:?}", result.outcome);
-    };
-    assert_eq!(
-        verify(task, plan).expect("verifies").strongest,
-        Guarantee::Strong
-    );
+    let task = &task(domain, problem);
+    let solved = solve_verified(task, &SearchConfig::default());
+    let (plan, stats) = (&solved.plan, &solved.stats);
+    assert_eq!(solved.strongest, Guarantee::Strong);
     let swims = task
         .actions
         .iter()
         .filter(|a| a.name.starts_with("(swim "))
         .count();
     assert_eq!(swims, 105);
-    assert_eq!(result.stats.dead_ends, 1, "one learning forbids every swim");
-    assert!(result.stats.forbidden_pairs >= swims);
+    assert_eq!(stats.dead_ends, 1, "one learning forbids every swim");
+    assert!(stats.forbidden_pairs >= swims);
     // The walk: 15 steps and the goal, with no gull flying and no swim. (The search's plan
     // starts with a needless flight, which `Plan::skip_needless_steps` takes out: 17 nodes
     // before it.)

@@ -4,7 +4,10 @@
 //! state's steps sense a ball or a colour already known, and each cost a closure under the
 //! constraints. The search is the same: same states expanded, same plan size.
 
-use epicycle_plan::{solve, verify, Guarantee, SearchConfig, SolveOutcome};
+mod common;
+
+use common::solve_verified;
+use epicycle_plan::{Guarantee, SearchConfig};
 use epicycle_task::Task;
 
 const DOMAIN: &str = "
@@ -67,23 +70,15 @@ fn colorballs(side: usize) -> Task {
            (:init (and {init})) (:goal (and (trashed o1) (trashed o2))))",
         pos.join(" ")
     );
-    epicycle_lang::load_str(DOMAIN, "d.pddl", &problem, "p.pddl")
-        .expect("colorballs loads")
-        .task
+    common::task(DOMAIN, &problem)
 }
 
 #[test]
 fn sensing_known_fluents_is_not_recomputed_per_step() {
     let task = colorballs(3);
-    let result = solve(&task, &SearchConfig::default());
-    let SolveOutcome::Solved(plan) = &result.outcome else {
-        panic!("no plan: {:?}", result.outcome);
-    };
-    assert_eq!(
-        verify(&task, plan).expect("verifies").strongest,
-        Guarantee::Strong
-    );
-    let stats = &result.stats;
+    let solved = solve_verified(&task, &SearchConfig::default());
+    assert_eq!(solved.strongest, Guarantee::Strong);
+    let stats = &solved.stats;
     // Measured on this task: 797 states expanded either way; 7 495 successors computed before
     // (every idle sensing step closed the state again), 4 687 after.
     assert_eq!(stats.engine, "and-or");

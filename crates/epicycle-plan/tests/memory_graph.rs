@@ -3,32 +3,20 @@
 //! transitions with a vector and two boxed slices each were 145 and lazy steps with three
 //! vectors per state 78.
 
-use epicycle_plan::{solve, verify, SearchConfig, SolveOutcome};
-use std::time::Duration;
+mod common;
+
+use common::{config_within, solve_verified, task};
 
 /// The bound: the old layout's 303 less a margin the change must keep (it measures 214).
 const BOUND: f64 = 230.0;
 
 #[test]
 fn tireworld_truck_p20_stays_under_the_bytes_per_node_bound() {
-    let task = epicycle_lang::load_str(
+    let task = task(
         include_str!("data/tireworld-truck-domain.pddl"),
-        "domain.pddl",
         include_str!("data/tireworld-truck-p20.pddl"),
-        "p20.pddl",
-    )
-    .expect("p20 loads")
-    .task;
-    let config = SearchConfig {
-        budget: epicycle_task::Budget::unlimited().with_time_limit(Duration::from_secs(120)),
-        ..Default::default()
-    };
-    let result = solve(&task, &config);
-    let SolveOutcome::Solved(plan) = &result.outcome else {
-        panic!("no plan: {:?}", result.outcome);
-    };
-    verify(&task, plan).expect("verifies");
-    let stats = &result.stats;
+    );
+    let stats = &solve_verified(&task, &config_within(120)).stats;
     // The graph at its peak holds every state the answering engine generated: a real search,
     // not an early exit with an empty graph.
     assert!(stats.graph_nodes > 10_000, "{stats:?}");

@@ -8,23 +8,19 @@
 //! only one clause away left the check failing, and the node fell back to the whole state
 //! (every cell the agent is not at, every smell on the way): 433 of the 494 nodes on 6×6.
 
-use epicycle_plan::{solve, verify, Guarantee, SearchConfig, SolveOutcome};
+mod common;
+
+use common::{solve_verified, task};
+use epicycle_plan::{Guarantee, SearchConfig};
 
 #[test]
 fn wumpus_solved_states_keep_only_what_their_sub_plans_need() {
     let domain = include_str!("data/wumpus/d6.pddl");
     let problem = include_str!("data/wumpus/p6.pddl");
-    let loaded = epicycle_lang::load_str(domain, "d6.pddl", problem, "p6.pddl")
-        .unwrap_or_else(|e| panic!("{}", e.render()));
-    let task = &loaded.task;
-    let result = solve(task, &SearchConfig::default());
-    let SolveOutcome::Solved(plan) = &result.outcome else {
-        panic!("expected a plan, got {:?}", result.outcome);
-    };
-    assert_eq!(
-        verify(task, plan).expect("verifies").strongest,
-        Guarantee::Strong
-    );
+    let task = &task(domain, problem);
+    let solved = solve_verified(task, &SearchConfig::default());
+    assert_eq!(solved.strongest, Guarantee::Strong);
+    let plan = &solved.plan;
     // No step of this domain reads where the agent is not, so a node that knows it is a whole
     // state the regression gave up on.
     let whole = plan

@@ -4,36 +4,24 @@
 //! spares ahead. Proving the dead end means exhausting where the tyres can be: 4^12 placements
 //! over full states, 455 multisets up to permutations of the tyres.
 
-use epicycle_plan::{solve, verify, Guarantee, SearchConfig, SolveOutcome};
-use std::time::Duration;
+mod common;
+
+use common::{config_within, solve_verified, task};
+use epicycle_plan::Guarantee;
 
 #[test]
 fn the_flat_tyre_dead_end_is_proved_over_tyre_multisets() {
-    let task = epicycle_lang::load_str(
+    let task = task(
         include_str!("data/tireworld-truck-domain.pddl"),
-        "domain.pddl",
         include_str!("data/tireworld-truck-p20.pddl"),
-        "p20.pddl",
-    )
-    .expect("p20 loads")
-    .task;
-    let config = SearchConfig {
-        budget: epicycle_task::Budget::unlimited().with_time_limit(Duration::from_secs(120)),
-        ..Default::default()
-    };
-    let result = solve(&task, &config);
-    let SolveOutcome::Solved(plan) = result.outcome else {
-        panic!("no plan: {:?}", result.outcome);
-    };
-    assert_eq!(
-        verify(&task, &plan).expect("verifies").strongest,
-        Guarantee::Strong
     );
+    let solved = solve_verified(&task, &config_within(120));
+    assert_eq!(solved.strongest, Guarantee::Strong);
     // Without the symmetry the first dead-end proof alone expands more than a million states.
     assert!(
-        result.stats.expanded < 200_000,
+        solved.stats.expanded < 200_000,
         "{} states expanded",
-        result.stats.expanded
+        solved.stats.expanded
     );
 }
 
