@@ -82,9 +82,12 @@ fn the_search_is_split_by_engine_in_run_order() {
     // Solved or not within the limit depends on the machine: the engine's end must agree
     // with the search's outcome either way. A plan found at the edge of the limit is still
     // the engine's answer, though the run then writes none and exits 20 (stage `output`).
-    let summary = err.lines().find(|l| l.starts_with('{')).expect("a summary");
-    let found =
-        summary.contains(r#""outcome":"solved""#) || summary.contains(r#""stage":"output""#);
+    // Read as JSON: the summary's `stages` list names `output` on every run, so a substring
+    // test for the stopping stage matched a timeout in search too.
+    let summary: serde_json::Value =
+        serde_json::from_str(err.lines().find(|l| l.starts_with('{')).expect("a summary"))
+            .expect("the summary is JSON");
+    let found = summary["outcome"] == "solved" || summary["stage"] == "output";
     let outcome = if o.status.code() == Some(0) || found {
         "answered"
     } else {
