@@ -44,6 +44,8 @@ pub struct AdditiveHeuristic {
     /// Number of facts: two per fluent, then the auxiliary ones.
     facts: usize,
     fluents: usize,
+    /// s10-clog: the sensed fluents whose values sensing gives only where possible (`sensing.rs`).
+    possible: super::sensing::Possible,
     // Scratch space, reused between calls.
     cost: Vec<u32>,
     unsat: Vec<u32>,
@@ -98,7 +100,7 @@ impl AdditiveHeuristic {
     /// pairs), so that the relaxation routes around them. A choice of several literals is an
     /// auxiliary fact, made true for free by each of them.
     pub fn restricted(task: &Task, required: &[super::Requirement]) -> Self {
-        let (mut ops, facts) = relaxation::operators(task, required);
+        let (mut ops, facts, possible) = relaxation::operators(task, required); // s10-clog
         for op in &mut ops {
             op.pre.sort_unstable();
             op.pre.dedup();
@@ -169,6 +171,7 @@ impl AdditiveHeuristic {
             relevant,
             facts,
             fluents: task.fluent_count(),
+            possible, // s10-clog
             cost: vec![INFINITE; facts],
             unsat: vec![0; n_ops],
             op_cost: vec![0; n_ops],
@@ -378,7 +381,9 @@ impl AdditiveHeuristic {
     /// Relaxed exploration from `state`: sets `cost` and `supporter` (stopping early once a
     /// single goal conjunction is settled).
     fn explore(&mut self, state: &KnowledgeState) {
-        self.explore_facts(state.literals().map(fact));
+        let possible = std::mem::take(&mut self.possible); // s10-clog: and the possible values.
+        self.explore_facts(state.literals().map(fact).chain(possible.seeds(state))); // s10-clog
+        self.possible = possible; // s10-clog
     }
 
     /// Relaxed exploration from a set of facts.

@@ -10,6 +10,7 @@ mod hadd;
 mod mutex;
 mod queue;
 mod relaxation;
+mod sensing; // s10-clog
 
 pub use hadd::{add_costs, AdditiveHeuristic, Estimate, INFINITE, MAX_FINITE};
 pub use mutex::MutexGroups;

@@ -5,6 +5,7 @@ use super::Requirement;
 use epicycle_task::{ClauseKind, Literal, Task};
 
 /// A relaxed operator over facts (`2f` "known true", `2f+1` "known false", then auxiliary ones).
+#[derive(Clone)] // s10-clog: sensing.rs splits sensing operators by cloning them.
 pub(super) struct Operator {
     pub pre: Vec<u32>,
     pub eff: Vec<u32>,
@@ -21,15 +22,20 @@ pub(super) fn fact(l: Literal) -> u32 {
     l.fluent.0 * 2 + u32::from(!l.positive)
 }
 
-/// The relaxed operators of `task` under `required`, and the number of facts (two per fluent,
-/// then one per choice of several literals in `required`).
-pub(super) fn operators(task: &Task, required: &[Requirement]) -> (Vec<Operator>, usize) {
+/// The relaxed operators of `task` under `required`, the number of facts (two per fluent,
+/// then one per choice of several literals in `required`, then two per gated sensed fluent)
+/// and the gated fluents (`sensing.rs`).
+pub(super) fn operators(
+    task: &Task,
+    required: &[Requirement],
+) -> (Vec<Operator>, usize, super::sensing::Possible) {
     let fully_known = crate::search::states_fully_known(task);
     let (mut ops, facts, extra) = requirements(task, required);
     action_operators(task, &extra, fully_known, &mut ops);
     rule_and_clause_operators(task, &mut ops);
     drop_unread_effects(task, facts, &mut ops);
-    (ops, facts)
+    let (facts, possible) = super::sensing::gate(task, &mut ops, facts); // s10-clog
+    (ops, facts, possible) // s10-clog
 }
 
 /// Drops the effects on facts that no precondition and no goal reads, and the operators left
