@@ -2,10 +2,10 @@
 //!
 //! The all-outcomes determinisation gives a sensing action both values of its fluent. Where the
 //! state already knows the fluent false, that makes it known *true* for the price of one
-//! sensing step, which no run can do: on cloghuge (clog) a truck standing at a package's goal
-//! could "sense the package there", so the estimate of the initial state was 4 for a plan of
-//! 60 steps, and the weak searches crossed plateaus of hundreds of thousands of states
-//! (`benchmarks/results/contingent-clog.md`).
+//! sensing step, which no run can do: in clog a truck standing at a package's goal could
+//! "sense the package there", so on cloghuge with two of its five packages h-FF of the initial
+//! state was 4 (13 with the gate), and the weak searches crossed plateaus of hundreds of
+//! thousands of states (`benchmarks/results/contingent-clog.md`).
 //!
 //! So each value `v` of a *gated* fluent gets an auxiliary fact "`v` is possible", and sensing
 //! gives `v` only with it. It holds initially where the state does not know the fluent (a known
