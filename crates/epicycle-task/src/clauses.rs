@@ -2,18 +2,21 @@
 //!
 //! Closing every successor under the clauses dominated contingent search on domains that state
 //! many of them (unknown-blocksworld lists every cycle of `on` as a clause: 2 486 on 7 blocks,
-//! each `on` fluent in some 300 of them). Two things make it cheap here, and neither changes
+//! each `on` fluent in some 330 of them). Three things make it cheap here, and none changes
 //! the closure (unit propagation to a fixpoint is the same whatever order the clauses are
 //! visited in, and fails on the same states):
 //!
 //! 1. A clause is stored as, per state word it mentions, the masks of its positive and its
 //!    negative literals, so counting its true and open literals is a few AND and popcount
 //!    operations instead of a bit lookup per literal.
-//! 2. Only clauses that can have become unit are visited: a pass after the first visits those
-//!    that mention a fluent (or the validity fluent) the previous pass changed, and, given a
-//!    base state already closed that the state was made from, the first pass visits those that
-//!    mention a fluent where the two differ. Any other clause is as it was when it was last
-//!    seen: neither unit nor violated.
+//! 2. Only clauses that can have become unit are visited: a literal that becomes known queues
+//!    the clauses it may have made unit (or violated), and, given a base state already closed
+//!    that the state was made from, the fluents where the two differ are queued first. Any
+//!    other clause is as it was when it was last seen: neither unit nor violated.
+//! 3. The lists of those clauses hold, for a clause whose literals fit one state word, its
+//!    masks and its validity bit themselves, so that a visit reads the list in order and the
+//!    state's words, not the clause (on ubw most visits find the clause invalid, since a move
+//!    broke it, or satisfied, and end there).
 //!
 //! A clause with a repeated fluent (`(or p p)`, `(or p (not p))`) does not fit the masks'
 //! counting and is evaluated literal by literal, as before.
@@ -39,18 +42,34 @@ struct Compiled {
     start: u32,
     end: u32,
     exactly_one: bool,
-    /// The validity fluent's word and bit mask (`mask == 0`: always valid).
-    validity_word: u32,
-    validity_mask: u64,
     /// Evaluated literal by literal (a fluent occurs twice).
     by_literal: bool,
 }
+
+/// A clause as a visit reads it: its validity bit, and its masks when its literals fit one
+/// state word (`word != WIDE`); a wide clause is evaluated through `ClauseMasks::clauses`.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    pos: u64,
+    neg: u64,
+    /// The validity fluent's bit mask in its word (`0`: always valid).
+    validity_mask: u64,
+    clause: u32,
+    word: u32,
+    validity_word: u32,
+    exactly_one: bool,
+}
+
+/// `Entry::word` of a clause evaluated through its parts (several words, or a fluent twice).
+const WIDE: u32 = u32::MAX;
 
 /// The task's clauses compiled to word masks (derived by `Task::finalize`).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ClauseMasks {
     clauses: Vec<Compiled>,
     parts: Vec<Part>,
+    /// One entry per clause, in order (full passes and `is_closed`).
+    entries: Vec<Entry>,
     /// For each fluent `f`, the clauses that may become unit (or violated) when `f` becomes
     /// known true, `occurs[occurs_start[f]..occurs_start[f + 1]]`, and when it becomes known
     /// false, at `f + 64 * words`; ascending. Known true: every `oneof` that mentions `f`,
@@ -58,22 +77,9 @@ pub(crate) struct ClauseMasks {
     /// every `oneof` that mentions `f` and every `or` with `f`. (An `or` a literal of which
     /// becomes true is satisfied, not unit.)
     occurs_start: Vec<u32>,
-    occurs: Vec<u32>,
+    occurs: Vec<Entry>,
     /// Tells compilations apart (for the cache of the last state found closed); 0 for none.
     id: u64,
-    /// The clauses without a validity fluent, one bit each.
-    always: Vec<u64>,
-    /// Runs of clauses whose validity fluents are consecutive fluents (as `finalize` makes
-    /// them), so that which clauses hold in a state is a copy of bits.
-    runs: Vec<ValidityRun>,
-}
-
-/// Clauses `clause..clause + len` have validity fluents `fluent..fluent + len`.
-#[derive(Clone, Copy, Debug)]
-struct ValidityRun {
-    clause: u32,
-    fluent: u32,
-    len: u32,
 }
 
 /// Adds `bits` (at most one per literal: no fluent repeats in a clause evaluated by masks) to
@@ -125,6 +131,28 @@ pub(crate) fn set_clause_visits(n: u64) {
     VISITS.with(|v| v.set(n));
 }
 
+/// The work of one propagation: the lists to visit (`f`: became known true, `fluents + f`:
+/// known false), the clauses evaluated, and a state-shaped scratch for wide clauses.
+struct Work {
+    queue: Vec<u32>,
+    visits: u64,
+    delta: Vec<u64>,
+}
+
+impl Work {
+    /// Queues the lists of the literals set in `bits`, known true (`negative == false`) or
+    /// false, of state word `w`.
+    #[inline]
+    fn push_word(&mut self, w: usize, mut bits: u64, negative: bool, fluents: usize) {
+        while bits != 0 {
+            let f = 64 * w + bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            self.queue
+                .push((f + if negative { fluents } else { 0 }) as u32);
+        }
+    }
+}
+
 impl ClauseMasks {
     /// Compiles `clauses` for states of `words` words per half.
     pub(crate) fn compile(clauses: &[Clause], words: usize) -> Self {
@@ -134,21 +162,7 @@ impl ClauseMasks {
         };
         let fluents = 64 * words;
         let mut occurs: Vec<Vec<u32>> = vec![Vec::new(); 2 * fluents];
-        out.always = vec![0; clauses.len().div_ceil(64)];
         for (ci, c) in clauses.iter().enumerate() {
-            match c.validity {
-                None => out.always[ci / 64] |= 1 << (ci % 64),
-                Some(v) => match out.runs.last_mut() {
-                    Some(r) if r.clause + r.len == ci as u32 && r.fluent + r.len == v.0 => {
-                        r.len += 1;
-                    }
-                    _ => out.runs.push(ValidityRun {
-                        clause: ci as u32,
-                        fluent: v.0,
-                        len: 1,
-                    }),
-                },
-            }
             // (list index, clause): true is `f`, false is `fluents + f`.
             let exactly_one = c.kind == ClauseKind::ExactlyOne;
             let mut lists: Vec<usize> = Vec::new();
@@ -198,70 +212,32 @@ impl ClauseMasks {
                 Some(v) => ((v.index() / 64) as u32, 1u64 << (v.index() % 64)),
                 None => (0, 0),
             };
+            let end = out.parts.len() as u32;
+            let narrow = !by_literal && end == start + 1;
+            let part = out.parts.get(start as usize).copied();
+            out.entries.push(Entry {
+                pos: part.filter(|_| narrow).map_or(0, |p| p.pos),
+                neg: part.filter(|_| narrow).map_or(0, |p| p.neg),
+                validity_mask,
+                clause: ci as u32,
+                word: part.filter(|_| narrow).map_or(WIDE, |p| p.word),
+                validity_word,
+                exactly_one,
+            });
             out.clauses.push(Compiled {
                 start,
-                end: out.parts.len() as u32,
-                exactly_one: c.kind == ClauseKind::ExactlyOne,
-                validity_word,
-                validity_mask,
+                end,
+                exactly_one,
                 by_literal,
             });
         }
         out.occurs_start.push(0);
         for list in occurs {
-            out.occurs.extend(list);
+            out.occurs
+                .extend(list.iter().map(|&c| out.entries[c as usize]));
             out.occurs_start.push(out.occurs.len() as u32);
         }
         out
-    }
-
-    /// Sets `valid` (one bit per clause) to the clauses that hold in a state whose known-true
-    /// words are `known_true`: those without a validity fluent and those whose validity
-    /// fluent is known true.
-    fn valid_clauses(&self, known_true: &[u64], valid: &mut [u64]) {
-        valid.copy_from_slice(&self.always);
-        for r in &self.runs {
-            let mut k = 0;
-            while k < r.len {
-                let n = (r.len - k).min(64);
-                let bits = extract(known_true, (r.fluent + k) as usize, n);
-                deposit(valid, (r.clause + k) as usize, bits);
-                k += n;
-            }
-        }
-    }
-
-    /// Marks in `candidates` (one bit per clause) every clause that may have become unit by
-    /// what `filter` says became known: in the layout of a state, the fluents that became
-    /// known true, then those that became known false. Returns false, marking nothing, when
-    /// that would cost more than visiting every clause (the lists are longer than that).
-    fn mark_candidates(&self, filter: &[u64], candidates: &mut [u64]) -> bool {
-        let h = filter.len() / 2;
-        let mut occurrences = 0;
-        for (w, &word) in filter.iter().enumerate() {
-            let mut bits = word;
-            while bits != 0 {
-                let f = 64 * (w % h) + bits.trailing_zeros() as usize + 64 * h * (w / h);
-                bits &= bits - 1;
-                occurrences += (self.occurs_start[f + 1] - self.occurs_start[f]) as usize;
-            }
-        }
-        if occurrences >= self.clauses.len() {
-            return false;
-        }
-        candidates.iter_mut().for_each(|w| *w = 0);
-        for (w, &word) in filter.iter().enumerate() {
-            let mut bits = word;
-            while bits != 0 {
-                let f = 64 * (w % h) + bits.trailing_zeros() as usize + 64 * h * (w / h);
-                bits &= bits - 1;
-                let (a, b) = (self.occurs_start[f], self.occurs_start[f + 1]);
-                for &c in &self.occurs[a as usize..b as usize] {
-                    candidates[c as usize / 64] |= 1 << (c % 64);
-                }
-            }
-        }
-        true
     }
 
     /// Returns the number of compiled clauses.
@@ -285,19 +261,21 @@ impl ClauseMasks {
         let h = bits.len() / 2;
         let mut visits = 0;
         let mut closed = true;
-        let mut valid = vec![0u64; self.always.len()];
-        self.valid_clauses(&bits[..h], &mut valid);
-        let mut next = 0;
-        while let Some(i) = next_bit(&valid, next) {
-            next = i + 1;
-            let c = &self.clauses[i];
+        for e in &self.entries {
+            if e.validity_mask != 0 && bits[e.validity_word as usize] & e.validity_mask == 0 {
+                continue;
+            }
             visits += 1;
-            let (t, open) = if c.by_literal {
-                count_literals(state, &source[i])
+            let (t, open) = if e.word != WIDE {
+                let (tw, fw) = (bits[e.word as usize], bits[h + e.word as usize]);
+                let t = add_saturating(0, (tw & e.pos) | (fw & e.neg));
+                (t, add_saturating(0, !(tw | fw) & (e.pos | e.neg)))
+            } else if self.clauses[e.clause as usize].by_literal {
+                count_literals(state, &source[e.clause as usize])
             } else {
-                self.count(c, bits, h)
+                self.count(&self.clauses[e.clause as usize], bits, h)
             };
-            if t > 1 && c.exactly_one || t == 0 && open <= 1 || c.exactly_one && t == 1 && open > 0
+            if t > 1 && e.exactly_one || t == 0 && open <= 1 || e.exactly_one && t == 1 && open > 0
             {
                 closed = false;
                 break;
@@ -335,9 +313,9 @@ impl ClauseMasks {
 
     /// Unit-propagates the clauses on `state` to a fixpoint; returns false on a contradiction
     /// (the state is then of no use). With `seed`, a mask of fluents (one bit per fluent),
-    /// the first pass visits only clauses that mention one of them: the caller vouches that
-    /// every other valid clause is neither unit nor violated in `state`. Each later pass
-    /// visits the clauses that what the pass before set may have made unit.
+    /// only clauses that mention one of them are visited first: the caller vouches that every
+    /// other valid clause is neither unit nor violated in `state`. Every literal set then
+    /// queues the clauses it may have made unit.
     pub(crate) fn propagate(
         &self,
         state: &mut KnowledgeState,
@@ -345,63 +323,133 @@ impl ClauseMasks {
         seed: Option<Vec<u64>>,
     ) -> bool {
         let h = state.words().len() / 2;
-        // Anything may have happened to a seed fluent: it counts as become true and false.
-        let mut filter = seed.map(|s| [s.as_slice(), s.as_slice()].concat());
-        let mut delta = vec![0u64; 2 * h];
-        let mut candidates = vec![0u64; self.always.len()];
-        let mut valid = vec![0u64; self.always.len()];
-        let mut visits = 0u64;
-        let result = loop {
-            let mut changed = false;
-            let mut failed = false;
-            // The clauses to visit: the valid ones (of those the filter's fluents occur in).
-            self.valid_clauses(&state.words()[..h], &mut valid);
-            let marked = filter
-                .as_deref()
-                .is_some_and(|f| self.mark_candidates(f, &mut candidates));
-            if marked {
-                candidates.iter_mut().zip(&valid).for_each(|(c, v)| *c &= v);
-            } else {
-                candidates.copy_from_slice(&valid);
-            }
-            let mut next = 0usize;
-            while let Some(i) = next_bit(&candidates, next) {
-                next = i + 1;
-                let c = &self.clauses[i];
-                let bits = state.words();
-                if c.validity_mask != 0 && bits[c.validity_word as usize] & c.validity_mask == 0 {
-                    continue;
-                }
-                visits += 1;
-                let step = if c.by_literal {
-                    unit_by_literal(state, &source[i], &mut delta)
-                } else {
-                    self.unit_by_masks(c, state, &mut delta)
-                };
-                match step {
-                    Unit::Conflict => {
-                        failed = true;
-                        break;
-                    }
-                    Unit::Set => changed = true,
-                    Unit::Nothing => {}
-                }
-            }
-            if failed {
-                break false;
-            }
-            if !changed {
-                break true;
-            }
-            // The next pass needs only the clauses of what this one set.
-            match filter.as_mut() {
-                Some(f) => f.copy_from_slice(&delta),
-                None => filter = Some(delta.clone()),
-            }
-            delta.iter_mut().for_each(|w| *w = 0);
+        let fluents = 64 * h;
+        let mut work = Work {
+            queue: Vec::new(),
+            visits: 0,
+            delta: Vec::new(),
         };
-        count_visits(visits);
-        result
+        // Anything may have happened to a seed fluent: it counts as become true and false.
+        // When its lists are longer than the clause set, one pass over every clause is less.
+        let seeded = seed.is_some_and(|s| {
+            let mut occurrences = 0;
+            for (w, &word) in s.iter().enumerate() {
+                work.push_word(w, word, false, fluents);
+                work.push_word(w, word, true, fluents);
+            }
+            for &k in &work.queue {
+                occurrences +=
+                    (self.occurs_start[k as usize + 1] - self.occurs_start[k as usize]) as usize;
+            }
+            occurrences < self.clauses.len() || {
+                work.queue.clear();
+                false
+            }
+        });
+        let ok = (seeded
+            || self
+                .entries
+                .iter()
+                .all(|e| self.visit(e, state, source, &mut work)))
+            && self.drain(state, source, &mut work);
+        count_visits(work.visits);
+        ok
+    }
+
+    /// Visits the lists queued in `work` until none is left; false on a contradiction.
+    fn drain(&self, state: &mut KnowledgeState, source: &[Clause], work: &mut Work) -> bool {
+        while let Some(k) = work.queue.pop() {
+            let (a, b) = (
+                self.occurs_start[k as usize],
+                self.occurs_start[k as usize + 1],
+            );
+            for e in &self.occurs[a as usize..b as usize] {
+                if !self.visit(e, state, source, work) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Applies one clause if it is valid, queueing the lists of the literals it sets; false on
+    /// a contradiction.
+    #[inline]
+    fn visit(
+        &self,
+        e: &Entry,
+        state: &mut KnowledgeState,
+        source: &[Clause],
+        work: &mut Work,
+    ) -> bool {
+        let bits = state.words_mut();
+        if e.validity_mask != 0 && bits[e.validity_word as usize] & e.validity_mask == 0 {
+            return true;
+        }
+        work.visits += 1;
+        let h = bits.len() / 2;
+        if e.word == WIDE {
+            return self.visit_wide(e.clause as usize, state, source, work);
+        }
+        let w = e.word as usize;
+        let (tw, fw) = (bits[w], bits[h + w]);
+        let t = (tw & e.pos) | (fw & e.neg);
+        let unknown = !(tw | fw) & (e.pos | e.neg);
+        let (set_true, set_false) = if e.exactly_one {
+            if t & t.wrapping_sub(1) != 0 || t == 0 && unknown == 0 {
+                return false;
+            }
+            if t != 0 && unknown != 0 {
+                // The one true literal excludes the open ones.
+                (e.neg & unknown, e.pos & unknown)
+            } else if t == 0 && unknown & (unknown - 1) == 0 {
+                (e.pos & unknown, e.neg & unknown)
+            } else {
+                return true;
+            }
+        } else if t != 0 {
+            return true;
+        } else if unknown == 0 {
+            return false;
+        } else if unknown & (unknown - 1) == 0 {
+            // The only literal left must hold.
+            (e.pos & unknown, e.neg & unknown)
+        } else {
+            return true;
+        };
+        bits[w] |= set_true;
+        bits[h + w] |= set_false;
+        work.push_word(w, set_true, false, 64 * h);
+        work.push_word(w, set_false, true, 64 * h);
+        true
+    }
+
+    /// Applies a clause of several words or with a repeated fluent; false on a contradiction.
+    fn visit_wide(
+        &self,
+        i: usize,
+        state: &mut KnowledgeState,
+        source: &[Clause],
+        work: &mut Work,
+    ) -> bool {
+        let c = &self.clauses[i];
+        let h = state.words().len() / 2;
+        if work.delta.is_empty() {
+            work.delta = vec![0; 2 * h];
+        }
+        let mut delta = std::mem::take(&mut work.delta);
+        let step = if c.by_literal {
+            unit_by_literal(state, &source[i], &mut delta)
+        } else {
+            self.unit_by_masks(c, state, &mut delta)
+        };
+        for w in 0..h {
+            work.push_word(w, delta[w], false, 64 * h);
+            work.push_word(w, delta[h + w], true, 64 * h);
+        }
+        delta.iter_mut().for_each(|w| *w = 0);
+        work.delta = delta;
+        !matches!(step, Unit::Conflict)
     }
 
     /// Applies one clause evaluated by masks, recording in `delta` (laid out as a state) the
@@ -444,44 +492,6 @@ impl ClauseMasks {
             return Unit::Set;
         }
         Unit::Nothing
-    }
-}
-
-/// The `n` (1 to 64) bits of `words` from bit `at`.
-#[inline]
-fn extract(words: &[u64], at: usize, n: u32) -> u64 {
-    let (w, o) = (at / 64, at % 64);
-    let mut v = words[w] >> o;
-    if o > 0 && w + 1 < words.len() {
-        v |= words[w + 1] << (64 - o);
-    }
-    if n < 64 {
-        v &= (1u64 << n) - 1;
-    }
-    v
-}
-
-/// ORs `v` into `words` from bit `at` (the bits past the end are dropped: there are none).
-#[inline]
-fn deposit(words: &mut [u64], at: usize, v: u64) {
-    let (w, o) = (at / 64, at % 64);
-    words[w] |= v << o;
-    if o > 0 && w + 1 < words.len() {
-        words[w + 1] |= v >> (64 - o);
-    }
-}
-
-/// The first set bit of `bits` at or after `from`.
-#[inline]
-fn next_bit(bits: &[u64], from: usize) -> Option<usize> {
-    let mut w = from / 64;
-    let mut word = bits.get(w)? & (!0u64 << (from % 64));
-    loop {
-        if word != 0 {
-            return Some(64 * w + word.trailing_zeros() as usize);
-        }
-        w += 1;
-        word = *bits.get(w)?;
     }
 }
 

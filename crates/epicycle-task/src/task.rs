@@ -395,20 +395,40 @@ impl Task {
                 true
             }
         });
+        // The effects that touch each fluent, as (action, outcome, effect) indexes: looking
+        // them up per clause instead of scanning every effect for every clause (p7 of
+        // unknown-blocksworld: 2 486 clauses × 350 actions, most of its grounding time).
+        let mut touching: Vec<Vec<(u32, u32, u32)>> = vec![Vec::new(); self.fluents.len()];
+        for (ai, a) in self.actions.iter().enumerate() {
+            for (oi, o) in a.outcomes.iter().enumerate() {
+                for (ei, eff) in o.effects.iter().enumerate() {
+                    for l in &eff.literals {
+                        let list = &mut touching[l.fluent.index()];
+                        let at = (ai as u32, oi as u32, ei as u32);
+                        if list.last() != Some(&at) {
+                            list.push(at);
+                        }
+                    }
+                }
+            }
+        }
+        let mut effects: Vec<(u32, u32, u32)> = Vec::new();
         for (ci, c) in clauses.iter_mut().enumerate() {
             if c.validity.is_none() && c.literals.iter().any(|l| changed[l.fluent.index()]) {
                 let v = self.add_fluent(format!("(clause-holds {ci})"), true);
                 self.initial.set(Literal::pos(v));
                 c.validity = Some(v);
-                let members: Vec<FluentId> = c.literals.iter().map(|l| l.fluent).collect();
-                for a in &mut self.actions {
-                    for o in &mut a.outcomes {
-                        for eff in &mut o.effects {
-                            if eff.literals.iter().any(|l| members.contains(&l.fluent)) {
-                                eff.literals.push(Literal::neg(v));
-                            }
-                        }
-                    }
+                effects.clear();
+                for l in &c.literals {
+                    effects.extend_from_slice(&touching[l.fluent.index()]);
+                }
+                // In the order of the effects (as the scan over every action added them).
+                effects.sort_unstable();
+                effects.dedup();
+                for &(a, o, e) in &effects {
+                    self.actions[a as usize].outcomes[o as usize].effects[e as usize]
+                        .literals
+                        .push(Literal::neg(v));
                 }
             }
         }
