@@ -46,18 +46,24 @@ struct Compiled {
     by_literal: bool,
 }
 
-/// A clause as a visit reads it: its validity bit, and its masks when its literals fit one
-/// state word (`word != WIDE`); a wide clause is evaluated through `ClauseMasks::clauses`.
+/// A clause as a visit reads it: its masks when its literals fit one state word
+/// (`word != WIDE`); a wide clause is evaluated through `ClauseMasks::clauses`.
 #[derive(Clone, Copy, Debug)]
 struct Entry {
     pos: u64,
     neg: u64,
-    /// The validity fluent's bit mask in its word (`0`: always valid).
-    validity_mask: u64,
     clause: u32,
     word: u32,
-    validity_word: u32,
     exactly_one: bool,
+}
+
+/// The validity fluent of a clause that has none.
+const ALWAYS: u32 = u32::MAX;
+
+/// Whether a clause with validity fluent `v` holds in a state whose words are `bits`.
+#[inline(always)]
+fn holds(v: u32, bits: &[u64]) -> bool {
+    v == ALWAYS || bits[v as usize / 64] >> (v % 64) & 1 != 0
 }
 
 /// `Entry::word` of a clause evaluated through its parts (several words, or a fluent twice).
@@ -68,16 +74,21 @@ const WIDE: u32 = u32::MAX;
 pub(crate) struct ClauseMasks {
     clauses: Vec<Compiled>,
     parts: Vec<Part>,
-    /// One entry per clause, in order (full passes and `is_closed`).
+    /// One entry per clause, in order (full passes and `is_closed`), and its validity fluent
+    /// (`ALWAYS`: none).
     entries: Vec<Entry>,
+    validity: Vec<u32>,
     /// For each fluent `f`, the clauses that may become unit (or violated) when `f` becomes
     /// known true, `occurs[occurs_start[f]..occurs_start[f + 1]]`, and when it becomes known
     /// false, at `f + 64 * words`; ascending. Known true: every `oneof` that mentions `f`,
     /// every `or` with `(not f)`, every clause whose validity fluent `f` is. Known false:
     /// every `oneof` that mentions `f` and every `or` with `f`. (An `or` a literal of which
     /// becomes true is satisfied, not unit.)
+    /// The validity fluents of `occurs` apart: a visit to a clause a move broke (most of them
+    /// on ubw) reads four bytes of the list.
     occurs_start: Vec<u32>,
     occurs: Vec<Entry>,
+    occurs_validity: Vec<u32>,
     /// Tells compilations apart (for the cache of the last state found closed); 0 for none.
     id: u64,
 }
@@ -208,20 +219,15 @@ impl ClauseMasks {
                     p.neg |= bit;
                 }
             }
-            let (validity_word, validity_mask) = match c.validity {
-                Some(v) => ((v.index() / 64) as u32, 1u64 << (v.index() % 64)),
-                None => (0, 0),
-            };
             let end = out.parts.len() as u32;
             let narrow = !by_literal && end == start + 1;
             let part = out.parts.get(start as usize).copied();
+            out.validity.push(c.validity.map_or(ALWAYS, |v| v.0));
             out.entries.push(Entry {
                 pos: part.filter(|_| narrow).map_or(0, |p| p.pos),
                 neg: part.filter(|_| narrow).map_or(0, |p| p.neg),
-                validity_mask,
                 clause: ci as u32,
                 word: part.filter(|_| narrow).map_or(WIDE, |p| p.word),
-                validity_word,
                 exactly_one,
             });
             out.clauses.push(Compiled {
@@ -235,6 +241,8 @@ impl ClauseMasks {
         for list in occurs {
             out.occurs
                 .extend(list.iter().map(|&c| out.entries[c as usize]));
+            out.occurs_validity
+                .extend(list.iter().map(|&c| out.validity[c as usize]));
             out.occurs_start.push(out.occurs.len() as u32);
         }
         out
@@ -261,8 +269,8 @@ impl ClauseMasks {
         let h = bits.len() / 2;
         let mut visits = 0;
         let mut closed = true;
-        for e in &self.entries {
-            if e.validity_mask != 0 && bits[e.validity_word as usize] & e.validity_mask == 0 {
+        for (e, &v) in self.entries.iter().zip(&self.validity) {
+            if !holds(v, bits) {
                 continue;
             }
             visits += 1;
@@ -347,10 +355,9 @@ impl ClauseMasks {
             }
         });
         let ok = (seeded
-            || self
-                .entries
-                .iter()
-                .all(|e| self.visit(e, state, source, &mut work)))
+            || self.entries.iter().zip(&self.validity).all(|(e, &v)| {
+                !holds(v, state.words()) || self.visit(e, state, source, &mut work)
+            }))
             && self.drain(state, source, &mut work);
         count_visits(work.visits);
         ok
@@ -363,8 +370,9 @@ impl ClauseMasks {
                 self.occurs_start[k as usize],
                 self.occurs_start[k as usize + 1],
             );
-            for e in &self.occurs[a as usize..b as usize] {
-                if !self.visit(e, state, source, work) {
+            let (a, b) = (a as usize, b as usize);
+            for (e, &v) in self.occurs[a..b].iter().zip(&self.occurs_validity[a..b]) {
+                if holds(v, state.words()) && !self.visit(e, state, source, work) {
                     return false;
                 }
             }
@@ -372,9 +380,9 @@ impl ClauseMasks {
         true
     }
 
-    /// Applies one clause if it is valid, queueing the lists of the literals it sets; false on
-    /// a contradiction.
-    #[inline]
+    /// Applies one valid clause, queueing the lists of the literals it sets; false on a
+    /// contradiction.
+    #[inline(always)]
     fn visit(
         &self,
         e: &Entry,
@@ -382,15 +390,12 @@ impl ClauseMasks {
         source: &[Clause],
         work: &mut Work,
     ) -> bool {
-        let bits = state.words_mut();
-        if e.validity_mask != 0 && bits[e.validity_word as usize] & e.validity_mask == 0 {
-            return true;
-        }
         work.visits += 1;
-        let h = bits.len() / 2;
         if e.word == WIDE {
             return self.visit_wide(e.clause as usize, state, source, work);
         }
+        let bits = state.words_mut();
+        let h = bits.len() / 2;
         let w = e.word as usize;
         let (tw, fw) = (bits[w], bits[h + w]);
         let t = (tw & e.pos) | (fw & e.neg);
@@ -425,6 +430,7 @@ impl ClauseMasks {
     }
 
     /// Applies a clause of several words or with a repeated fluent; false on a contradiction.
+    #[inline(never)]
     fn visit_wide(
         &self,
         i: usize,
