@@ -10,6 +10,7 @@
 //! in the state, which the weak searches try first (FF's helpful actions, Fast Downward's
 //! preferred operators).
 
+use super::groups::{self, Groups, GROUP_ENTRY};
 use super::mutex::MutexGroups;
 use super::queue::BucketQueue;
 use super::relaxation::{self, fact, NO_ACTION};
@@ -27,9 +28,13 @@ pub struct AdditiveHeuristic {
     /// Effects of operator `i`: `eff[eff_start[i]..eff_start[i + 1]]`.
     eff_start: Vec<u32>,
     eff: Vec<u32>,
-    /// Operators with fact `f` as a precondition: `pre_of[pre_of_start[f]..pre_of_start[f + 1]]`.
+    /// Operators with fact `f` as a precondition: `pre_of[pre_of_start[f]..pre_of_start[f + 1]]`,
+    /// where a run of an all-but-one group's operators is one [`GROUP_ENTRY`] (`groups.rs`).
     pre_of_start: Vec<u32>,
     pre_of: Vec<u32>,
+    /// Number of operators with each fact as a precondition.
+    fanout: Vec<u32>,
+    groups: Groups,
     /// Preconditions of operator `i`: `pre[pre_start[i]..pre_start[i + 1]]`.
     pre_start: Vec<u32>,
     pre: Vec<u32>,
@@ -57,6 +62,16 @@ pub struct AdditiveHeuristic {
     op_mark: Vec<u32>,
     mark_round: u32,
     stack: Vec<u32>,
+    work: Work,
+}
+
+/// What the explorations of one [`AdditiveHeuristic`] did so far (for tests and profiling).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Work {
+    /// Relaxed explorations run.
+    pub explorations: u64,
+    /// Precondition counter updates (one per settled fact and operator needing it).
+    pub counter_updates: u64,
 }
 
 /// The values of one evaluation with [`AdditiveHeuristic::evaluate_helpful`].
@@ -98,22 +113,29 @@ impl AdditiveHeuristic {
     /// pairs), so that the relaxation routes around them. A choice of several literals is an
     /// auxiliary fact, made true for free by each of them.
     pub fn restricted(task: &Task, required: &[super::Requirement]) -> Self {
-        let (mut ops, facts) = relaxation::operators(task, required);
+        Self::build(task, required, true)
+    }
+
+    /// [`AdditiveHeuristic::restricted`], with all-but-one groups (`groups.rs`) or, as the
+    /// tests' oracle, every precondition counted one by one.
+    pub(super) fn build(task: &Task, required: &[super::Requirement], grouped: bool) -> Self {
+        let (mut ops, facts, mut groups) = relaxation::operators(task, required);
+        if !grouped {
+            groups.clear();
+        }
         for op in &mut ops {
             op.pre.sort_unstable();
             op.pre.dedup();
         }
-        let mut pre_count = Vec::with_capacity(ops.len());
+        let index = groups::index(&ops, facts, &groups);
         let mut base_cost = Vec::with_capacity(ops.len());
         let mut eff_start = vec![0u32];
         let mut eff = Vec::new();
         let mut pre_start = vec![0u32];
         let mut pre = Vec::new();
         let mut op_action = Vec::with_capacity(ops.len());
-        let mut counts = vec![0u32; facts + 1];
         let mut free_ops = Vec::new();
         for (i, op) in ops.iter().enumerate() {
-            pre_count.push(op.pre.len() as u32);
             base_cost.push(op.cost);
             eff.extend(&op.eff);
             eff_start.push(eff.len() as u32);
@@ -123,21 +145,6 @@ impl AdditiveHeuristic {
             if op.pre.is_empty() {
                 free_ops.push(i as u32);
             }
-            for &p in &op.pre {
-                counts[p as usize + 1] += 1;
-            }
-        }
-        for f in 0..facts {
-            counts[f + 1] += counts[f];
-        }
-        let pre_of_start = counts.clone();
-        let mut pre_of = vec![0u32; counts[facts] as usize];
-        let mut fill = counts;
-        for (i, op) in ops.iter().enumerate() {
-            for &p in &op.pre {
-                pre_of[fill[p as usize] as usize] = i as u32;
-                fill[p as usize] += 1;
-            }
         }
         let goal = task
             .goal
@@ -145,9 +152,7 @@ impl AdditiveHeuristic {
             .iter()
             .map(|c| c.literals.iter().map(|&l| fact(l)).collect())
             .collect();
-        let mut relevant: Vec<bool> = (0..facts)
-            .map(|f| pre_of_start[f] != pre_of_start[f + 1])
-            .collect();
+        let mut relevant: Vec<bool> = index.fanout.iter().map(|&n| n > 0).collect();
         for conj in &goal {
             for &g in conj {
                 relevant[g as usize] = true;
@@ -155,12 +160,14 @@ impl AdditiveHeuristic {
         }
         let n_ops = ops.len();
         AdditiveHeuristic {
-            pre_count,
+            pre_count: index.pre_count,
             base_cost,
             eff_start,
             eff,
-            pre_of_start,
-            pre_of,
+            pre_of_start: index.pre_of_start,
+            pre_of: index.pre_of,
+            fanout: index.fanout,
+            groups: index.groups,
             pre_start,
             pre,
             op_action,
@@ -179,7 +186,24 @@ impl AdditiveHeuristic {
             op_mark: vec![0; n_ops],
             mark_round: 0,
             stack: Vec::new(),
+            work: Work::default(),
         }
+    }
+
+    /// The last exploration's costs and supporters.
+    #[cfg(test)]
+    pub(super) fn explored(&self) -> (&[u32], &[u32]) {
+        (&self.cost, &self.supporter)
+    }
+
+    /// What the explorations did so far.
+    pub fn work(&self) -> Work {
+        self.work
+    }
+
+    /// Number of relaxed operators, of their precondition entries, and of all-but-one groups.
+    pub fn size(&self) -> (usize, usize, usize) {
+        (self.pre_count.len(), self.pre.len(), self.groups.count())
     }
 
     fn fire(&mut self, op: usize, c: u32) {
@@ -190,6 +214,22 @@ impl AdditiveHeuristic {
                 self.cost[e] = c;
                 self.supporter[e] = op as u32;
                 self.queue.push(c, e as u32);
+            }
+        }
+    }
+
+    /// Settles a group's member at cost `c` and credits the operators it made ready with
+    /// their group part, as their counters would have been.
+    fn settle_group(&mut self, e: u32, c: u32) {
+        self.groups.settle(e, c, &self.cost);
+        self.work.counter_updates += self.groups.ready.len() as u64;
+        for i in 0..self.groups.ready.len() {
+            let (op, part) = self.groups.ready[i];
+            let op = op as usize;
+            self.op_cost[op] = add_costs(self.op_cost[op], part);
+            self.unsat[op] -= 1;
+            if self.unsat[op] == 0 {
+                self.fire(op, self.op_cost[op]);
             }
         }
     }
@@ -345,7 +385,7 @@ impl AdditiveHeuristic {
         // place: benchmarks/results/islands.md).
         rest.sort_by_key(|l| {
             let c = fact(l.negated()) as usize;
-            self.pre_of_start[c + 1] - self.pre_of_start[c]
+            self.fanout[c]
         });
         for l in rest {
             budget.out_of_time().map_or(Some(()), |_| None)?; // out of time: learn nothing (sound)
@@ -383,10 +423,12 @@ impl AdditiveHeuristic {
 
     /// Relaxed exploration from a set of facts.
     fn explore_facts(&mut self, facts: impl Iterator<Item = u32>) {
+        self.work.explorations += 1;
         self.cost.fill(INFINITE);
         self.queue.clear();
         self.unsat.copy_from_slice(&self.pre_count);
         self.op_cost.copy_from_slice(&self.base_cost);
+        self.groups.reset();
         for f in facts {
             let f = f as usize;
             if f < self.facts {
@@ -427,8 +469,14 @@ impl AdditiveHeuristic {
                 self.pre_of_start[f] as usize,
                 self.pre_of_start[f + 1] as usize,
             );
+            self.work.counter_updates += (b - a) as u64;
             for k in a..b {
-                let op = self.pre_of[k] as usize;
+                let e = self.pre_of[k];
+                if e & GROUP_ENTRY != 0 {
+                    self.settle_group(e, c);
+                    continue;
+                }
+                let op = e as usize;
                 self.op_cost[op] = add_costs(self.op_cost[op], c);
                 self.unsat[op] -= 1;
                 if self.unsat[op] == 0 {

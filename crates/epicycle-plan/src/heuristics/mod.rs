@@ -6,12 +6,13 @@
 //! changes. Its dead ends ([`INFINITE`]) must be real: the engines prune them and their
 //! `unsolvable` answers rely on it.
 
+mod groups;
 mod hadd;
 mod mutex;
 mod queue;
 mod relaxation;
 
-pub use hadd::{add_costs, AdditiveHeuristic, Estimate, INFINITE, MAX_FINITE};
+pub use hadd::{add_costs, AdditiveHeuristic, Estimate, Work, INFINITE, MAX_FINITE};
 pub use mutex::MutexGroups;
 
 use epicycle_task::{ActionId, Budget, KnowledgeState, Literal, Task};
@@ -125,3 +126,6 @@ impl Heuristic for AdditiveHeuristic {
         *self = AdditiveHeuristic::restricted(task, forbidden);
     }
 }
+
+#[cfg(test)]
+mod groups_tests;

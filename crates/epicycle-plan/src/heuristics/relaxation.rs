@@ -11,7 +11,14 @@ pub(super) struct Operator {
     pub cost: u32,
     /// The action it relaxes, or [`NO_ACTION`] for rules and clauses.
     pub action: u32,
+    /// `(g, k)`: among its preconditions are all members of all-but-one group `g` but the
+    /// `k`th (see [`super::groups`]).
+    pub group: Option<(u32, u32)>,
 }
+
+/// The smallest clause whose operators form an all-but-one group: below it, counting each
+/// precondition is as cheap as the group's bookkeeping.
+const GROUP_MIN: usize = 3;
 
 /// The action of an operator that relaxes a rule or a clause.
 pub(super) const NO_ACTION: u32 = u32::MAX;
@@ -21,15 +28,19 @@ pub(super) fn fact(l: Literal) -> u32 {
     l.fluent.0 * 2 + u32::from(!l.positive)
 }
 
-/// The relaxed operators of `task` under `required`, and the number of facts (two per fluent,
-/// then one per choice of several literals in `required`).
-pub(super) fn operators(task: &Task, required: &[Requirement]) -> (Vec<Operator>, usize) {
+/// The relaxed operators of `task` under `required`, the number of facts (two per fluent,
+/// then one per choice of several literals in `required`), and the members of the all-but-one
+/// groups the operators' `group` refers to.
+pub(super) fn operators(
+    task: &Task,
+    required: &[Requirement],
+) -> (Vec<Operator>, usize, Vec<Vec<u32>>) {
     let fully_known = crate::search::states_fully_known(task);
     let (mut ops, facts, extra) = requirements(task, required);
     action_operators(task, &extra, fully_known, &mut ops);
-    rule_and_clause_operators(task, &mut ops);
+    let groups = rule_and_clause_operators(task, &mut ops);
     drop_unread_effects(task, facts, &mut ops);
-    (ops, facts)
+    (ops, facts, groups)
 }
 
 /// Drops the effects on facts that no precondition and no goal reads, and the operators left
@@ -82,6 +93,7 @@ fn requirements(
                         eff: vec![aux],
                         cost: 0,
                         action: NO_ACTION,
+                        group: None,
                     });
                 }
             }
@@ -122,6 +134,7 @@ fn action_operators(
                             eff: e.literals.iter().map(|&l| fact(l)).collect(),
                             cost: 1,
                             action,
+                            group: None,
                         });
                     }
                 }
@@ -143,23 +156,32 @@ fn action_operators(
                     eff: plain,
                     cost: 1,
                     action,
+                    group: None,
                 });
             }
         }
     }
 }
 
-/// Causal rules and `:init` clauses: free operators.
-fn rule_and_clause_operators(task: &Task, ops: &mut Vec<Operator>) {
+/// Causal rules and `:init` clauses: free operators. Returns the all-but-one groups: the
+/// complements of a clause's literals, one group per clause of three or more, the operator
+/// "all but the `i`th false, so the `i`th true" tagged with its `i`.
+fn rule_and_clause_operators(task: &Task, ops: &mut Vec<Operator>) -> Vec<Vec<u32>> {
+    let mut groups = Vec::new();
     for r in &task.rules {
         ops.push(Operator {
             pre: r.condition.iter().map(|&l| fact(l)).collect(),
             eff: r.literals.iter().map(|&l| fact(l)).collect(),
             cost: 0,
             action: NO_ACTION,
+            group: None,
         });
     }
     for c in &task.clauses {
+        let group = (c.literals.len() >= GROUP_MIN).then(|| {
+            groups.push(c.literals.iter().map(|l| fact(l.negated())).collect());
+            groups.len() as u32 - 1
+        });
         let validity: Vec<u32> = c
             .validity
             .map(|v| fact(Literal::pos(v)))
@@ -182,6 +204,7 @@ fn rule_and_clause_operators(task: &Task, ops: &mut Vec<Operator>) {
                 eff: vec![fact(li)],
                 cost: 0,
                 action: NO_ACTION,
+                group: group.map(|g| (g, i as u32)),
             });
             if c.kind == ClauseKind::ExactlyOne {
                 let mut pre = vec![fact(li)];
@@ -191,8 +214,10 @@ fn rule_and_clause_operators(task: &Task, ops: &mut Vec<Operator>) {
                     eff: others_false(i),
                     cost: 0,
                     action: NO_ACTION,
+                    group: None,
                 });
             }
         }
     }
+    groups
 }
