@@ -17,18 +17,30 @@ pub(super) struct NodeInfo {
     pub(super) witness_t: u32,
 }
 
-/// How many of a node's rarest literals besides its key are kept in its bucket entry.
+/// How many of a node's rarest literals besides its key are tested before its own words are
+/// read: the first picks its bucket's part, the others are kept in its entry.
 const GUARDS: usize = 2;
 
-/// A node as filed in a bucket: its distance to the goal and a few of its literals that few
-/// states know, tested against the looked-up state before the node's own words are read. The
-/// test is exact (a state that misses one cannot know all of the node) and reads only the
-/// looked-up state, already in cache, where the full check reads the node from the arena.
+/// A node as filed: its distance to the goal, its place in the order of filing (which breaks
+/// ties between equally near nodes, so that the first filed wins, as when buckets were scanned
+/// in filing order) and its rarest literal after the ones its bucket and part are keyed on.
+/// The guard test is exact (a state that misses one cannot know all of the node) and reads only
+/// the looked-up state, already in cache, where the full check reads the node from the arena.
 #[derive(Clone, Copy, Debug)]
 struct Entry {
     r: StateIndex,
     dist: u32,
-    guards: [Option<Literal>; GUARDS],
+    seq: u32,
+    guard: Option<Literal>,
+}
+
+/// The nodes filed under one literal, in parts by their rarest other literal: a lookup skips
+/// a part whose literal the state does not know without reading its entries (on colorballs-07-4
+/// a bucket holds about ten times as many nodes as parts).
+#[derive(Default)]
+struct Bucket {
+    parts: Vec<(Option<Literal>, Vec<Entry>)>,
+    len: usize,
 }
 
 /// The live nodes of a partial-state policy, filed by one literal each so that finding the
@@ -39,16 +51,20 @@ struct Entry {
 pub(super) struct Nodes {
     pub(super) info: FxHashMap<StateIndex, NodeInfo>,
     /// Nodes by the fluent of their positive key literal, with their distance to the goal.
-    by_true: Vec<Vec<Entry>>,
+    by_true: Vec<Bucket>,
     /// Nodes that know no fluent true, by their negative key literal.
-    by_false: FxHashMap<Literal, Vec<Entry>>,
+    by_false: FxHashMap<Literal, Bucket>,
     /// The keys of non-empty `by_false` buckets.
     false_keys: Vec<Literal>,
     /// Nodes that know nothing (they handle every state).
-    anywhere: Vec<Entry>,
-    /// Full entailment checks `find` made (for the tests of the guards).
+    anywhere: Bucket,
+    /// Nodes filed so far (the next one's `seq`).
+    filed: u32,
+    /// Full entailment checks `find` made, and entries whose guard it tested (for the tests).
     #[cfg(test)]
     checks: std::sync::atomic::AtomicUsize,
+    #[cfg(test)]
+    tested: std::sync::atomic::AtomicUsize,
     /// Retired nodes and the nodes that replaced them.
     pub(super) replaced: FxHashMap<StateIndex, StateIndex>,
     /// The node each (node, outcome) leads to: the one its witness's outcome is handled by.
@@ -57,7 +73,8 @@ pub(super) struct Nodes {
 
 impl Nodes {
     /// Returns the node closest to the goal among those `state` knows all of, and nearer the goal
-    /// than `bound` steps.
+    /// than `bound` steps; of equally near ones, the first in the order of the buckets (nodes
+    /// that know nothing, then by positive key fluent, then negative keys) and of filing.
     pub(super) fn find<'s>(
         &self,
         graph: &SearchGraph,
@@ -65,24 +82,35 @@ impl Nodes {
         bound: Option<u32>,
     ) -> Option<StateIndex> {
         let state = state.into();
-        let mut best: Option<(u32, StateIndex)> = bound.map(|b| (b, StateIndex::MAX));
-        let mut consider = |candidates: &[Entry]| {
-            for e in candidates {
-                if best.is_some_and(|(bd, _)| bd <= e.dist) {
+        // (distance, bucket rank and filing order, node); a bound is an entry no node beats at
+        // its distance (ranks start at 1).
+        let mut best: Option<(u32, u64, StateIndex)> = bound.map(|b| (b, 0, StateIndex::MAX));
+        let mut consider = |bucket: &Bucket, rank: u64| {
+            for (guard, entries) in &bucket.parts {
+                if guard.is_some_and(|l| !state.knows(l)) {
                     continue;
                 }
-                if !e.guards.iter().flatten().all(|&l| state.knows(l)) {
-                    continue;
-                }
-                #[cfg(test)]
-                self.checks
-                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                if graph.state(e.r).is_entailed_by(state) {
-                    best = Some((e.dist, e.r));
+                for e in entries {
+                    let order = rank << 32 | u64::from(e.seq);
+                    if best.is_some_and(|(bd, bo, _)| (bd, bo) <= (e.dist, order)) {
+                        continue;
+                    }
+                    #[cfg(test)]
+                    self.tested
+                        .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if e.guard.is_some_and(|l| !state.knows(l)) {
+                        continue;
+                    }
+                    #[cfg(test)]
+                    self.checks
+                        .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if graph.state(e.r).is_entailed_by(state) {
+                        best = Some((e.dist, order, e.r));
+                    }
                 }
             }
         };
-        consider(&self.anywhere);
+        consider(&self.anywhere, 1);
         let words = state.words();
         for (w, &word) in words[..words.len() / 2].iter().enumerate() {
             let mut bits = word;
@@ -90,16 +118,17 @@ impl Nodes {
                 let f = w * 64 + bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 if let Some(bucket) = self.by_true.get(f) {
-                    consider(bucket);
+                    consider(bucket, 2 + f as u64);
                 }
             }
         }
-        for key in &self.false_keys {
+        let after_true = 2 + self.by_true.len() as u64;
+        for (i, key) in self.false_keys.iter().enumerate() {
             if state.knows(*key) {
-                consider(&self.by_false[key]);
+                consider(&self.by_false[key], after_true + i as u64);
             }
         }
-        best.map(|(_, r)| r).filter(|&r| r != StateIndex::MAX)
+        best.map(|(_, _, r)| r).filter(|&r| r != StateIndex::MAX)
     }
 
     /// Steps from node `r` to the goal, as filed.
@@ -114,19 +143,19 @@ impl Nodes {
 
     fn bucket_len(&self, l: Literal) -> usize {
         if l.positive {
-            self.by_true.get(l.fluent.index()).map_or(0, Vec::len)
+            self.by_true.get(l.fluent.index()).map_or(0, |b| b.len)
         } else {
-            self.by_false.get(&l).map_or(0, Vec::len)
+            self.by_false.get(&l).map_or(0, |b| b.len)
         }
     }
 
-    fn bucket(&mut self, key: Option<Literal>) -> &mut Vec<Entry> {
+    fn bucket(&mut self, key: Option<Literal>) -> &mut Bucket {
         match key {
             None => &mut self.anywhere,
             Some(l) if l.positive => {
                 let f = l.fluent.index();
                 if self.by_true.len() <= f {
-                    self.by_true.resize_with(f + 1, Vec::new);
+                    self.by_true.resize_with(f + 1, Bucket::default);
                 }
                 &mut self.by_true[f]
             }
@@ -170,11 +199,19 @@ impl Nodes {
                 self.false_keys.push(l);
             }
         }
-        self.bucket(info.key).push(Entry {
+        let entry = Entry {
             r,
             dist: info.dist,
-            guards,
-        });
+            seq: self.filed,
+            guard: guards[1],
+        };
+        self.filed += 1;
+        let bucket = self.bucket(info.key);
+        bucket.len += 1;
+        match bucket.parts.iter_mut().find(|(g, _)| *g == guards[0]) {
+            Some((_, entries)) => entries.push(entry),
+            None => bucket.parts.push((guards[0], vec![entry])),
+        }
         self.info.insert(r, info);
     }
 
@@ -195,8 +232,13 @@ impl Nodes {
             return;
         };
         let bucket = self.bucket(info.key);
-        bucket.retain(|e| e.r != r);
-        let now_empty = bucket.is_empty();
+        for (_, entries) in &mut bucket.parts {
+            let before = entries.len();
+            entries.retain(|e| e.r != r);
+            bucket.len -= before - entries.len();
+        }
+        bucket.parts.retain(|(_, entries)| !entries.is_empty());
+        let now_empty = bucket.len == 0;
         if let Some(l) = info.key.filter(|l| !l.positive && now_empty) {
             self.false_keys.retain(|&k| k != l);
         }
@@ -242,6 +284,46 @@ mod tests {
         assert_eq!(nodes.find(&graph, &s, None), None);
         // Without the guards every node filed under `p` was read from the arena: 40 checks.
         assert_eq!(nodes.checks.load(Ordering::Relaxed), 0);
+        // Each node's first guard keys a part of the bucket, skipped as a whole: when the
+        // entries of a bucket were one list, all 40 guards were tested.
+        assert_eq!(nodes.tested.load(Ordering::Relaxed), 0);
+    }
+
+    #[test]
+    fn equally_near_nodes_are_found_in_filing_order_across_parts() {
+        // Fluents p, a, b, c. Nodes 1 and 3 share their rarest literal ¬a (one part of p's
+        // bucket), node 2 has ¬b; three more states make ¬b and ¬c common.
+        let lit = |f: u32, positive: bool| Literal {
+            fluent: FluentId(f),
+            positive,
+        };
+        let state = |ls: &[Literal]| {
+            let mut s = KnowledgeState::unknown(4);
+            for &l in ls {
+                s.set(l);
+            }
+            s
+        };
+        let (p, na, nb, nc) = (lit(0, true), lit(1, false), lit(2, false), lit(3, false));
+        let mut graph = SearchGraph::default();
+        let n1 = graph.intern(state(&[p, na, nc])).0;
+        let n2 = graph.intern(state(&[p, nb])).0;
+        let n3 = graph.intern(state(&[p, na])).0;
+        for _ in 0..3 {
+            graph.intern(state(&[nb, nc]));
+            graph.intern(state(&[lit(1, true), nb, nc]));
+        }
+        let mut nodes = Nodes::default();
+        for r in [n1, n2, n3] {
+            nodes.add(&graph, r, 5);
+        }
+        assert_eq!(nodes.by_true[0].parts.len(), 2, "parts of p's bucket");
+        // Knows p, ¬a, ¬b and c: nodes 2 and 3 match; node 2 was filed first.
+        let s = state(&[p, na, nb, lit(3, true)]);
+        assert_eq!(nodes.find(&graph, &s, None), Some(n2));
+        assert_eq!(nodes.find(&graph, &s, Some(5)), None);
+        nodes.remove(n2);
+        assert_eq!(nodes.find(&graph, &s, None), Some(n3));
     }
 
     #[test]
