@@ -2,7 +2,7 @@
 //! precondition: the same costs and supporters for every fact on random walks, so the same
 //! h-add, h-FF and helpful actions, with fewer counter updates.
 
-use super::AdditiveHeuristic;
+use super::{AdditiveHeuristic, Work};
 use crate::heuristics::INFINITE;
 use epicycle_task::{KnowledgeState, Task};
 
@@ -105,9 +105,9 @@ fn walk(task: &Task, steps: usize, seed: u64) -> Vec<KnowledgeState> {
     states
 }
 
-/// Asserts the grouped exploration equals the counted one on `states` and returns the counter
-/// updates of both.
-fn same_as_counted(task: &Task, states: &[KnowledgeState]) -> (u64, u64) {
+/// Asserts the grouped exploration equals the counted one on `states` and returns the work of
+/// both.
+fn same_as_counted(task: &Task, states: &[KnowledgeState]) -> (Work, Work) {
     let mut grouped = AdditiveHeuristic::build(task, &[], true);
     let mut counted = AdditiveHeuristic::build(task, &[], false);
     assert!(grouped.size().2 > 0, "the task has groups");
@@ -127,10 +127,7 @@ fn same_as_counted(task: &Task, states: &[KnowledgeState]) -> (u64, u64) {
             }
         }
     }
-    (
-        grouped.work().counter_updates,
-        counted.work().counter_updates,
-    )
+    (grouped.work(), counted.work())
 }
 
 #[test]
@@ -143,9 +140,12 @@ fn groups_explore_exactly_as_counting_each_precondition() {
         if side >= 4 {
             // A ball's position is a clause over 16 or 25 cells: counting each complement
             // costs n(n - 1) updates per clause and exploration, a group about 3n.
+            // Likewise the exactly-one clause's other half: n(n - 1) effect checks, about 2n
+            // (the actions' effects are checked as before).
             assert!(
-                grouped * 2 < counted,
-                "{side}x{side}: {grouped} updates grouped, {counted} counted"
+                grouped.counter_updates * 2 < counted.counter_updates
+                    && grouped.effect_checks * 3 < counted.effect_checks * 2,
+                "{side}x{side}: {grouped:?} grouped, {counted:?} counted"
             );
         }
     }

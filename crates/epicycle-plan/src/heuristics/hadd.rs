@@ -10,6 +10,7 @@
 //! in the state, which the weak searches try first (FF's helpful actions, Fast Downward's
 //! preferred operators).
 
+use super::effect_groups::EffectGroups;
 use super::groups::{self, Groups, GROUP_ENTRY};
 use super::mutex::MutexGroups;
 use super::queue::BucketQueue;
@@ -26,15 +27,16 @@ pub struct AdditiveHeuristic {
     /// Cost of each operator.
     base_cost: Vec<u32>,
     /// Effects of operator `i`: `eff[eff_start[i]..eff_start[i + 1]]`.
-    eff_start: Vec<u32>,
-    eff: Vec<u32>,
+    pub(super) eff_start: Vec<u32>,
+    pub(super) eff: Vec<u32>,
     /// Operators with fact `f` as a precondition: `pre_of[pre_of_start[f]..pre_of_start[f + 1]]`,
     /// where a run of an all-but-one group's operators is one [`GROUP_ENTRY`] (`groups.rs`).
     pre_of_start: Vec<u32>,
     pre_of: Vec<u32>,
     /// Number of operators with each fact as a precondition.
     fanout: Vec<u32>,
-    groups: Groups,
+    pub(super) groups: Groups,
+    pub(super) effect_groups: EffectGroups,
     /// Preconditions of operator `i`: `pre[pre_start[i]..pre_start[i + 1]]`.
     pre_start: Vec<u32>,
     pre: Vec<u32>,
@@ -50,19 +52,19 @@ pub struct AdditiveHeuristic {
     facts: usize,
     fluents: usize,
     // Scratch space, reused between calls.
-    cost: Vec<u32>,
-    unsat: Vec<u32>,
-    op_cost: Vec<u32>,
+    pub(super) cost: Vec<u32>,
+    pub(super) unsat: Vec<u32>,
+    pub(super) op_cost: Vec<u32>,
     goal_left: Vec<bool>,
-    queue: BucketQueue,
+    pub(super) queue: BucketQueue,
     /// The operator that gave each fact its cost ([`IN_STATE`] for the state's facts).
-    supporter: Vec<u32>,
+    pub(super) supporter: Vec<u32>,
     /// Relaxed-plan extraction marks (equal to `mark_round` when marked).
     fact_mark: Vec<u32>,
     op_mark: Vec<u32>,
     mark_round: u32,
     stack: Vec<u32>,
-    work: Work,
+    pub(super) work: Work,
 }
 
 /// What the explorations of one [`AdditiveHeuristic`] did so far (for tests and profiling).
@@ -72,6 +74,8 @@ pub struct Work {
     pub explorations: u64,
     /// Precondition counter updates (one per settled fact and operator needing it).
     pub counter_updates: u64,
+    /// Effects checked for a cheaper cost (one per fired operator and effect it may improve).
+    pub effect_checks: u64,
 }
 
 /// The values of one evaluation with [`AdditiveHeuristic::evaluate_helpful`].
@@ -128,6 +132,7 @@ impl AdditiveHeuristic {
             op.pre.dedup();
         }
         let index = groups::index(&ops, facts, &groups);
+        let effect_groups = EffectGroups::new(&ops, &groups);
         let mut base_cost = Vec::with_capacity(ops.len());
         let mut eff_start = vec![0u32];
         let mut eff = Vec::new();
@@ -168,6 +173,7 @@ impl AdditiveHeuristic {
             pre_of: index.pre_of,
             fanout: index.fanout,
             groups: index.groups,
+            effect_groups,
             pre_start,
             pre,
             op_action,
@@ -204,34 +210,6 @@ impl AdditiveHeuristic {
     /// Number of relaxed operators, of their precondition entries, and of all-but-one groups.
     pub fn size(&self) -> (usize, usize, usize) {
         (self.pre_count.len(), self.pre.len(), self.groups.count())
-    }
-
-    fn fire(&mut self, op: usize, c: u32) {
-        let (a, b) = (self.eff_start[op] as usize, self.eff_start[op + 1] as usize);
-        for k in a..b {
-            let e = self.eff[k] as usize;
-            if c < self.cost[e] {
-                self.cost[e] = c;
-                self.supporter[e] = op as u32;
-                self.queue.push(c, e as u32);
-            }
-        }
-    }
-
-    /// Settles a group's member at cost `c` and credits the operators it made ready with
-    /// their group part, as their counters would have been.
-    fn settle_group(&mut self, e: u32, c: u32) {
-        self.groups.settle(e, c, &self.cost);
-        self.work.counter_updates += self.groups.ready.len() as u64;
-        for i in 0..self.groups.ready.len() {
-            let (op, part) = self.groups.ready[i];
-            let op = op as usize;
-            self.op_cost[op] = add_costs(self.op_cost[op], part);
-            self.unsat[op] -= 1;
-            if self.unsat[op] == 0 {
-                self.fire(op, self.op_cost[op]);
-            }
-        }
     }
 
     /// Returns the h-add estimate of `state`, or [`INFINITE`] for a dead end.
@@ -429,6 +407,7 @@ impl AdditiveHeuristic {
         self.unsat.copy_from_slice(&self.pre_count);
         self.op_cost.copy_from_slice(&self.base_cost);
         self.groups.reset();
+        self.effect_groups.reset();
         for f in facts {
             let f = f as usize;
             if f < self.facts {

@@ -6,6 +6,7 @@
 //! changes. Its dead ends ([`INFINITE`]) must be real: the engines prune them and their
 //! `unsolvable` answers rely on it.
 
+mod effect_groups;
 mod groups;
 mod hadd;
 mod mutex;

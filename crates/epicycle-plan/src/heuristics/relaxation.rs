@@ -14,6 +14,8 @@ pub(super) struct Operator {
     /// `(g, k)`: among its preconditions are all members of all-but-one group `g` but the
     /// `k`th (see [`super::groups`]).
     pub group: Option<(u32, u32)>,
+    /// `(g, k)`: its effects are all members of group `g` but the `k`th.
+    pub eff_group: Option<(u32, u32)>,
 }
 
 /// The smallest clause whose operators form an all-but-one group: below it, counting each
@@ -94,6 +96,7 @@ fn requirements(
                         cost: 0,
                         action: NO_ACTION,
                         group: None,
+                        eff_group: None,
                     });
                 }
             }
@@ -135,6 +138,7 @@ fn action_operators(
                             cost: 1,
                             action,
                             group: None,
+                            eff_group: None,
                         });
                     }
                 }
@@ -157,6 +161,7 @@ fn action_operators(
                     cost: 1,
                     action,
                     group: None,
+                    eff_group: None,
                 });
             }
         }
@@ -175,6 +180,7 @@ fn rule_and_clause_operators(task: &Task, ops: &mut Vec<Operator>) -> Vec<Vec<u3
             cost: 0,
             action: NO_ACTION,
             group: None,
+            eff_group: None,
         });
     }
     for c in &task.clauses {
@@ -205,6 +211,7 @@ fn rule_and_clause_operators(task: &Task, ops: &mut Vec<Operator>) -> Vec<Vec<u3
                 cost: 0,
                 action: NO_ACTION,
                 group: group.map(|g| (g, i as u32)),
+                eff_group: None,
             });
             if c.kind == ClauseKind::ExactlyOne {
                 let mut pre = vec![fact(li)];
@@ -215,6 +222,7 @@ fn rule_and_clause_operators(task: &Task, ops: &mut Vec<Operator>) -> Vec<Vec<u3
                     cost: 0,
                     action: NO_ACTION,
                     group: None,
+                    eff_group: group.map(|g| (g, i as u32)),
                 });
             }
         }
