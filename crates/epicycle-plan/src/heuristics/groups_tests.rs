@@ -2,9 +2,9 @@
 //! precondition: the same costs and supporters for every fact on random walks, so the same
 //! h-add, h-FF and helpful actions, with fewer counter updates.
 
-use super::{AdditiveHeuristic, Work};
+use super::{AdditiveHeuristic, Requirement, Work};
 use crate::heuristics::INFINITE;
-use epicycle_task::{KnowledgeState, Task};
+use epicycle_task::{ActionId, KnowledgeState, Task};
 
 const DOMAIN: &str = "
 (define (domain colorballs)
@@ -107,9 +107,13 @@ fn walk(task: &Task, steps: usize, seed: u64) -> Vec<KnowledgeState> {
 
 /// Asserts the grouped exploration equals the counted one on `states` and returns the work of
 /// both.
-fn same_as_counted(task: &Task, states: &[KnowledgeState]) -> (Work, Work) {
-    let mut grouped = AdditiveHeuristic::build(task, &[], true);
-    let mut counted = AdditiveHeuristic::build(task, &[], false);
+fn same_as_counted(
+    task: &Task,
+    required: &[Requirement],
+    states: &[KnowledgeState],
+) -> (Work, Work) {
+    let mut grouped = AdditiveHeuristic::build(task, required, true);
+    let mut counted = AdditiveHeuristic::build(task, required, false);
     assert!(grouped.size().2 > 0, "the task has groups");
     assert_eq!(counted.size().2, 0);
     let (mut hg, mut hc) = (Vec::new(), Vec::new());
@@ -136,7 +140,7 @@ fn groups_explore_exactly_as_counting_each_precondition() {
         let task = colorballs(side, balls);
         let states = walk(&task, 80, seed);
         assert!(states.len() > 20);
-        let (grouped, counted) = same_as_counted(&task, &states);
+        let (grouped, counted) = same_as_counted(&task, &[], &states);
         if side >= 4 {
             // A ball's position is a clause over 16 or 25 cells: counting each complement
             // costs n(n - 1) updates per clause and exploration, a group about 3n.
@@ -152,14 +156,39 @@ fn groups_explore_exactly_as_counting_each_precondition() {
 }
 
 #[test]
+fn groups_explore_exactly_with_learned_requirements() {
+    // Requirements add preconditions and auxiliary facts (a choice of two literals) to actions,
+    // and leave one action out; the clauses' groups are built the same.
+    let task = colorballs(4, 2);
+    let lit = |i: usize| epicycle_task::Literal::neg(epicycle_task::FluentId(i as u32));
+    let required: Vec<Requirement> = vec![
+        (ActionId(0), vec![lit(3), lit(5)]),
+        (ActionId(7), vec![lit(1)]),
+        (ActionId(11), vec![]),
+    ];
+    same_as_counted(&task, &required, &walk(&task, 60, 9));
+}
+
+#[test]
 fn dead_end_generalisation_is_unchanged() {
+    // Without its `trash` actions o1 cannot be trashed: every state is a dead end, generalised
+    // by greedy explorations from partial states, through the groups.
     let task = colorballs(3, 2);
-    let mut grouped = AdditiveHeuristic::build(&task, &[], true);
-    let mut counted = AdditiveHeuristic::build(&task, &[], false);
+    let required: Vec<Requirement> = task
+        .actions
+        .iter()
+        .enumerate()
+        .filter(|(_, a)| a.name.starts_with("(trash o1 "))
+        .map(|(i, _)| (ActionId(i as u32), vec![]))
+        .collect();
+    assert!(!required.is_empty());
+    let mut grouped = AdditiveHeuristic::build(&task, &required, true);
+    let mut counted = AdditiveHeuristic::build(&task, &required, false);
+    let mut dead = 0;
     for s in walk(&task, 60, 5) {
-        assert_eq!(
-            grouped.generalize_dead_end(&s, None),
-            counted.generalize_dead_end(&s, None)
-        );
+        let g = grouped.generalize_dead_end(&s, None);
+        assert_eq!(g, counted.generalize_dead_end(&s, None));
+        dead += usize::from(g.is_some());
     }
+    assert!(dead > 0, "no dead end met");
 }
