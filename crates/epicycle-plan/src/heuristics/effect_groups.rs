@@ -114,14 +114,22 @@ impl AdditiveHeuristic {
     /// Fires operator `op` at cost `c`: its effects cheaper through it get it as supporter and
     /// are queued.
     pub(super) fn fire(&mut self, op: usize, c: u32) {
-        let (a, b) = match self.effect_groups.check(op, c) {
+        // Without effect groups (every FOND task), not even their per-operator tag is read.
+        let check = if self.effect_groups.members.is_empty() {
+            Check::All
+        } else {
+            self.effect_groups.check(op, c)
+        };
+        let (a, b) = match check {
             Check::All => (self.eff_start[op] as usize, self.eff_start[op + 1] as usize),
             Check::Only(e) => {
+                self.work.effect_checks += 1;
                 self.improve(op, e as usize, c);
                 return;
             }
             Check::Nothing => return,
         };
+        self.work.effect_checks += (b - a) as u64;
         for k in a..b {
             self.improve(op, self.eff[k] as usize, c);
         }
@@ -129,7 +137,6 @@ impl AdditiveHeuristic {
 
     #[inline]
     fn improve(&mut self, op: usize, e: usize, c: u32) {
-        self.work.effect_checks += 1;
         if c < self.cost[e] {
             self.cost[e] = c;
             self.supporter[e] = op as u32;
