@@ -58,17 +58,46 @@ pub(super) struct Index {
     pub(super) groups: Groups,
 }
 
+/// The operators with each fact as a precondition, in operator order.
+struct Plain {
+    start: Vec<u32>,
+    ops: Vec<u32>,
+}
+
+impl Plain {
+    fn list(&self, f: usize) -> &[u32] {
+        &self.ops[self.start[f] as usize..self.start[f + 1] as usize]
+    }
+}
+
 /// Builds the exploration's index of `ops` (preconditions sorted and deduplicated) over
 /// `facts`, with those of the candidate groups `members` (see [`super::relaxation`]) that have
 /// the shape and the order the shortcut needs.
 pub(super) fn index(ops: &[Operator], facts: usize, members: &[Vec<u32>]) -> Index {
-    let mut plain: Vec<Vec<u32>> = vec![Vec::new(); facts];
-    for (o, op) in ops.iter().enumerate() {
+    // The operators needing each fact, as compressed rows: built at every learned forbidden
+    // pair (FOND), so without a vector per fact.
+    let mut start = vec![0u32; facts + 1];
+    for op in ops {
         for &p in &op.pre {
-            plain[p as usize].push(o as u32);
+            start[p as usize + 1] += 1;
         }
     }
-    let fanout = plain.iter().map(|v| v.len() as u32).collect();
+    for f in 0..facts {
+        start[f + 1] += start[f];
+    }
+    let mut plain_ops = vec![0u32; start[facts] as usize];
+    let mut fill = start.clone();
+    for (o, op) in ops.iter().enumerate() {
+        for &p in &op.pre {
+            plain_ops[fill[p as usize] as usize] = o as u32;
+            fill[p as usize] += 1;
+        }
+    }
+    let plain = Plain {
+        start,
+        ops: plain_ops,
+    };
+    let fanout = (0..facts).map(|f| plain.list(f).len() as u32).collect();
     let mut groups = Groups::default();
     // The group and position of each grouped operator's excluded member.
     let mut grouped: Vec<Option<(u32, u32)>> = vec![None; ops.len()];
@@ -97,6 +126,15 @@ pub(super) fn index(ops: &[Operator], facts: usize, members: &[Vec<u32>]) -> Ind
             .push((0..m.len() as u32).fold(0, |x, k| x ^ k));
     }
     let n_groups = groups.all_xor.len();
+    if n_groups == 0 {
+        return Index {
+            pre_count: ops.iter().map(|op| op.pre.len() as u32).collect(),
+            pre_of_start: plain.start,
+            pre_of: plain.ops,
+            fanout,
+            groups,
+        };
+    }
     groups.settled = vec![0; n_groups];
     groups.xor = vec![0; n_groups];
     groups.sum = vec![0; n_groups];
@@ -110,7 +148,8 @@ pub(super) fn index(ops: &[Operator], facts: usize, members: &[Vec<u32>]) -> Ind
         .collect();
     let mut pre_of_start = vec![0u32];
     let mut pre_of = Vec::new();
-    for (f, list) in plain.iter().enumerate() {
+    for f in 0..facts {
+        let list = plain.list(f);
         let mut last_group = None;
         for &o in list {
             let member_of = grouped[o as usize]
@@ -147,7 +186,7 @@ fn shaped(
     facts: usize,
     m: &[u32],
     tagged: &[(usize, u32)],
-    plain: &[Vec<u32>],
+    plain: &Plain,
 ) -> Option<Vec<u32>> {
     let mut sorted = m.to_vec();
     sorted.sort_unstable();
@@ -177,7 +216,7 @@ fn shaped(
             .filter(|&k| k != j && op_of[k] != NONE)
             .map(|k| op_of[k])
             .collect();
-        let list = &plain[f as usize];
+        let list = plain.list(f as usize);
         let at = list.iter().position(|&o| o == run[0])?;
         if list.get(at..at + run.len()) != Some(run.as_slice()) {
             return None;

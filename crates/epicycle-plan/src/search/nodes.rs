@@ -36,11 +36,52 @@ struct Entry {
 
 /// The nodes filed under one literal, in parts by their rarest other literal: a lookup skips
 /// a part whose literal the state does not know without reading its entries (on colorballs-07-4
-/// a bucket holds about ten times as many nodes as parts).
+/// a bucket holds about ten times as many nodes as parts). The entries stay in one vector,
+/// part after part (each part's filing order kept), so that a bucket of one-node parts reads
+/// as the flat list did (triangle-tireworld: a vector per part was 8 % slower there).
 #[derive(Default)]
 struct Bucket {
-    parts: Vec<(Option<Literal>, Vec<Entry>)>,
+    entries: Vec<Entry>,
+    /// Each part's literal and the end of its entries (it starts where the one before ends).
+    parts: Vec<(Option<Literal>, u32)>,
     len: usize,
+}
+
+impl Bucket {
+    fn push(&mut self, guard: Option<Literal>, entry: Entry) {
+        self.len += 1;
+        match self.parts.iter().position(|&(g, _)| g == guard) {
+            Some(p) => {
+                self.entries.insert(self.parts[p].1 as usize, entry);
+                for part in &mut self.parts[p..] {
+                    part.1 += 1;
+                }
+            }
+            None => {
+                self.entries.push(entry);
+                self.parts.push((guard, self.entries.len() as u32));
+            }
+        }
+    }
+
+    fn remove(&mut self, r: StateIndex) {
+        let Some(i) = self.entries.iter().position(|e| e.r == r) else {
+            return;
+        };
+        self.entries.remove(i);
+        self.len -= 1;
+        let mut start = 0;
+        for part in &mut self.parts {
+            if part.1 as usize > i {
+                part.1 -= 1;
+            }
+        }
+        self.parts.retain(|&(_, end)| {
+            let empty = end == start;
+            start = end;
+            !empty
+        });
+    }
 }
 
 /// The live nodes of a partial-state policy, filed by one literal each so that finding the
@@ -86,7 +127,10 @@ impl Nodes {
         // its distance (ranks start at 1).
         let mut best: Option<(u32, u64, StateIndex)> = bound.map(|b| (b, 0, StateIndex::MAX));
         let mut consider = |bucket: &Bucket, rank: u64| {
-            for (guard, entries) in &bucket.parts {
+            let mut start = 0;
+            for &(guard, end) in &bucket.parts {
+                let entries = &bucket.entries[start as usize..end as usize];
+                start = end;
                 if guard.is_some_and(|l| !state.knows(l)) {
                     continue;
                 }
@@ -206,12 +250,7 @@ impl Nodes {
             guard: guards[1],
         };
         self.filed += 1;
-        let bucket = self.bucket(info.key);
-        bucket.len += 1;
-        match bucket.parts.iter_mut().find(|(g, _)| *g == guards[0]) {
-            Some((_, entries)) => entries.push(entry),
-            None => bucket.parts.push((guards[0], vec![entry])),
-        }
+        self.bucket(info.key).push(guards[0], entry);
         self.info.insert(r, info);
     }
 
@@ -232,12 +271,7 @@ impl Nodes {
             return;
         };
         let bucket = self.bucket(info.key);
-        for (_, entries) in &mut bucket.parts {
-            let before = entries.len();
-            entries.retain(|e| e.r != r);
-            bucket.len -= before - entries.len();
-        }
-        bucket.parts.retain(|(_, entries)| !entries.is_empty());
+        bucket.remove(r);
         let now_empty = bucket.len == 0;
         if let Some(l) = info.key.filter(|l| !l.positive && now_empty) {
             self.false_keys.retain(|&k| k != l);
