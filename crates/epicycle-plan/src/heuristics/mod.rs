@@ -6,13 +6,15 @@
 //! changes. Its dead ends ([`INFINITE`]) must be real: the engines prune them and their
 //! `unsolvable` answers rely on it.
 
+mod effect_groups;
+mod groups;
 mod hadd;
 mod mutex;
 mod queue;
 mod relaxation;
-mod sensing; // s10-clog
+mod sensing;
 
-pub use hadd::{add_costs, AdditiveHeuristic, Estimate, INFINITE, MAX_FINITE};
+pub use hadd::{add_costs, AdditiveHeuristic, Estimate, Work, INFINITE, MAX_FINITE};
 pub use mutex::MutexGroups;
 
 use epicycle_task::{ActionId, Budget, KnowledgeState, Literal, Task};
@@ -126,3 +128,6 @@ impl Heuristic for AdditiveHeuristic {
         *self = AdditiveHeuristic::restricted(task, forbidden);
     }
 }
+
+#[cfg(test)]
+mod groups_tests;

@@ -5,14 +5,23 @@ use super::Requirement;
 use epicycle_task::{ClauseKind, Literal, Task};
 
 /// A relaxed operator over facts (`2f` "known true", `2f+1` "known false", then auxiliary ones).
-#[derive(Clone)] // s10-clog: sensing.rs splits sensing operators by cloning them.
+#[derive(Clone)] // `sensing.rs` splits sensing operators by cloning them
 pub(super) struct Operator {
     pub pre: Vec<u32>,
     pub eff: Vec<u32>,
     pub cost: u32,
     /// The action it relaxes, or [`NO_ACTION`] for rules and clauses.
     pub action: u32,
+    /// `(g, k)`: among its preconditions are all members of all-but-one group `g` but the
+    /// `k`th (see [`super::groups`]).
+    pub group: Option<(u32, u32)>,
+    /// `(g, k)`: its effects are all members of group `g` but the `k`th.
+    pub eff_group: Option<(u32, u32)>,
 }
+
+/// The smallest clause whose operators form an all-but-one group: below it, counting each
+/// precondition is as cheap as the group's bookkeeping.
+const GROUP_MIN: usize = 3;
 
 /// The action of an operator that relaxes a rule or a clause.
 pub(super) const NO_ACTION: u32 = u32::MAX;
@@ -23,19 +32,25 @@ pub(super) fn fact(l: Literal) -> u32 {
 }
 
 /// The relaxed operators of `task` under `required`, the number of facts (two per fluent,
-/// then one per choice of several literals in `required`, then two per gated sensed fluent)
-/// and the gated fluents (`sensing.rs`).
+/// then one per choice of several literals in `required`, then two per gated sensed fluent),
+/// the members of the all-but-one groups the operators' `group` refers to, and the gated
+/// fluents (`sensing.rs`).
 pub(super) fn operators(
     task: &Task,
     required: &[Requirement],
-) -> (Vec<Operator>, usize, super::sensing::Possible) {
+) -> (
+    Vec<Operator>,
+    usize,
+    Vec<Vec<u32>>,
+    super::sensing::Possible,
+) {
     let fully_known = crate::search::states_fully_known(task);
     let (mut ops, facts, extra) = requirements(task, required);
     action_operators(task, &extra, fully_known, &mut ops);
-    rule_and_clause_operators(task, &mut ops);
+    let groups = rule_and_clause_operators(task, &mut ops);
     drop_unread_effects(task, facts, &mut ops);
-    let (facts, possible) = super::sensing::gate(task, &mut ops, facts); // s10-clog
-    (ops, facts, possible) // s10-clog
+    let (facts, possible) = super::sensing::gate(task, &mut ops, facts);
+    (ops, facts, groups, possible)
 }
 
 /// Drops the effects on facts that no precondition and no goal reads, and the operators left
@@ -88,6 +103,8 @@ fn requirements(
                         eff: vec![aux],
                         cost: 0,
                         action: NO_ACTION,
+                        group: None,
+                        eff_group: None,
                     });
                 }
             }
@@ -128,6 +145,8 @@ fn action_operators(
                             eff: e.literals.iter().map(|&l| fact(l)).collect(),
                             cost: 1,
                             action,
+                            group: None,
+                            eff_group: None,
                         });
                     }
                 }
@@ -149,23 +168,34 @@ fn action_operators(
                     eff: plain,
                     cost: 1,
                     action,
+                    group: None,
+                    eff_group: None,
                 });
             }
         }
     }
 }
 
-/// Causal rules and `:init` clauses: free operators.
-fn rule_and_clause_operators(task: &Task, ops: &mut Vec<Operator>) {
+/// Causal rules and `:init` clauses: free operators. Returns the all-but-one groups: the
+/// complements of a clause's literals, one group per clause of three or more, the operator
+/// "all but the `i`th false, so the `i`th true" tagged with its `i`.
+fn rule_and_clause_operators(task: &Task, ops: &mut Vec<Operator>) -> Vec<Vec<u32>> {
+    let mut groups = Vec::new();
     for r in &task.rules {
         ops.push(Operator {
             pre: r.condition.iter().map(|&l| fact(l)).collect(),
             eff: r.literals.iter().map(|&l| fact(l)).collect(),
             cost: 0,
             action: NO_ACTION,
+            group: None,
+            eff_group: None,
         });
     }
     for c in &task.clauses {
+        let group = (c.literals.len() >= GROUP_MIN).then(|| {
+            groups.push(c.literals.iter().map(|l| fact(l.negated())).collect());
+            groups.len() as u32 - 1
+        });
         let validity: Vec<u32> = c
             .validity
             .map(|v| fact(Literal::pos(v)))
@@ -188,6 +218,8 @@ fn rule_and_clause_operators(task: &Task, ops: &mut Vec<Operator>) {
                 eff: vec![fact(li)],
                 cost: 0,
                 action: NO_ACTION,
+                group: group.map(|g| (g, i as u32)),
+                eff_group: None,
             });
             if c.kind == ClauseKind::ExactlyOne {
                 let mut pre = vec![fact(li)];
@@ -197,8 +229,11 @@ fn rule_and_clause_operators(task: &Task, ops: &mut Vec<Operator>) {
                     eff: others_false(i),
                     cost: 0,
                     action: NO_ACTION,
+                    group: None,
+                    eff_group: group.map(|g| (g, i as u32)),
                 });
             }
         }
     }
+    groups
 }
