@@ -58,8 +58,7 @@ pub use events::{write_json_lines, ExecEvent, ExecEventKind, RecoveryCause};
 pub use executor::Executor;
 pub use initial::{InitialWorlds, SampleError, Sampling, EXACT_UNKNOWN_LIMIT, REJECTION_TRIES};
 pub use recovery::{
-    broken_constraint, confirmed, consistent, contradicted, contradicted_precondition,
-    RecoverySearch,
+    confirmed, consistent, contradicted, contradicted_precondition, RecoverySearch,
 };
 pub use rng::SplitMix64;
 pub use status::{ExecConfig, ExecCounters, ExecStatus, FailureReason, FailureReport};
