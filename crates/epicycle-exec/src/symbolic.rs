@@ -122,7 +122,8 @@ pub struct WorldCounters {
 ///   rules. A fault (probability `fail_prob`) leaves the world unchanged. An action whose
 ///   precondition does not hold in the world fails.
 /// - [`exogenous`](SymbolicWorld::exogenous), called once per tick, fires an event with
-///   probability `event_prob`. An event or flip that would break a constraint does not happen.
+///   probability `event_prob`. An event or flip that would break an `:init` constraint or a declared
+///   state constraint `(always ψ)` does not happen.
 ///
 /// It is both the executor's world model and the context its behaviours act on; make the
 /// behaviours with [`SymbolicBehaviours`].
@@ -291,7 +292,7 @@ impl<'t> SymbolicWorld<'t> {
                 format!("flip {}", task.literal_name(literal))
             }
         };
-        if !self.clauses_hold() {
+        if !self.clauses_hold() || !self.constraints_hold() {
             self.values = before;
             return None;
         }
@@ -329,6 +330,16 @@ impl<'t> SymbolicWorld<'t> {
     /// Applies the causal rules to a fixpoint (bounded: rules that fight each other stop).
     fn close_rules(&mut self) {
         crate::initial::close_rules(self.task, &mut self.values);
+    }
+
+    /// Returns whether every declared state constraint `(always ψ)` holds. A change the robot
+    /// does not cause is assumed to respect ψ (docs/language.md, "State constraints"), so an
+    /// event or flip that would break it does not happen.
+    fn constraints_hold(&self) -> bool {
+        self.task
+            .constraints
+            .iter()
+            .all(|c| self.satisfies(&c.condition))
     }
 
     /// Returns whether every active constraint of the task holds.
