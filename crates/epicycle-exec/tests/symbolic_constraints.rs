@@ -42,7 +42,7 @@ fn no_event_breaks_the_two_defender_rule() {
                 returned += 1;
             }
             assert!(
-                !(world.holds(inside) && !world.holds(free)),
+                !world.holds(inside) || world.holds(free),
                 "an event broke the rule"
             );
         }
