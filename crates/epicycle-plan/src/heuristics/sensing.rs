@@ -124,11 +124,10 @@ pub(super) fn gate(task: &Task, ops: &mut Vec<Operator>, facts: usize) -> (usize
         }
     }
     ops.retain(|op| !op.eff.is_empty());
-    let template = added.first().cloned();
-    ops.extend(added);
-    let Some(template) = template else {
+    if added.is_empty() {
         return (facts, Possible::default());
-    };
+    }
+    ops.extend(added);
     // An action that may make a value true makes it possible, whatever its effect's condition.
     for (ai, a) in task.actions.iter().enumerate() {
         let mut eff: Vec<u32> = a
@@ -143,12 +142,14 @@ pub(super) fn gate(task: &Task, ops: &mut Vec<Operator>, facts: usize) -> (usize
         eff.sort_unstable();
         eff.dedup();
         for conj in &a.precondition.disjuncts {
-            let mut achiever = template.clone();
-            achiever.pre = conj.literals.iter().map(|&l| fact(l)).collect();
-            achiever.eff = eff.clone();
-            achiever.cost = 1;
-            achiever.action = ai as u32;
-            ops.push(achiever);
+            ops.push(Operator {
+                pre: conj.literals.iter().map(|&l| fact(l)).collect(),
+                eff: eff.clone(),
+                cost: 1,
+                action: ai as u32,
+                group: None,
+                eff_group: None,
+            });
         }
     }
     let facts = facts + 2 * fluents.len();
